@@ -1,0 +1,335 @@
+"""Public scenarios of lab ik. Every answer is verified in pybullet: the grader sets the
+student's joint angles on a simulated arm and reads the end-effector link, so any valid
+solution passes, not only the reference's.
+
+The check_* functions take explicit cases; hidden.py feeds them random ones.
+"""
+import numpy as np
+
+from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
+from autograder.scenario import (StudentRaised, Tally, expect_scalar, expect_vector, scenario,
+                                 wrap_angle)
+from sim.draw import draw_planar_arm, planar_arm_points
+from sim.planar_arm import PlanarArm
+
+FK_TOLERANCE = 1e-6          # m; pybullet's float32 kinematics agree to ~1e-7 at these sizes
+ANALYTIC_TOLERANCE = 1e-6    # m
+NUMERIC_TOLERANCE = 1e-3     # m
+GRADIENT_TOLERANCE = 1e-4    # forward differences at delta = 1e-6 are this close
+ANGLE_SLACK = 1e-9
+
+
+def true_gradient(q, lengths, target):
+    """grad f = J(q)^T (p - t) / |p - t|, the exact gradient of the distance."""
+    theta = np.cumsum(q)
+    p = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+    jacobian = np.zeros((2, len(q)))
+    for k in range(len(q)):
+        jacobian[0, k] = -np.sum(lengths[k:] * np.sin(theta[k:]))
+        jacobian[1, k] = np.sum(lengths[k:] * np.cos(theta[k:]))
+    error = p - target
+    return jacobian.T @ error / np.linalg.norm(error)
+
+
+def forward_difference(q, lengths, target, delta):
+    def f(x):
+        theta = np.cumsum(x)
+        p = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+        return np.linalg.norm(p - target)
+    return np.array([(f(q + delta * e) - f(q)) / delta for e in np.eye(len(q))])
+
+
+def as_input(values, kind):
+    """The same numbers as a list, a tuple or an array: the contract accepts all three."""
+    values = np.asarray(values, dtype=float)
+    return {"list": values.tolist(), "tuple": tuple(values.tolist()), "array": values}[kind]
+
+
+def pybullet_pose(ctx, lengths, q):
+    """(tool position, joint points) of the simulated arm set to q."""
+    arm = PlanarArm(ctx.world, lengths)
+    arm.set_joint_angles(q)
+    return arm.end_effector(), arm.joint_positions()
+
+
+def _arm_axes(figure_title, count=1):
+    figure, axes = new_figure(5.2 * count, 4.6)
+    if count > 1:
+        figure.clear()
+        axes = [figure.add_subplot(1, count, i + 1) for i in range(count)]
+        for a in axes:
+            a.grid(True, alpha=0.3)
+    figure.suptitle(figure_title)
+    return figure, axes
+
+
+# --- forward kinematics -----------------------------------------------------------------
+def check_forward_kinematics(ctx, cases):
+    """cases: (q, lengths). The student's (x, y) must match pybullet's tool link."""
+    tally, worst = Tally(), 0.0
+    figure, axes = _arm_axes("Your forward kinematics (x) vs pybullet's tool link (o)",
+                             count=min(4, len(cases)))
+    axes = np.atleast_1d(axes)
+    for index, (q, lengths) in enumerate(cases):
+        kind = ("list", "tuple", "array")[index % 3]
+        with tally.case(f"q={np.round(q, 3).tolist()}, lengths={np.round(lengths, 3).tolist()}") as case:
+            actual, points = pybullet_pose(ctx, lengths, q)
+            answer = expect_vector(ctx.student.forward_kinematics(as_input(q, kind), as_input(lengths, kind)),
+                                   2, "forward_kinematics")
+            error = float(np.linalg.norm(answer - actual))
+            worst = max(worst, error)
+            case.check(error < FK_TOLERANCE, f"({answer[0]:.4f}, {answer[1]:.4f}) but pybullet reads "
+                                             f"({actual[0]:.4f}, {actual[1]:.4f}), {error:.3g} m apart")
+            if index < len(axes):
+                ax = axes[index]
+                draw_planar_arm(ax, points)
+                ax.plot(*answer, "x", color=PASS_COLOR if case.ok else FAIL_COLOR, markersize=12, mew=3)
+                ax.set_title(f"{len(q)} link{'s' if len(q) > 1 else ''}")
+    return tally.verdict(f"poses match pybullet within {FK_TOLERANCE:g} m",
+                         metrics={"cases": len(cases), "worst error (m)": worst}, figures=[figure])
+
+
+def random_fk_cases(rng, counts=(1, 2, 3, 4), per_count=4, max_length=1.0):
+    return [(rng.uniform(-np.pi, np.pi, n), rng.uniform(0.2, max_length, n))
+            for n in counts for _ in range(per_count)]
+
+
+@scenario(points=10)
+def forward_kinematics_matches_pybullet(ctx):
+    """Forward kinematics agrees with pybullet, n = 1..4 links"""
+    return check_forward_kinematics(ctx, random_fk_cases(ctx.rng))
+
+
+# --- analytic IK ------------------------------------------------------------------------
+def reachable_targets(rng, lengths, count, margin=0.02):
+    l1, l2 = lengths
+    low, high = abs(l1 - l2) + margin * (l1 + l2), (l1 + l2) * (1 - margin)
+    radius = rng.uniform(low, high, count)
+    bearing = rng.uniform(-np.pi, np.pi, count)
+    return np.stack([radius * np.cos(bearing), radius * np.sin(bearing)], axis=1)
+
+
+def check_analytic_ik(ctx, problems):
+    """problems: (target, lengths, elbow_up). Reached in pybullet, right elbow, wrapped angles."""
+    tally, worst = Tally(), 0.0
+    figure, axes = _arm_axes("Your analytic IK in pybullet: elbow up (q2 <= 0) and elbow down", 2)
+    for target, lengths, elbow_up in problems:
+        label = f"target ({target[0]:.3f}, {target[1]:.3f}), lengths {np.round(lengths, 3).tolist()}, elbow_up={elbow_up}"
+        with tally.case(label) as case:
+            q = expect_vector(ctx.student.analytic_ik(target.tolist(), list(lengths), elbow_up=elbow_up),
+                              2, "analytic_ik")
+            reached, points = pybullet_pose(ctx, lengths, q)
+            error = float(np.linalg.norm(reached - target))
+            worst = max(worst, error)
+            case.check(error < ANALYTIC_TOLERANCE, f"the arm reaches ({reached[0]:.4f}, {reached[1]:.4f}), "
+                                                   f"{error:.3g} m from the target")
+            elbow = points[1]
+            side = np.cross(target, elbow)  # > 0: elbow counter-clockwise of the base-target line
+            case.check(side >= -1e-9 if elbow_up else side <= 1e-9,
+                       f"wrong elbow: q2 = {q[1]:.3f} for elbow_up={elbow_up}")
+            case.check(np.all(q > -np.pi - ANGLE_SLACK) and np.all(q <= np.pi + ANGLE_SLACK),
+                       f"angles {np.round(q, 3).tolist()} are not wrapped to (-pi, pi]")
+            ax = axes[0 if elbow_up else 1]
+            draw_planar_arm(ax, points, color=PASS_COLOR if case.ok else FAIL_COLOR, alpha=0.6, linewidth=2)
+            ax.plot(*target, "*", color="black", markersize=9)
+    axes[0].set_title("elbow_up=True")
+    axes[1].set_title("elbow_up=False")
+    return tally.verdict(f"targets reached within {ANALYTIC_TOLERANCE:g} m with the right elbow",
+                         metrics={"cases": len(problems), "worst error (m)": worst}, figures=[figure])
+
+
+def analytic_problems(rng, arms=3, per_arm=4):
+    problems = []
+    for _ in range(arms):
+        lengths = rng.uniform(0.3, 1.2, 2)
+        for target in reachable_targets(rng, lengths, per_arm):
+            problems += [(target, lengths, True), (target, lengths, False)]
+    return problems
+
+
+@scenario(points=12)
+def analytic_ik_reaches_targets(ctx):
+    """Analytic IK reaches targets all around the base, with the requested elbow"""
+    problems = analytic_problems(ctx.rng)
+    lengths = np.array([0.8, 0.5])  # targets behind the base: atan instead of atan2 fails here
+    problems += [(np.array([-0.9, 0.3]), lengths, True), (np.array([-0.6, -0.7]), lengths, False),
+                 (np.array([0.0, -1.1]), lengths, True), (np.array([-1.2, 0.0]), lengths, False)]
+    return check_analytic_ik(ctx, problems)
+
+
+@scenario(points=6)
+def analytic_ik_rejects_unreachable(ctx):
+    """Analytic IK raises ValueError for targets out of reach"""
+    tally = Tally()
+    figure, axes = new_figure(5, 5)
+    for lengths in ([0.8, 0.5], [0.6, 0.6], [0.4, 1.0]):
+        l1, l2 = lengths
+        radii = [1.3 * (l1 + l2), 1.02 * (l1 + l2)]
+        if abs(l1 - l2) > 1e-9:
+            radii.append(0.5 * abs(l1 - l2))
+        for r in radii:
+            bearing = ctx.rng.uniform(-np.pi, np.pi)
+            target = [r * np.cos(bearing), r * np.sin(bearing)]
+            with tally.case(f"target at {r:.3f} m, lengths {lengths}") as case:
+                try:
+                    answer = ctx.student.analytic_ik(target, lengths)
+                except StudentRaised as exc:
+                    case.check(exc.is_a("ValueError"), f"raised {exc.exc_type}, expected ValueError")
+                else:
+                    case.check(False, f"returned {np.round(np.asarray(answer, dtype=float), 3).tolist()} "
+                                      "instead of raising ValueError")
+            if lengths == [0.8, 0.5]:
+                axes.plot(*target, "o", color=PASS_COLOR if tally.cases[-1].ok else FAIL_COLOR)
+    t = np.linspace(0, 2 * np.pi, 200)
+    for r in (1.3, 0.3):
+        axes.plot(r * np.cos(t), r * np.sin(t), "--", color="grey")
+    axes.set_aspect("equal")
+    axes.set_title("Reach of the (0.8, 0.5) arm and the unreachable targets")
+    return tally.verdict("unreachable targets rejected with ValueError", figures=[figure])
+
+
+# --- distance and gradient --------------------------------------------------------------
+@scenario(points=4)
+def distance_matches_pybullet(ctx):
+    """distance_to_goal is the distance from pybullet's end effector to the target"""
+    tally = Tally()
+    for n in (1, 2, 3, 3, 4):
+        q, lengths = ctx.rng.uniform(-np.pi, np.pi, n), ctx.rng.uniform(0.2, 1.0, n)
+        target = ctx.rng.uniform(-1.5, 1.5, 2)
+        with tally.case(f"{n} links") as case:
+            actual = float(np.linalg.norm(pybullet_pose(ctx, lengths, q)[0] - target))
+            answer = expect_scalar(ctx.student.distance_to_goal(q.tolist(), lengths.tolist(), target.tolist()),
+                                   "distance_to_goal")
+            case.check(abs(answer - actual) < FK_TOLERANCE, f"{answer:.6f} m, expected {actual:.6f} m")
+    return tally.verdict("distances right")
+
+
+def check_gradient(ctx, cases, large_delta=0.05):
+    """cases: (q, lengths, target). Default delta: close to the true gradient. A large delta:
+    equal to the forward difference with that delta (the argument must be used)."""
+    tally, errors = Tally(), []
+    for q, lengths, target in cases:
+        with tally.case(f"q={np.round(q, 3).tolist()}, delta=1e-6") as case:
+            g = expect_vector(ctx.student.numerical_gradient(q.tolist(), lengths.tolist(), target.tolist()),
+                              len(q), "numerical_gradient")
+            error = float(np.max(np.abs(g - true_gradient(q, lengths, target))))
+            errors.append(error)
+            case.check(error < GRADIENT_TOLERANCE, f"{np.round(g, 5).tolist()}, true gradient "
+                       f"{np.round(true_gradient(q, lengths, target), 5).tolist()}")
+    for q, lengths, target in cases[: max(1, len(cases) // 2)]:
+        with tally.case(f"q={np.round(q, 3).tolist()}, delta={large_delta}") as case:
+            g = expect_vector(ctx.student.numerical_gradient(q.tolist(), lengths.tolist(), target.tolist(),
+                                                             delta=large_delta), len(q), "numerical_gradient")
+            expected = forward_difference(q, lengths, target, large_delta)
+            case.check(np.max(np.abs(g - expected)) < 1e-8,
+                       f"{np.round(g, 5).tolist()}, but forward differences with delta={large_delta} give "
+                       f"{np.round(expected, 5).tolist()} (is delta used? forward, not central?)")
+    figure, axes = new_figure(6, 3.6)
+    axes.bar(range(len(errors)), np.maximum(errors, 1e-16), color=[PASS_COLOR if e < GRADIENT_TOLERANCE
+                                                                    else FAIL_COLOR for e in errors])
+    axes.axhline(GRADIENT_TOLERANCE, color="black", linestyle="--", label="tolerance")
+    axes.set_yscale("log")
+    axes.set_xlabel("case")
+    axes.set_ylabel("max |g - true gradient|")
+    axes.legend()
+    return tally.verdict("gradients right", figures=[figure],
+                         metrics={"worst error (delta=1e-6)": max(errors) if errors else float("nan")})
+
+
+def gradient_cases(rng, count, n_range=(2, 5)):
+    cases = []
+    while len(cases) < count:
+        n = int(rng.integers(*n_range))
+        q, lengths = rng.uniform(-np.pi, np.pi, n), rng.uniform(0.3, 1.0, n)
+        target = rng.uniform(-1.5, 1.5, 2)
+        theta = np.cumsum(q)
+        p = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+        if np.linalg.norm(p - target) > 0.1:  # keep away from the cone's tip, where f has a kink
+            cases.append((q, lengths, target))
+    return cases
+
+
+@scenario(points=10)
+def numerical_gradient_matches(ctx):
+    """numerical_gradient matches the true gradient and uses forward differences of delta"""
+    return check_gradient(ctx, gradient_cases(ctx.rng, 6))
+
+
+# --- gradient descent -------------------------------------------------------------------
+def check_gradient_descent(ctx, problems, title):
+    """problems: (target, lengths, q0, limits or None, best) with best the smallest reachable
+    distance (0 for a reachable target). Verified in pybullet; the answer must lie inside
+    the joint limits and be within NUMERIC_TOLERANCE of the best reachable distance."""
+    tally, worst = Tally(), 0.0
+    figure, axes = new_figure(6, 5.4)
+    for target, lengths, q0, limits, best in problems:
+        label = f"target ({target[0]:.3f}, {target[1]:.3f})" + (" (out of reach)" if best > 0 else "")
+        with tally.case(label) as case:
+            kwargs = {} if limits is None else {"joint_limits": limits.tolist()}
+            q = expect_vector(ctx.student.gradient_descent_ik(target.tolist(), lengths.tolist(), q0.tolist(),
+                                                              **kwargs), len(lengths), "gradient_descent_ik")
+            reached, points = pybullet_pose(ctx, lengths, q)
+            gap = float(np.linalg.norm(reached - target)) - best
+            worst = max(worst, gap)
+            case.check(gap < NUMERIC_TOLERANCE,
+                       f"ends {gap:.3g} m farther than the best reachable point" if best > 0
+                       else f"ends {gap:.3g} m from the target")
+            if limits is not None:
+                # Limits are in the student's own angle range: compare unwrapped and wrapped.
+                inside = np.all((q >= limits[:, 0] - 1e-9) & (q <= limits[:, 1] + 1e-9))
+                inside_wrapped = np.all((wrap_angle(q) >= limits[:, 0] - 1e-9) & (wrap_angle(q) <= limits[:, 1] + 1e-9))
+                case.check(inside or inside_wrapped,
+                           f"q = {np.round(q, 3).tolist()} leaves the joint limits {limits.tolist()}")
+            draw_planar_arm(axes, points, color=PASS_COLOR if case.ok else FAIL_COLOR, alpha=0.7, linewidth=2)
+            axes.plot(*target, "*", color="black", markersize=10)
+    reach = max(np.sum(p[1]) for p in problems)
+    t = np.linspace(0, 2 * np.pi, 200)
+    axes.plot(reach * np.cos(t), reach * np.sin(t), ":", color="grey", label="reach")
+    axes.set_title(title)
+    axes.legend(loc="lower left")
+    return tally.verdict("answers verified in pybullet", figures=[figure],
+                         metrics={"cases": len(problems), "worst gap (m)": worst})
+
+
+def limited_problems(rng, lengths, limits, count):
+    """Targets made from joint angles inside the limits: reachable without leaving them."""
+    problems = []
+    for _ in range(count):
+        q_goal = rng.uniform(limits[:, 0], limits[:, 1])
+        theta = np.cumsum(q_goal)
+        target = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+        q0 = np.clip(np.zeros(len(lengths)), limits[:, 0], limits[:, 1])
+        problems.append((target, lengths, q0, limits, 0.0))
+    return problems
+
+
+def unreachable_problems(rng, lengths, count):
+    reach = float(np.sum(lengths))
+    problems = []
+    for _ in range(count):
+        bearing, distance = rng.uniform(-np.pi, np.pi), rng.uniform(1.2, 2.0) * reach
+        target = distance * np.array([np.cos(bearing), np.sin(bearing)])
+        problems.append((target, lengths, rng.uniform(-1, 1, len(lengths)), None, distance - reach))
+    return problems
+
+
+# Joints 2 and 3 may only bend counter-clockwise: starting straight, the unconstrained descent
+# often bends the other way, so skipping the clipping shows up in the answer.
+PUBLIC_LENGTHS = np.array([0.5, 0.4, 0.3])
+PUBLIC_LIMITS = np.array([[-np.pi / 2, np.pi / 2], [0.0, 2.2], [0.0, 2.2]])
+
+
+@scenario(points=12)
+def gradient_descent_reaches_targets(ctx):
+    """Gradient-descent IK reaches 3-link targets within 1 mm, inside the joint limits"""
+    problems = limited_problems(ctx.rng, PUBLIC_LENGTHS, PUBLIC_LIMITS, 5)
+    free = np.array([[-np.pi, np.pi]] * 3)
+    problems += limited_problems(ctx.rng, PUBLIC_LENGTHS, free, 2)
+    return check_gradient_descent(ctx, problems, "Your gradient-descent IK, in pybullet (limits: joints 2, 3 in [0, 2.2])")
+
+
+@scenario(points=6)
+def gradient_descent_best_effort(ctx):
+    """Gradient-descent IK returns the closest reachable point for targets out of reach"""
+    return check_gradient_descent(ctx, unreachable_problems(ctx.rng, PUBLIC_LENGTHS, 4),
+                                  "Out-of-reach targets: the arm should point straight at them")

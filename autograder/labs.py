@@ -1,0 +1,125 @@
+"""Find labs. A lab is a folder assignments/LAB/ holding:
+
+    lab.toml      title, the student's module name, limits
+    README.md     the handout
+    scenarios.py  public scenarios (@scenario functions), what `robograde check` runs
+    hidden.py     optional hidden scenarios, run only by `robograde grade`; never shipped
+
+plus reference/LAB/LAB.py (the solution, with nbgrader markers) and the generated
+student_template/LAB/. Nothing is registered: a folder with a lab.toml is a lab.
+"""
+import importlib
+import importlib.util
+import os
+import sys
+import tomllib
+import types
+from dataclasses import dataclass, field, fields
+from functools import cached_property
+from pathlib import Path
+
+from . import PROJECT_ROOT
+from .scenario import SCENARIO_ATTRIBUTE, ScenarioSpec
+from .worker.sandbox import Limits
+
+ASSIGNMENTS_ENV = "ROBOGRADE_ASSIGNMENTS"
+PACKAGE_PREFIX = "robograde_labs"
+
+
+class UnknownLab(LookupError):
+    pass
+
+
+def assignments_root():
+    return Path(os.environ.get(ASSIGNMENTS_ENV, PROJECT_ROOT / "assignments"))
+
+
+@dataclass
+class Lab:
+    name: str
+    folder: Path
+    title: str
+    module: str
+    functions: list = field(default_factory=list)
+    limits: Limits = Limits()
+
+    @property
+    def reference_file(self):
+        return PROJECT_ROOT / "reference" / self.name / f"{self.module}.py"
+
+    @property
+    def template_dir(self):
+        return PROJECT_ROOT / "student_template" / self.name
+
+    @property
+    def examples_dir(self):
+        return PROJECT_ROOT / "examples" / self.name
+
+    @cached_property
+    def public_scenarios(self):
+        return _discover(self, "scenarios", hidden=False)
+
+    @cached_property
+    def hidden_scenarios(self):
+        return _discover(self, "hidden", hidden=True) if (self.folder / "hidden.py").exists() else []
+
+    def scenarios(self, include_hidden=True):
+        return self.public_scenarios + (self.hidden_scenarios if include_hidden else [])
+
+    def points(self, include_hidden=True):
+        return sum(s.points for s in self.scenarios(include_hidden))
+
+    def load_reference(self):
+        """The reference module, imported in the grader (it is trusted), or None if absent."""
+        if not self.reference_file.is_file():
+            return None
+        spec = importlib.util.spec_from_file_location(f"{PACKAGE_PREFIX}_reference.{self.name}",
+                                                      self.reference_file)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+
+def _lab_package(lab):
+    """Make the lab folder importable as robograde_labs.LAB so hidden.py can import .scenarios."""
+    if PACKAGE_PREFIX not in sys.modules:
+        root = types.ModuleType(PACKAGE_PREFIX)
+        root.__path__ = []
+        sys.modules[PACKAGE_PREFIX] = root
+    name = f"{PACKAGE_PREFIX}.{lab.name}"
+    if name not in sys.modules:
+        package = types.ModuleType(name)
+        package.__path__ = [str(lab.folder)]
+        sys.modules[name] = package
+    return name
+
+
+def _discover(lab, module_name, hidden):
+    module = importlib.import_module(f"{_lab_package(lab)}.{module_name}")
+    found = []
+    for name, value in vars(module).items():
+        meta = getattr(value, SCENARIO_ATTRIBUTE, None)
+        if meta is not None and getattr(value, "__module__", None) == module.__name__:
+            found.append(ScenarioSpec(name=name, function=value, hidden=hidden, **meta))
+    return found
+
+
+def load_lab(name):
+    folder = assignments_root() / name
+    config_file = folder / "lab.toml"
+    if not config_file.is_file():
+        known = ", ".join(all_lab_names()) or "none"
+        raise UnknownLab(f"unknown lab '{name}' (labs: {known})")
+    config = tomllib.loads(config_file.read_text())
+    limit_names = {f.name for f in fields(Limits)}
+    limits = Limits(**{k: v for k, v in config.get("limits", {}).items() if k in limit_names})
+    return Lab(name=name, folder=folder, title=config.get("title", name),
+               module=config.get("module", name), functions=list(config.get("functions", [])),
+               limits=limits)
+
+
+def all_lab_names():
+    root = assignments_root()
+    if not root.is_dir():
+        return []
+    return sorted(p.name for p in root.iterdir() if (p / "lab.toml").is_file())

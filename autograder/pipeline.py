@@ -1,0 +1,157 @@
+"""Grade one submission: load, isolate, run, measure, score. Each step is one function.
+
+The result is plain data (JSON-ready), the same whether a student checks locally, a TA grades
+a batch, or a Dask worker grades remotely:
+    {"lab", "name", "score", "max_score", "status", "execution_time", "sha256",
+     "scenarios": [{"name", "title", "points", "score", "hidden", "outcome", "reason",
+                    "metrics", "seed", "seconds", "student_output", "details", "plots"}]}
+Outcomes: "ok" (the scenario ran to a verdict), "failed" (the student's code raised,
+crashed or is missing), "timeout", "error" (the grader's own fault).
+"""
+import dataclasses
+import math
+import time
+import traceback
+
+import numpy as np
+
+from . import plots, seeds
+from .scenario import Context, Student, Verdict
+from .submission import StagedSubmission, missing_module_reason, stage
+from .worker.errors import ImportFailed, StudentCodeError, StudentTimeout
+from .worker.sandbox import StudentProcess
+
+SUBMISSION_STATUSES = ("success", "failed", "timeout", "error")
+
+
+def scenario_seed(lab, spec, submission_name, secret):
+    if spec.hidden:
+        return seeds.hidden_seed(secret, lab.name, spec.name, submission_name)
+    return seeds.public_seed(lab.name, spec.name)
+
+
+def start_worker(lab, spec, staged):
+    limits = lab.limits
+    if spec.student_seconds:
+        limits = dataclasses.replace(limits, scenario_seconds=spec.student_seconds)
+    return StudentProcess(lab.module, staged.folder, limits)
+
+
+def measure(spec, ctx):
+    """Run the scenario function; every failure becomes a Verdict and an outcome."""
+    try:
+        verdict = spec.function(ctx)
+        if not isinstance(verdict, Verdict):
+            raise TypeError(f"scenario {spec.name} returned {type(verdict).__name__}, not a Verdict")
+        if not math.isfinite(verdict.score):
+            raise ValueError(f"scenario {spec.name} scored {verdict.score}")
+        return verdict, "ok", ""
+    except StudentCodeError as exc:
+        return Verdict(0.0, exc.reason), exc.outcome, exc.details
+    except Exception as exc:  # the grader's bug, never the student's fault: say so
+        return (Verdict(0.0, f"grader error in {spec.name}: {type(exc).__name__}: {exc}"),
+                "error", traceback.format_exc())
+
+
+def score_entry(spec, seed, verdict, outcome, details, seconds, output):
+    score = float(np.clip(verdict.score, 0.0, 1.0)) * spec.points
+    return {
+        "name": spec.name, "title": spec.title, "points": spec.points,
+        "score": round(score, 4), "hidden": spec.hidden, "outcome": outcome,
+        "reason": verdict.reason, "metrics": _plain_metrics(verdict.metrics), "seed": seed,
+        "seconds": round(seconds, 3), "student_output": output, "details": details,
+        "plots": [plots.png_data_uri(plots.figure_png(f)) for f in verdict.figures]
+                 + [plots.gif_data_uri(g) for g in verdict.animations],
+    }
+
+
+def _plain_metrics(metrics):
+    plain = {}
+    for key, value in metrics.items():
+        if isinstance(value, (np.generic,)):
+            value = value.item()
+        if isinstance(value, float) and not math.isfinite(value):
+            value = str(value)
+        plain[str(key)] = value if isinstance(value, (int, float, str, bool, type(None))) else str(value)
+    return plain
+
+
+def run_scenarios(lab, staged, specs, secret, reference, world_factory):
+    """Each scenario gets a fresh worker (module state lasts one scenario); the next one is
+    started while the current one runs, so its import overlaps the grader's simulation."""
+    entries = []
+    missing = missing_module_reason(staged.folder, lab.module)
+    shared_failure = ImportFailed(missing) if missing else None
+    upcoming = None if shared_failure else start_worker(lab, specs[0], staged) if specs else None
+    for index, spec in enumerate(specs):
+        seed = scenario_seed(lab, spec, staged.name, secret)
+        started = time.monotonic()
+        if shared_failure is not None:
+            entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
+                                       shared_failure.outcome, shared_failure.details, 0.0, ""))
+            continue
+        process, upcoming = upcoming, None
+        if index + 1 < len(specs):
+            upcoming = start_worker(lab, specs[index + 1], staged)
+        ctx = Context(student=Student(process), rng=np.random.default_rng(seed), seed=seed,
+                      lab=lab, world_factory=world_factory, reference=reference)
+        try:
+            verdict, outcome, details = measure(spec, ctx)
+            output = process.output()
+        finally:
+            process.close()
+        if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
+            shared_failure = process.import_error  # every later import would fail the same way
+            if upcoming is not None:
+                upcoming.close()
+                upcoming = None
+        entries.append(score_entry(spec, seed, verdict, outcome, details,
+                                   time.monotonic() - started, output))
+    return entries
+
+
+def submission_status(entries):
+    outcomes = {e["outcome"] for e in entries}
+    for status in ("error", "timeout", "failed"):
+        if status in outcomes:
+            return status
+    return "success"
+
+
+def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None):
+    if world_factory is None:
+        from sim.world import shared_world
+        world_factory = shared_world
+    specs = lab.scenarios(include_hidden)
+    if include_hidden and lab.hidden_scenarios and secret is None:
+        secret = seeds.course_secret()
+    started = time.monotonic()
+    entries = run_scenarios(lab, staged, specs, secret, reference, world_factory)
+    return {
+        "lab": lab.name, "title": lab.title, "name": staged.name,
+        "score": round(sum(e["score"] for e in entries), 4),
+        "max_score": sum(e["points"] for e in entries),
+        "status": submission_status(entries),
+        "execution_time": round(time.monotonic() - started, 3),
+        "sha256": staged.sha256, "notes": staged.notes, "scenarios": entries,
+    }
+
+
+def grade_submission(lab, source, name=None, **options):
+    """Stage the folder or zip at `source` and grade it; the staged copy is removed after."""
+    staged = stage(source, name)
+    try:
+        return grade_staged(lab, staged, **options)
+    finally:
+        staged.cleanup()
+
+
+def failed_submission(lab, name, reason, include_hidden=True, sha256=""):
+    """The result for a submission that could not even be staged: every scenario 0, one reason."""
+    entries = [{"name": s.name, "title": s.title, "points": s.points, "score": 0.0,
+                "hidden": s.hidden, "outcome": "failed", "reason": reason, "metrics": {},
+                "seed": None, "seconds": 0.0, "student_output": "", "details": "", "plots": []}
+               for s in lab.scenarios(include_hidden)]
+    return {"lab": lab.name, "title": lab.title, "name": name, "score": 0.0,
+            "max_score": sum(e["points"] for e in entries), "status": "failed",
+            "execution_time": 0.0, "sha256": sha256, "notes": [reason], "scenarios": entries}

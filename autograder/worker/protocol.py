@@ -1,0 +1,122 @@
+"""Length-prefixed JSON frames and the plain-data encoding shared by grader and worker.
+
+A frame is a 4-byte big-endian length followed by that many bytes of UTF-8 JSON. Values are
+plain data only: None, bool, int, float (NaN and inf allowed), str, lists, str-keyed dicts,
+and numpy arrays, which travel as {"__ndarray__": nested lists}. Never pickle: unpickling bytes
+chosen by student code would run code in the grader.
+
+This module must import with the standard library alone (numpy optional): the worker loads it
+by path inside the sandbox.
+"""
+import json
+import os
+import select
+import struct
+import time
+
+try:  # the grader always has numpy; a worker for a numpy-free lab might not
+    import numpy as np
+except ImportError:  # pragma: no cover
+    np = None
+
+HEADER = struct.Struct(">I")
+MAX_FRAME_BYTES = 32 * 1024 * 1024
+ARRAY_KEY = "__ndarray__"
+
+
+class ProtocolError(Exception):
+    """The other side sent something that is not a valid frame."""
+
+
+class NotPlainData(TypeError):
+    """A value that cannot cross the pipe (an object, a function, a complex number...)."""
+
+
+def to_plain(value, _depth=0):
+    """Convert value to JSON-ready plain data, or raise NotPlainData naming the bad part."""
+    if _depth > 64:
+        raise NotPlainData("nested more than 64 levels deep")
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if np is not None:
+        if isinstance(value, np.ndarray):
+            if value.dtype.kind not in "biuf":
+                raise NotPlainData(f"a numpy array of dtype {value.dtype}")
+            return {ARRAY_KEY: value.tolist()}
+        if isinstance(value, np.generic):
+            if value.dtype.kind not in "biuf":
+                raise NotPlainData(f"a numpy scalar of dtype {value.dtype}")
+            return value.item()
+    if isinstance(value, (list, tuple)):
+        return [to_plain(v, _depth + 1) for v in value]
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise NotPlainData(f"a dict key of type {type(k).__name__}")
+            out[k] = to_plain(v, _depth + 1)
+        return out
+    raise NotPlainData(f"an object of type {type(value).__name__}")
+
+
+def from_plain(value):
+    """Inverse of to_plain: {"__ndarray__": ...} becomes a float/int numpy array."""
+    if isinstance(value, list):
+        return [from_plain(v) for v in value]
+    if isinstance(value, dict):
+        if set(value) == {ARRAY_KEY} and np is not None:
+            try:
+                return np.asarray(value[ARRAY_KEY])
+            except ValueError:  # ragged nesting: keep it as lists, the checker rejects it
+                return value[ARRAY_KEY]
+        return {k: from_plain(v) for k, v in value.items()}
+    return value
+
+
+def encode(message):
+    body = json.dumps(to_plain(message), allow_nan=True, separators=(",", ":")).encode()
+    if len(body) > MAX_FRAME_BYTES:
+        raise NotPlainData(f"a value of {len(body)} bytes (the limit is {MAX_FRAME_BYTES})")
+    return HEADER.pack(len(body)) + body
+
+
+def write_frame(fd, message):
+    data = encode(message)
+    view = memoryview(data)
+    while view:
+        written = os.write(fd, view)
+        view = view[written:]
+
+
+def _read_exactly(fd, n, deadline):
+    chunks, remaining = [], n
+    while remaining:
+        if deadline is not None:
+            wait = deadline - time.monotonic()
+            if wait <= 0:
+                raise TimeoutError
+            ready, _, _ = select.select([fd], [], [], wait)
+            if not ready:
+                raise TimeoutError
+        chunk = os.read(fd, min(remaining, 1 << 20))
+        if not chunk:
+            raise EOFError
+        chunks.append(chunk)
+        remaining -= len(chunk)
+    return b"".join(chunks)
+
+
+def read_frame(fd, deadline=None):
+    """Read one message; deadline is a time.monotonic() value or None to block.
+
+    Raises TimeoutError past the deadline, EOFError when the other side closed the pipe and
+    ProtocolError for an oversized or malformed frame.
+    """
+    (length,) = HEADER.unpack(_read_exactly(fd, HEADER.size, deadline))
+    if length > MAX_FRAME_BYTES:
+        raise ProtocolError(f"frame of {length} bytes exceeds the {MAX_FRAME_BYTES} byte limit")
+    body = _read_exactly(fd, length, deadline)
+    try:
+        return from_plain(json.loads(body))
+    except (ValueError, RecursionError) as exc:
+        raise ProtocolError(f"malformed frame: {exc}") from None

@@ -1,0 +1,237 @@
+"""Start a worker process for one submission and talk to it: the grader's end of the pipe.
+
+Isolation here is the foundation's: a separate process in its own session (so its whole
+process group can be killed), resource limits (CPU, address space, file size, processes,
+open files), a minimal environment, stdin closed, stdout/stderr drained and bounded apart
+from the protocol. The jail (separate uid, namespaces, seccomp) wraps this same process.
+"""
+import os
+import resource
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import protocol
+from .errors import (ImportFailed, MissingFunction, StudentCrashed, StudentRaised,
+                     StudentTimeout, BadReturnValue)
+
+CHILD_SCRIPT = Path(__file__).with_name("child.py")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per-worker limits. Times are seconds of wall clock, memory in MiB."""
+    call_seconds: float = 10.0       # one call
+    scenario_seconds: float = 60.0   # all calls of one scenario together
+    import_seconds: float = 15.0     # importing the student's module
+    cpu_seconds: int = 120           # RLIMIT_CPU for the whole process
+    memory_mb: int = 2048            # RLIMIT_AS
+    file_mb: int = 16                # RLIMIT_FSIZE: largest file the student may write
+    processes: int = 64              # RLIMIT_NPROC (ignored for root: see the jail)
+    output_bytes: int = 64 * 1024    # stdout+stderr kept for the report
+
+
+class BoundedOutput:
+    """Drains a pipe in a thread, keeping the first `limit` bytes and counting the rest."""
+
+    def __init__(self, stream, limit):
+        self.limit, self.kept, self.total = limit, bytearray(), 0
+        self._thread = threading.Thread(target=self._drain, args=(stream,), daemon=True)
+        self._thread.start()
+
+    def _drain(self, stream):
+        while True:
+            chunk = stream.read1(65536) if hasattr(stream, "read1") else stream.read(65536)
+            if not chunk:
+                break
+            self.total += len(chunk)
+            room = self.limit - len(self.kept)
+            if room > 0:
+                self.kept += chunk[:room]
+        stream.close()
+
+    def text(self, timeout=1.0):
+        self._thread.join(timeout)
+        text = self.kept.decode("utf-8", errors="replace")
+        if self.total > len(self.kept):
+            text += f"\n[... {self.total - len(self.kept)} more bytes of output not shown]"
+        return text
+
+
+def _apply_limits(limits):
+    def preexec():
+        def cap(which, soft, hard=None):
+            try:
+                resource.setrlimit(which, (soft, soft if hard is None else hard))
+            except (ValueError, OSError):
+                pass
+        cap(resource.RLIMIT_CPU, limits.cpu_seconds, limits.cpu_seconds + 1)
+        cap(resource.RLIMIT_AS, limits.memory_mb * 1024 * 1024)
+        cap(resource.RLIMIT_FSIZE, limits.file_mb * 1024 * 1024)
+        cap(resource.RLIMIT_NPROC, limits.processes)
+        cap(resource.RLIMIT_CORE, 0)
+        cap(resource.RLIMIT_NOFILE, 64)
+    return preexec
+
+
+def worker_environment(home):
+    return {
+        "PATH": "/usr/bin:/bin",
+        "HOME": str(home),
+        "TMPDIR": str(home),
+        "LANG": "C.UTF-8",
+        "PYTHONHASHSEED": "0",
+        # One BLAS thread: a worker per core is the parallelism, and results stay deterministic.
+        "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+    }
+
+
+class StudentProcess:
+    """One running worker: call(name, *args) -> decoded result, or a StudentCodeError."""
+
+    def __init__(self, module_name, submission_dir, limits=Limits(), python=sys.executable):
+        self.module_name = module_name
+        self.submission_dir = Path(submission_dir)
+        self.limits = limits
+        self.functions = None
+        self.import_error = None
+        self.student_seconds = 0.0
+        self.calls = 0
+        to_child_r, self._to_child = os.pipe()
+        self._from_child, from_child_w = os.pipe()
+        self._process = subprocess.Popen(
+            [python, "-I", "-B", "-u", str(CHILD_SCRIPT), str(to_child_r), str(from_child_w),
+             module_name, str(self.submission_dir)],
+            cwd=self.submission_dir, env=worker_environment(self.submission_dir),
+            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            pass_fds=(to_child_r, from_child_w), preexec_fn=_apply_limits(limits),
+            start_new_session=True)
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self._output = BoundedOutput(self._process.stdout, limits.output_bytes)
+        self._started = time.monotonic()
+        self._ready = False
+
+    # -- lifecycle -------------------------------------------------------------------------
+    def wait_ready(self):
+        """Block until the module imported; raises ImportFailed / StudentTimeout / StudentCrashed."""
+        if self._ready:
+            return
+        if self.import_error is not None:
+            raise self.import_error
+        deadline = self._started + self.limits.import_seconds
+        try:
+            message = protocol.read_frame(self._from_child, deadline)
+        except TimeoutError:
+            self.import_error = StudentTimeout(
+                f"importing {self.module_name}.py took longer than {self.limits.import_seconds:g} s "
+                "(is there a loop or a long computation at module level?)")
+        except (EOFError, protocol.ProtocolError):
+            self.import_error = ImportFailed(
+                f"the worker died while importing {self.module_name}.py ({self._exit_description()})")
+        else:
+            if "import_error" in message:
+                self.import_error = self._import_failure(message["import_error"])
+            else:
+                self.functions = set(message.get("ready", {}).get("functions", []))
+                self._ready = True
+                return
+        self.close()
+        raise self.import_error
+
+    def _import_failure(self, info):
+        if info.get("type") == "SyntaxError" or "SyntaxError" in info.get("mro", []):
+            where = f"{info.get('file', self.module_name + '.py')}, line {info.get('line')}"
+            text = f": {info['text']}" if info.get("text") else ""
+            return ImportFailed(f"syntax error in {where}{text}", info.get("traceback", ""))
+        if info.get("type") in ("ModuleNotFoundError",) and f"'{self.module_name}'" in info.get("message", ""):
+            return ImportFailed(f"no {self.module_name}.py in the submission")
+        where = f" ({info['file']}, line {info['line']})" if info.get("line") else ""
+        return ImportFailed(
+            f"importing {self.module_name}.py raised {info.get('type')}: {info.get('message', '')}{where}"[:300],
+            info.get("traceback", ""))
+
+    def _exit_description(self):
+        try:
+            code = self._process.wait(timeout=1.0)
+        except subprocess.TimeoutExpired:
+            return "still running"
+        if code < 0:
+            name = signal.Signals(-code).name if -code in signal.Signals._value2member_map_ else str(-code)
+            hints = {"SIGKILL": "killed, e.g. for memory or CPU", "SIGSEGV": "segmentation fault",
+                     "SIGXCPU": "CPU time limit", "SIGXFSZ": "file size limit"}
+            return f"signal {name}" + (f": {hints[name]}" if name in hints else "")
+        return f"exit code {code}"
+
+    def close(self):
+        """Kill the worker's whole process group and collect it."""
+        try:
+            os.killpg(self._process.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            self._process.wait(timeout=5)
+        except subprocess.TimeoutExpired:  # pragma: no cover
+            pass
+        for fd in (self._to_child, self._from_child):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self._to_child = self._from_child = -1
+
+    def output(self):
+        """The student's stdout and stderr so far (bounded)."""
+        return self._output.text(timeout=0.2 if self._process.poll() is None else 1.0)
+
+    # -- calls -------------------------------------------------------------------------------
+    def has(self, name):
+        self.wait_ready()
+        return name in self.functions
+
+    def call(self, name, *args, **kwargs):
+        self.wait_ready()
+        if name not in self.functions:
+            raise MissingFunction(f"{self.module_name}.py defines no function {name}()")
+        budget_left = self.limits.scenario_seconds - self.student_seconds
+        if budget_left <= 0:
+            raise StudentTimeout(
+                f"the scenario's student time ({self.limits.scenario_seconds:g} s) is used up")
+        timeout = min(self.limits.call_seconds, budget_left)
+        started = time.monotonic()
+        try:
+            protocol.write_frame(self._to_child, {"call": name, "args": list(args), "kwargs": kwargs})
+            reply = protocol.read_frame(self._from_child, started + timeout)
+        except TimeoutError:
+            self.close()
+            raise StudentTimeout(f"{name}() did not return within {timeout:.3g} s") from None
+        except (EOFError, BrokenPipeError, OSError):
+            detail = self._exit_description()
+            self.close()
+            raise StudentCrashed(f"the worker died during {name}() ({detail})") from None
+        except protocol.ProtocolError as exc:
+            self.close()
+            raise BadReturnValue(f"{name}() sent an unreadable reply: {exc}") from None
+        finally:
+            self.student_seconds += time.monotonic() - started
+            self.calls += 1
+        if "error" in reply:
+            info = reply["error"] if isinstance(reply["error"], dict) else {}
+            if info.get("type") == "MissingFunction":
+                raise MissingFunction(info.get("message", f"no function {name}()"))
+            if info.get("type") == "NotPlainData":
+                raise BadReturnValue(info.get("message", f"{name}() returned no plain data"))
+            raise StudentRaised(name, info)
+        if "result" not in reply:
+            raise BadReturnValue(f"{name}() sent a reply without a result")
+        return reply["result"]
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

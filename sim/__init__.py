@@ -1,0 +1,1 @@
+"""pybullet worlds and robot models, built from parameters. DIRECT mode only, deterministic."""
