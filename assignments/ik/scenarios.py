@@ -291,15 +291,45 @@ def check_gradient_descent(ctx, problems, title):
                          metrics={"cases": len(problems), "worst gap (m)": worst})
 
 
-def limited_problems(rng, lengths, limits, count):
-    """Targets made from joint angles inside the limits: reachable without leaving them."""
-    problems = []
-    for _ in range(count):
-        q_goal = rng.uniform(limits[:, 0], limits[:, 1])
-        theta = np.cumsum(q_goal)
-        target = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
-        q0 = np.clip(np.zeros(len(lengths)), limits[:, 0], limits[:, 1])
-        problems.append((target, lengths, q0, limits, 0.0))
+def _fk(q, lengths):
+    theta = np.cumsum(q)
+    return np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+
+
+def grader_descent(target, lengths, q0, limits, adaptive, iterations=5000):
+    """The grader's own projected gradient descent on f(q) = |FK(q) - t| (exact gradient).
+    Used only to keep problems that plain descent from q0 can solve: with joint limits,
+    some start points lead into a local minimum against a limit, for any descent method."""
+    q, step = np.clip(np.asarray(q0, dtype=float), limits[:, 0], limits[:, 1]), 0.1
+    f = np.linalg.norm(_fk(q, lengths) - target)
+    for _ in range(iterations):
+        if f <= 1e-4:
+            break
+        candidate = np.clip(q - step * true_gradient(q, lengths, target), limits[:, 0], limits[:, 1])
+        f_candidate = np.linalg.norm(_fk(candidate, lengths) - target)
+        if not adaptive or f_candidate < f:
+            q, f = candidate, min(f, f_candidate) if adaptive else f_candidate
+            step = step * 1.2 if adaptive else step
+        else:
+            step *= 0.5
+    return f
+
+
+def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread=0.8):
+    """Targets made from joint angles inside the limits (a margin away from them), so they are
+    reachable without leaving them. The start is `start` (clipped into the limits) or a random
+    perturbation of the goal angles; only problems that both a fixed-step and an adaptive
+    descent of the grader's own solve are kept (many methods must pass, not one)."""
+    problems, span = [], limits[:, 1] - limits[:, 0]
+    for _ in range(50 * count):
+        if len(problems) == count:
+            break
+        q_goal = rng.uniform(limits[:, 0] + margin * span, limits[:, 1] - margin * span)
+        target = _fk(q_goal, lengths)
+        guess = q_goal + rng.uniform(-spread, spread, len(lengths)) if start is None else start
+        q0 = np.clip(np.asarray(guess, dtype=float), limits[:, 0], limits[:, 1])
+        if all(grader_descent(target, lengths, q0, limits, adaptive) < 3e-4 for adaptive in (False, True)):
+            problems.append((target, lengths, q0, limits, 0.0))
     return problems
 
 
@@ -322,9 +352,9 @@ PUBLIC_LIMITS = np.array([[-np.pi / 2, np.pi / 2], [0.0, 2.2], [0.0, 2.2]])
 @scenario(points=12)
 def gradient_descent_reaches_targets(ctx):
     """Gradient-descent IK reaches 3-link targets within 1 mm, inside the joint limits"""
-    problems = limited_problems(ctx.rng, PUBLIC_LENGTHS, PUBLIC_LIMITS, 5)
+    problems = limited_problems(ctx.rng, PUBLIC_LENGTHS, PUBLIC_LIMITS, 5, start=np.zeros(3))
     free = np.array([[-np.pi, np.pi]] * 3)
-    problems += limited_problems(ctx.rng, PUBLIC_LENGTHS, free, 2)
+    problems += limited_problems(ctx.rng, PUBLIC_LENGTHS, free, 2, start=np.zeros(3))
     return check_gradient_descent(ctx, problems, "Your gradient-descent IK, in pybullet (limits: joints 2, 3 in [0, 2.2])")
 
 

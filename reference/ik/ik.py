@@ -12,11 +12,12 @@ import numpy as np
 
 
 def wrap(angle):
-    """Wrap an angle (or array of angles) to (-pi, pi]."""
-    ### BEGIN SOLUTION
-    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2 * np.pi)
-    return wrapped
-    ### END SOLUTION
+    """Wrap an angle (or array of angles) to (-pi, pi]. Given: use it for your answers.
+
+    >>> float(wrap(3 * np.pi / 2))
+    -1.5707963267948966
+    """
+    return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2 * np.pi)
 
 
 def forward_kinematics(q, lengths):

@@ -1,0 +1,319 @@
+"""Closed-loop resolved-rate control in pybullet, the grader's side: desired paths, the 100 Hz
+loop around the student's resolved_rate, the metrics and the feedback plots.
+
+The loop (one control period = 10 ms of simulated time):
+    read the measured joint angles q and the tool position p from pybullet
+    ask the student: qdot = resolved_rate(q, lengths, p_d(t), v_d(t), gain, damping)
+    clip each joint rate to the motor's speed limit and send it to the velocity motors
+    step the physics for 10 ms
+Scores come from what pybullet's arm did (tool link position), never from the joint angles the
+student computed, so any honest implementation of the control law gets the same marks.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.scenario import BadReturnValue, StudentRaised, expect_vector, linear_credit
+from sim.draw import draw_planar_arm, planar_arm_points
+from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
+
+CONTROL_PERIOD = 0.01        # s: the controller runs at 100 Hz
+PHYSICS_SUBSTEPS = 2         # physics at 1/200 s, two steps per control period
+
+
+# --- kinematics the grader trusts (its own, never the reference module) ----------------------
+def fk(q, lengths):
+    theta = np.cumsum(q)
+    return np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+
+
+def true_jacobian(q, lengths):
+    theta = np.cumsum(q)
+    J = np.zeros((2, len(q)))
+    for k in range(len(q)):
+        J[0, k] = -np.sum(lengths[k:] * np.sin(theta[k:]))
+        J[1, k] = np.sum(lengths[k:] * np.cos(theta[k:]))
+    return J
+
+
+def control_law(q, lengths, p_desired, v_desired, gain, damping=0.0):
+    """The contract's formula, written out: qdot = J^T (J J^T + lambda^2 I)^-1 (v_d + K (p_d - p))."""
+    q, lengths = np.asarray(q, dtype=float), np.asarray(lengths, dtype=float)
+    J = true_jacobian(q, lengths)
+    v = np.asarray(v_desired, dtype=float) + gain * (np.asarray(p_desired, dtype=float) - fk(q, lengths))
+    return J.T @ np.linalg.solve(J @ J.T + damping ** 2 * np.eye(2), v)
+
+
+# --- desired paths: t -> (p_d, v_d) -----------------------------------------------------------
+class Circle:
+    """p_d(t) = c + r (cos(phi0 + w t), sin(phi0 + w t)), w = 2 pi direction / period."""
+
+    kind = "circle"
+
+    def __init__(self, center, radius, period, phase=0.0, direction=1):
+        self.center, self.radius = np.asarray(center, dtype=float), float(radius)
+        self.omega = 2 * np.pi * direction / float(period)
+        self.phase = float(phase)
+
+    def __call__(self, t):
+        angle = self.phase + self.omega * t
+        unit = np.array([np.cos(angle), np.sin(angle)])
+        return self.center + self.radius * unit, self.radius * self.omega * np.array([-unit[1], unit[0]])
+
+    @property
+    def speed(self):
+        return abs(self.radius * self.omega)
+
+    def describe(self):
+        return (f"circle r = {self.radius:.2f} m at ({self.center[0]:.2f}, {self.center[1]:.2f}), "
+                f"{self.speed:.2f} m/s")
+
+    @staticmethod
+    def through(point, radius, period, phase, direction=1):
+        """The circle that passes through `point` at t = 0, leaving it at angle `phase`."""
+        center = np.asarray(point, dtype=float) - radius * np.array([np.cos(phase), np.sin(phase)])
+        return Circle(center, radius, period, phase, direction)
+
+
+class Polyline:
+    """Waypoints visited in order at a constant speed (m/s); held at the last one afterwards.
+    The velocity jumps at every corner: the feed-forward term has to turn with it."""
+
+    kind = "polyline"
+
+    def __init__(self, waypoints, speed, name="path"):
+        self.points = np.asarray(waypoints, dtype=float)
+        self.speed, self.name = float(speed), name
+        segments = np.diff(self.points, axis=0)
+        self.lengths = np.linalg.norm(segments, axis=1)
+        self.directions = segments / self.lengths[:, None]
+        self.times = np.concatenate([[0.0], np.cumsum(self.lengths / self.speed)])
+
+    @property
+    def duration(self):
+        return float(self.times[-1])
+
+    def __call__(self, t):
+        if t >= self.times[-1]:
+            return self.points[-1].copy(), np.zeros(2)
+        k = int(np.searchsorted(self.times, t, side="right") - 1)
+        k = min(max(k, 0), len(self.lengths) - 1)
+        return (self.points[k] + self.directions[k] * self.speed * (t - self.times[k]),
+                self.directions[k] * self.speed)
+
+    def describe(self):
+        return f"{self.name}, {self.speed:.2f} m/s"
+
+
+# --- the closed loop ------------------------------------------------------------------------
+@dataclass
+class Run:
+    """One closed-loop episode and what it measured."""
+    label: str
+    lengths: np.ndarray
+    q0: np.ndarray
+    path: object
+    duration: float
+    gain: float
+    damping: float
+    settle: float = 0.0                      # s: errors before this are the approach, not scored
+    times: list = field(default_factory=list)
+    desired: list = field(default_factory=list)
+    actual: list = field(default_factory=list)
+    requested: list = field(default_factory=list)   # the student's qdot (before the motor's clip)
+    delivered: list = field(default_factory=list)   # measured joint rates after the step
+    final_q: np.ndarray = None
+    failure: str = ""                        # the student's function raised / returned junk
+
+    @property
+    def errors(self):
+        return np.linalg.norm(np.asarray(self.desired) - np.asarray(self.actual), axis=1)
+
+    @property
+    def rms_error(self):
+        times, errors = np.asarray(self.times), self.errors
+        scored = errors[times >= self.settle - 1e-9]
+        return float(np.sqrt(np.mean(scored ** 2))) if len(scored) else float("inf")
+
+    @property
+    def final_error(self):
+        return float(self.errors[-1]) if self.times else float("inf")
+
+    @property
+    def max_error(self):
+        return float(np.max(self.errors)) if self.times else float("inf")
+
+    @property
+    def peak_requested(self):
+        return float(np.max(np.abs(self.requested))) if self.requested else float("inf")
+
+    @property
+    def peak_delivered(self):
+        return float(np.max(np.abs(self.delivered))) if self.delivered else 0.0
+
+
+def run_loop(ctx, run, speed_limit=JOINT_SPEED_LIMIT):
+    """Simulate `run` in a fresh pybullet world with the student's resolved_rate in the loop.
+
+    Fills run.times/desired/actual (sampled at every control tick and once after the last
+    step), run.requested/delivered, and run.failure if the student's function raised or
+    returned a malformed value (the episode stops there). Timeouts and crashes propagate.
+    """
+    world = ctx.world.reset(time_step=CONTROL_PERIOD / PHYSICS_SUBSTEPS)
+    arm = PlanarArm(world, run.lengths)
+    arm.set_joint_angles(run.q0)
+    arm.command_velocities(np.zeros(arm.n), speed_limit)
+    lengths = run.lengths.tolist()
+    kwargs = {"damping": run.damping} if run.damping else {}   # damping=0: the default is used
+    ticks = int(round(run.duration / CONTROL_PERIOD))
+    for k in range(ticks + 1):
+        t = k * CONTROL_PERIOD
+        q, p = arm.joint_angles(), arm.end_effector()
+        p_d, v_d = run.path(t)
+        run.times.append(t)
+        run.desired.append(p_d)
+        run.actual.append(p)
+        if k == ticks:
+            break
+        try:
+            qdot = expect_vector(ctx.student.resolved_rate(q.tolist(), lengths, p_d.tolist(), v_d.tolist(),
+                                                           run.gain, **kwargs), arm.n, "resolved_rate")
+        except (StudentRaised, BadReturnValue) as exc:
+            run.failure = f"at t = {t:.2f} s: {exc.reason}"
+            break
+        arm.command_velocities(qdot, speed_limit)
+        world.step(PHYSICS_SUBSTEPS)
+        run.requested.append(qdot)
+        run.delivered.append(arm.joint_velocities())
+    run.final_q = arm.joint_angles()
+    return run
+
+
+# --- scoring -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Thresholds:
+    """Full credit at or below *_full, none at or above *_zero (linear in between)."""
+    rms_full: float
+    rms_zero: float
+    final_full: float
+    final_zero: float
+
+
+def tracking_credit(run, limits):
+    """(fraction, why-not) for one run: half for the RMS error, half for the final error."""
+    if run.failure:
+        return 0.0, f"{run.label}: resolved_rate failed {run.failure}"
+    rms, final = run.rms_error, run.final_error
+    credit = 0.5 * linear_credit(rms, limits.rms_full, limits.rms_zero) + \
+        0.5 * linear_credit(final, limits.final_full, limits.final_zero)
+    problems = []
+    if rms > limits.rms_full:
+        problems.append(f"RMS error {mm(rms)}{' after the first %.1f s' % run.settle if run.settle else ''} "
+                        f"(full marks at <= {mm(limits.rms_full)})")
+    if final > limits.final_full:
+        problems.append(f"final error {mm(final)} (full marks at <= {mm(limits.final_full)})")
+    return credit, f"{run.label}: " + ", ".join(problems) if problems else ""
+
+
+def mm(metres):
+    return f"{metres * 1000:.1f} mm" if np.isfinite(metres) else str(metres)
+
+
+def run_metrics(run, prefix=""):
+    return {f"{prefix}RMS error (m)": run.rms_error, f"{prefix}final error (m)": run.final_error,
+            f"{prefix}max error (m)": run.max_error,
+            f"{prefix}peak requested joint speed (rad/s)": run.peak_requested,
+            f"{prefix}peak delivered joint speed (rad/s)": run.peak_delivered}
+
+
+def feasible(lengths, q0, path, duration, gain, damping=0.0, speed_limit=JOINT_SPEED_LIMIT,
+             min_singular=0.08):
+    """Does the contract's own law (kinematics only, no pybullet) follow this path with every joint
+    below 70% of the speed limit and J's smallest singular value above min_singular (m)?
+    Used to keep random hidden paths away from singularities and saturation."""
+    q = np.asarray(q0, dtype=float).copy()
+    lengths = np.asarray(lengths, dtype=float)
+    for k in range(int(round(duration / CONTROL_PERIOD))):
+        p_d, v_d = path(k * CONTROL_PERIOD)
+        if np.linalg.svd(true_jacobian(q, lengths), compute_uv=False)[-1] < min_singular:
+            return False
+        qdot = control_law(q, lengths, p_d, v_d, gain, damping)
+        if np.max(np.abs(qdot)) > 0.7 * speed_limit:
+            return False
+        q = q + CONTROL_PERIOD * qdot
+    return True
+
+
+# --- plots -------------------------------------------------------------------------------
+def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=None):
+    """Per run, one column: top, desired vs actual end-effector path with the arm at the start
+    (light) and the end; beneath, the tracking error over time (and joint speeds if asked)."""
+    rows = 3 if speed_panel else 2
+    figure, _ = new_figure(5.0 * len(runs), 4.4 + 2.0 * (rows - 1))
+    figure.clear()
+    grid = figure.add_gridspec(rows, len(runs), height_ratios=[3.2] + [1.5] * (rows - 1))
+    for column, run in enumerate(runs):
+        ok = getattr(run, "ok", True)
+        color = PASS_COLOR if ok else FAIL_COLOR
+        top = figure.add_subplot(grid[0, column])
+        top.grid(True, alpha=0.3)
+        desired, actual = np.asarray(run.desired), np.asarray(run.actual)
+        draw_planar_arm(top, planar_arm_points(run.q0, run.lengths), color=REFERENCE_COLOR, alpha=0.7,
+                        linewidth=2, label="arm at the start")
+        if run.final_q is not None:
+            draw_planar_arm(top, planar_arm_points(run.final_q, run.lengths), color="#1565c0", alpha=0.9,
+                            linewidth=2, label="arm at the end")
+        top.plot(desired[:, 0], desired[:, 1], "--", color="black", linewidth=1.4, label="desired p_d(t)")
+        top.plot(actual[:, 0], actual[:, 1], "-", color=color, linewidth=2, label="actual (pybullet)")
+        top.plot(*actual[0], "o", color=color, markersize=5)
+        if run.failure:
+            top.plot(*actual[-1], "X", color=FAIL_COLOR, markersize=11, label="your code failed here")
+        reach = float(np.sum(run.lengths))
+        circle = np.linspace(0, 2 * np.pi, 200)
+        top.plot(reach * np.cos(circle), reach * np.sin(circle), ":", color="grey", linewidth=1, label="reach")
+        span = np.vstack([desired, planar_arm_points(run.q0, run.lengths), [[0, 0]]])
+        spread = np.ptp(span, axis=0).max() / 2 + 0.08
+        middle = (span.max(axis=0) + span.min(axis=0)) / 2
+        top.set_xlim(middle[0] - spread, middle[0] + spread)
+        top.set_ylim(middle[1] - spread, middle[1] + spread)
+        top.set_aspect("equal", adjustable="box")
+        top.set_title(f"{run.label}\n{run.path.describe()}, K = {run.gain:g}"
+                      + (f", lambda = {run.damping:g}" if run.damping else ""), fontsize=10)
+        top.set_xlabel("x (m)")
+        top.set_ylabel("y (m)")
+        top.legend(loc="best", fontsize=7)
+
+        bottom = figure.add_subplot(grid[1, column])
+        bottom.grid(True, alpha=0.3)
+        errors_mm = np.maximum(run.errors * 1000, 1e-3)
+        bottom.semilogy(run.times, errors_mm, color=color, label="|p_d - p|")
+        if limits is not None:
+            bottom.axhline(limits.rms_full * 1000, color="black", linestyle="--", linewidth=1,
+                           label=f"RMS for full marks ({limits.rms_full * 1000:g} mm)")
+        if run.settle:
+            bottom.axvspan(0, run.settle, color="grey", alpha=0.15, label="approach (not in RMS)")
+        bottom.set_xlabel("t (s)")
+        bottom.set_ylabel("tracking error (mm)")
+        bottom.set_xlim(0, run.duration)
+        bottom.legend(loc="upper right", fontsize=7)
+
+        if speed_panel:
+            speeds = figure.add_subplot(grid[2, column])
+            speeds.grid(True, alpha=0.3)
+            if run.requested:
+                steps = np.asarray(run.times[:len(run.requested)])
+                speeds.semilogy(steps, np.maximum(np.max(np.abs(run.requested), axis=1), 1e-3), color=color,
+                                label="requested max |qdot_i| (yours)")
+                speeds.semilogy(steps, np.maximum(np.max(np.abs(run.delivered), axis=1), 1e-3), color="#1565c0",
+                                linewidth=1, alpha=0.8, label="delivered (after the motor's limit)")
+            speeds.axhline(JOINT_SPEED_LIMIT, color="grey", linestyle=":", label="motor speed limit")
+            if speed_bound is not None:
+                speeds.axhline(speed_bound, color="black", linestyle="--", linewidth=1,
+                               label=f"bound for full marks ({speed_bound:g} rad/s)")
+            speeds.set_xlabel("t (s)")
+            speeds.set_ylabel("joint speed (rad/s)")
+            speeds.set_xlim(0, run.duration)
+            speeds.legend(loc="upper right", fontsize=7)
+    figure.suptitle(title)
+    return figure
