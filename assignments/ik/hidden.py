@@ -34,7 +34,7 @@ def hidden_gradient_descent(ctx):
     lengths = ctx.rng.uniform(0.25, 0.5, 3)   # the public arm's scale: the default step suits it
     low = -ctx.rng.uniform(0.0, 1.0, 3)
     limits = np.stack([low, low + ctx.rng.uniform(1.5, 2.5, 3)], axis=1)
-    return check_gradient_descent(ctx, limited_problems(ctx.rng, lengths, limits, 6),
+    return check_gradient_descent(ctx, limited_problems(ctx.rng, lengths, limits, 6, must_leave_unclipped=2),
                                   "Hidden arm and joint limits")
 
 

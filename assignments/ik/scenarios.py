@@ -53,7 +53,7 @@ def pybullet_pose(ctx, lengths, q):
 
 
 def _arm_axes(figure_title, count=1):
-    figure, axes = new_figure(5.2 * count, 4.6)
+    figure, axes = new_figure(4.2 * count, 4.2)
     if count > 1:
         figure.clear()
         axes = [figure.add_subplot(1, count, i + 1) for i in range(count)]
@@ -63,13 +63,27 @@ def _arm_axes(figure_title, count=1):
     return figure, axes
 
 
+def _outcome_legend(axes, extra=()):
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color=PASS_COLOR, linewidth=2, label="your answer: right"),
+               Line2D([], [], color=FAIL_COLOR, linewidth=2, label="your answer: wrong"),
+               Line2D([], [], marker="*", color="black", linestyle="", markersize=9, label="target")]
+    handles += [Line2D([], [], label=label, **style) for label, style in extra]
+    axes.legend(handles=handles, loc="lower left", fontsize=8)
+
+
 # --- forward kinematics -----------------------------------------------------------------
 def check_forward_kinematics(ctx, cases):
     """cases: (q, lengths). The student's (x, y) must match pybullet's tool link."""
     tally, worst = Tally(), 0.0
-    figure, axes = _arm_axes("Your forward kinematics (x) vs pybullet's tool link (o)",
-                             count=min(4, len(cases)))
+    shown = {}  # one panel per number of links: the first case of each
+    for index, (q, _) in enumerate(cases):
+        if len(shown) < 4 and len(q) not in shown:
+            shown[len(q)] = index
+    figure, axes = _arm_axes("Your forward kinematics (x) vs pybullet's arm and tool link (o)",
+                             count=len(shown))
     axes = np.atleast_1d(axes)
+    panel_of = {index: panel for panel, index in enumerate(shown.values())}
     for index, (q, lengths) in enumerate(cases):
         kind = ("list", "tuple", "array")[index % 3]
         with tally.case(f"q={np.round(q, 3).tolist()}, lengths={np.round(lengths, 3).tolist()}") as case:
@@ -80,11 +94,13 @@ def check_forward_kinematics(ctx, cases):
             worst = max(worst, error)
             case.check(error < FK_TOLERANCE, f"({answer[0]:.4f}, {answer[1]:.4f}) but pybullet reads "
                                              f"({actual[0]:.4f}, {actual[1]:.4f}), {error:.3g} m apart")
-            if index < len(axes):
-                ax = axes[index]
-                draw_planar_arm(ax, points)
-                ax.plot(*answer, "x", color=PASS_COLOR if case.ok else FAIL_COLOR, markersize=12, mew=3)
+            if index in panel_of:
+                ax = axes[panel_of[index]]
+                draw_planar_arm(ax, points, label="pybullet")
+                ax.plot(*answer, "x", color=PASS_COLOR if case.ok else FAIL_COLOR, markersize=12, mew=3,
+                        label="your FK")
                 ax.set_title(f"{len(q)} link{'s' if len(q) > 1 else ''}")
+                ax.legend(loc="best", fontsize=8)
     return tally.verdict(f"poses match pybullet within {FK_TOLERANCE:g} m",
                          metrics={"cases": len(cases), "worst error (m)": worst}, figures=[figure])
 
@@ -124,7 +140,7 @@ def check_analytic_ik(ctx, problems):
             case.check(error < ANALYTIC_TOLERANCE, f"the arm reaches ({reached[0]:.4f}, {reached[1]:.4f}), "
                                                    f"{error:.3g} m from the target")
             elbow = points[1]
-            side = np.cross(target, elbow)  # > 0: elbow counter-clockwise of the base-target line
+            side = target[0] * elbow[1] - target[1] * elbow[0]  # > 0: elbow counter-clockwise of the base-target line
             case.check(side >= -1e-9 if elbow_up else side <= 1e-9,
                        f"wrong elbow: q2 = {q[1]:.3f} for elbow_up={elbow_up}")
             case.check(np.all(q > -np.pi - ANGLE_SLACK) and np.all(q <= np.pi + ANGLE_SLACK),
@@ -132,8 +148,9 @@ def check_analytic_ik(ctx, problems):
             ax = axes[0 if elbow_up else 1]
             draw_planar_arm(ax, points, color=PASS_COLOR if case.ok else FAIL_COLOR, alpha=0.6, linewidth=2)
             ax.plot(*target, "*", color="black", markersize=9)
-    axes[0].set_title("elbow_up=True")
-    axes[1].set_title("elbow_up=False")
+    for ax, title in zip(axes, ("elbow_up=True", "elbow_up=False")):
+        ax.set_title(title)
+        _outcome_legend(ax)
     return tally.verdict(f"targets reached within {ANALYTIC_TOLERANCE:g} m with the right elbow",
                          metrics={"cases": len(problems), "worst error (m)": worst}, figures=[figure])
 
@@ -193,15 +210,23 @@ def analytic_ik_rejects_unreachable(ctx):
 def distance_matches_pybullet(ctx):
     """distance_to_goal is the distance from pybullet's end effector to the target"""
     tally = Tally()
+    figure, axes = new_figure(5.5, 5)
     for n in (1, 2, 3, 3, 4):
         q, lengths = ctx.rng.uniform(-np.pi, np.pi, n), ctx.rng.uniform(0.2, 1.0, n)
         target = ctx.rng.uniform(-1.5, 1.5, 2)
         with tally.case(f"{n} links") as case:
-            actual = float(np.linalg.norm(pybullet_pose(ctx, lengths, q)[0] - target))
+            tool, points = pybullet_pose(ctx, lengths, q)
+            actual = float(np.linalg.norm(tool - target))
             answer = expect_scalar(ctx.student.distance_to_goal(q.tolist(), lengths.tolist(), target.tolist()),
                                    "distance_to_goal")
             case.check(abs(answer - actual) < FK_TOLERANCE, f"{answer:.6f} m, expected {actual:.6f} m")
-    return tally.verdict("distances right")
+            color = PASS_COLOR if case.ok else FAIL_COLOR
+            draw_planar_arm(axes, points, color=color, alpha=0.7, linewidth=2)
+            axes.plot(*zip(tool, target), ":", color=color)
+            axes.plot(*target, "*", color="black", markersize=9)
+            axes.annotate(f"{answer:.3f} m", (tool + target) / 2, color=color, fontsize=8)
+    axes.set_title("Your distance_to_goal along each dotted line")
+    return tally.verdict("distances right", figures=[figure])
 
 
 def check_gradient(ctx, cases, large_delta=0.05):
@@ -286,51 +311,71 @@ def check_gradient_descent(ctx, problems, title):
     t = np.linspace(0, 2 * np.pi, 200)
     axes.plot(reach * np.cos(t), reach * np.sin(t), ":", color="grey", label="reach")
     axes.set_title(title)
-    axes.legend(loc="lower left")
+    _outcome_legend(axes, extra=[("reach", dict(linestyle=":", color="grey"))])
     return tally.verdict("answers verified in pybullet", figures=[figure],
                          metrics={"cases": len(problems), "worst gap (m)": worst})
 
 
-def _fk(q, lengths):
-    theta = np.cumsum(q)
-    return np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+def _batch_fk(q, lengths):
+    theta = np.cumsum(q, axis=1)
+    return np.stack([(lengths * np.cos(theta)).sum(axis=1), (lengths * np.sin(theta)).sum(axis=1)], axis=1)
 
 
-def grader_descent(target, lengths, q0, limits, adaptive, iterations=5000):
-    """The grader's own projected gradient descent on f(q) = |FK(q) - t| (exact gradient).
-    Used only to keep problems that plain descent from q0 can solve: with joint limits,
-    some start points lead into a local minimum against a limit, for any descent method."""
-    q, step = np.clip(np.asarray(q0, dtype=float), limits[:, 0], limits[:, 1]), 0.1
-    f = np.linalg.norm(_fk(q, lengths) - target)
+def _batch_gradient(q, lengths, targets):
+    """Exact gradients of |FK(q) - t| for m problems at once: J^T (p - t) / |p - t|."""
+    theta = np.cumsum(q, axis=1)
+    dx = -np.cumsum((lengths * np.sin(theta))[:, ::-1], axis=1)[:, ::-1]   # dx/dq_k
+    dy = np.cumsum((lengths * np.cos(theta))[:, ::-1], axis=1)[:, ::-1]    # dy/dq_k
+    error = _batch_fk(q, lengths) - targets
+    norm = np.maximum(np.linalg.norm(error, axis=1, keepdims=True), 1e-12)
+    return (dx * error[:, :1] + dy * error[:, 1:]) / norm
+
+
+def grader_descent(targets, lengths, q0, limits, adaptive, iterations=5000, clip=True):
+    """The grader's own projected gradient descent on f(q) = |FK(q) - t|, for m problems at
+    once (rows of targets and q0). Returns (final distances (m,), final q (m, n)).
+
+    Used only to keep problems that plain descent from q0 can solve: with joint limits, some
+    starts lead into a local minimum against a limit, for any descent method."""
+    low, high = (limits[:, 0], limits[:, 1]) if clip else (-np.inf, np.inf)
+    q = np.clip(np.asarray(q0, dtype=float), low, high)
+    step = np.full((len(q), 1), 0.1)
+    f = np.linalg.norm(_batch_fk(q, lengths) - targets, axis=1)
     for _ in range(iterations):
-        if f <= 1e-4:
+        active = f > 1e-4
+        if not active.any():
             break
-        candidate = np.clip(q - step * true_gradient(q, lengths, target), limits[:, 0], limits[:, 1])
-        f_candidate = np.linalg.norm(_fk(candidate, lengths) - target)
-        if not adaptive or f_candidate < f:
-            q, f = candidate, min(f, f_candidate) if adaptive else f_candidate
-            step = step * 1.2 if adaptive else step
-        else:
-            step *= 0.5
-    return f
+        candidate = np.clip(q - step * _batch_gradient(q, lengths, targets), low, high)
+        f_candidate = np.linalg.norm(_batch_fk(candidate, lengths) - targets, axis=1)
+        accept = active & ((f_candidate < f) if adaptive else True)
+        q = np.where(accept[:, None], candidate, q)
+        f = np.where(accept, f_candidate, f)
+        if adaptive:
+            step = np.where(accept[:, None], step * 1.2, np.where(active[:, None], step * 0.5, step))
+    return f, q
 
 
-def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread=0.8):
+def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread=0.8,
+                     must_leave_unclipped=0, candidates=40):
     """Targets made from joint angles inside the limits (a margin away from them), so they are
-    reachable without leaving them. The start is `start` (clipped into the limits) or a random
-    perturbation of the goal angles; only problems that both a fixed-step and an adaptive
-    descent of the grader's own solve are kept (many methods must pass, not one)."""
-    problems, span = [], limits[:, 1] - limits[:, 0]
-    for _ in range(50 * count):
-        if len(problems) == count:
-            break
-        q_goal = rng.uniform(limits[:, 0] + margin * span, limits[:, 1] - margin * span)
-        target = _fk(q_goal, lengths)
-        guess = q_goal + rng.uniform(-spread, spread, len(lengths)) if start is None else start
-        q0 = np.clip(np.asarray(guess, dtype=float), limits[:, 0], limits[:, 1])
-        if all(grader_descent(target, lengths, q0, limits, adaptive) < 3e-4 for adaptive in (False, True)):
-            problems.append((target, lengths, q0, limits, 0.0))
-    return problems
+    reachable without leaving them; the first `must_leave_unclipped` are ones where descent
+    without clipping would end outside them (those catch a missing clip). The start is `start`
+    (clipped into the limits) or a random perturbation of the goal angles. Only problems that
+    both a fixed-step and an adaptive descent of the grader's own solve are kept: many
+    methods must pass, not one."""
+    span = limits[:, 1] - limits[:, 0]
+    q_goal = rng.uniform(limits[:, 0] + margin * span, limits[:, 1] - margin * span, (candidates, len(lengths)))
+    targets = _batch_fk(q_goal, lengths)
+    guess = q_goal + rng.uniform(-spread, spread, q_goal.shape) if start is None else np.tile(start, (candidates, 1))
+    q0 = np.clip(guess, limits[:, 0], limits[:, 1])
+    solvable = (grader_descent(targets, lengths, q0, limits, False)[0] < 3e-4) & \
+               (grader_descent(targets, lengths, q0, limits, True)[0] < 3e-4)
+    _, free_q = grader_descent(targets, lengths, q0, limits, False, iterations=2000, clip=False)
+    free_q = wrap_angle(free_q)
+    leaves = np.any((free_q < limits[:, 0] - 1e-6) | (free_q > limits[:, 1] + 1e-6), axis=1)
+    leaving = [i for i in np.flatnonzero(solvable & leaves)][:must_leave_unclipped]
+    others = [i for i in np.flatnonzero(solvable) if i not in leaving][:count - len(leaving)]
+    return [(targets[i], lengths, q0[i], limits, 0.0) for i in leaving + others]
 
 
 def unreachable_problems(rng, lengths, count):
@@ -352,7 +397,8 @@ PUBLIC_LIMITS = np.array([[-np.pi / 2, np.pi / 2], [0.0, 2.2], [0.0, 2.2]])
 @scenario(points=12)
 def gradient_descent_reaches_targets(ctx):
     """Gradient-descent IK reaches 3-link targets within 1 mm, inside the joint limits"""
-    problems = limited_problems(ctx.rng, PUBLIC_LENGTHS, PUBLIC_LIMITS, 5, start=np.zeros(3))
+    problems = limited_problems(ctx.rng, PUBLIC_LENGTHS, PUBLIC_LIMITS, 5, start=np.zeros(3),
+                                must_leave_unclipped=3)
     free = np.array([[-np.pi, np.pi]] * 3)
     problems += limited_problems(ctx.rng, PUBLIC_LENGTHS, free, 2, start=np.zeros(3))
     return check_gradient_descent(ctx, problems, "Your gradient-descent IK, in pybullet (limits: joints 2, 3 in [0, 2.2])")

@@ -1,0 +1,213 @@
+"""The CLI end to end, as students and TAs run it: real subprocesses, real files.
+
+Most tests use a tiny lab written into a temporary assignments folder (the engine finds any
+folder with a lab.toml), so they exercise discovery too; one runs the real ik lab.
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+TINY_LAB = {
+    "lab.toml": 'title = "Adding numbers"\nmodule = "adder"\nfunctions = ["add", "halve"]\n'
+                "[limits]\ncall_seconds = 2\nscenario_seconds = 5\n",
+    "scenarios.py": '''
+from autograder.scenario import Tally, expect_scalar, scenario
+
+
+@scenario(points=6)
+def adds(ctx):
+    """add(a, b) returns a + b"""
+    tally = Tally()
+    for a, b in [(1, 2), (-1.5, 4), (ctx.rng.uniform(), 3)]:
+        with tally.case(f"add({a}, {b})") as case:
+            got = expect_scalar(ctx.student.add(a, b), "add")
+            case.check(abs(got - (a + b)) < 1e-9, f"{got}, expected {a + b}")
+    return tally.verdict("sums right")
+
+
+@scenario(points=4)
+def halves(ctx):
+    """halve(x) returns x / 2"""
+    got = expect_scalar(ctx.student.halve(3.0), "halve")
+    from autograder.scenario import Verdict
+    return Verdict(float(abs(got - 1.5) < 1e-9), f"halve(3) = {got}, expected 1.5")
+''',
+    "hidden.py": '''
+from autograder.scenario import Verdict, expect_scalar, scenario
+
+
+@scenario(points=5)
+def hidden_adds(ctx):
+    """add on hidden numbers"""
+    a, b = ctx.rng.uniform(-9, 9, 2)
+    got = expect_scalar(ctx.student.add(float(a), float(b)), "add")
+    return Verdict(float(abs(got - a - b) < 1e-9), f"add({a:.3f}, {b:.3f}) = {got:.3f}", {"a": a, "b": b})
+''',
+}
+GOOD = "def add(a, b):\n    return a + b\n\ndef halve(x):\n    return x / 2\n"
+
+
+@pytest.fixture
+def tiny_lab(tmp_path, monkeypatch):
+    root = tmp_path / "assignments"
+    for name, text in TINY_LAB.items():
+        (root / "adder" / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / "adder" / name).write_text(text)
+    monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(root))
+    return root
+
+
+def robograde(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "autograder.cli", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd or ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=600)
+
+
+def class_folder(tmp_path, submissions):
+    folder = tmp_path / "class"
+    for name, files in submissions.items():
+        if name.endswith(".zip"):
+            folder.mkdir(exist_ok=True)
+            with zipfile.ZipFile(folder / name, "w") as archive:
+                for filename, text in files.items():
+                    archive.writestr(filename, text)
+            continue
+        for filename, text in files.items():
+            (folder / name / filename).parent.mkdir(parents=True, exist_ok=True)
+            (folder / name / filename).write_text(text)
+    return folder
+
+
+def test_labs_lists_points_and_scenario_counts(tiny_lab):
+    run = robograde("labs")
+    assert run.returncode == 0, run.stderr
+    row = [line for line in run.stdout.splitlines() if line.startswith("adder")][0].split()
+    assert row[-3:] == ["15", "2", "1"]
+
+
+def test_unknown_lab_is_one_line_listing_the_labs(tiny_lab):
+    run = robograde("check", "nolab")
+    assert run.returncode == 2
+    assert run.stderr.strip() == "robograde: unknown lab 'nolab' (labs: adder)"
+
+
+def test_check_runs_public_scenarios_and_writes_a_report(tiny_lab, tmp_path):
+    student = tmp_path / "me"
+    student.mkdir()
+    (student / "adder.py").write_text("def add(a, b):\n    return a + b if a > 0 else a - b\n")
+    run = robograde("check", "adder", cwd=student)
+    assert run.returncode == 0, run.stderr
+    assert "hidden_adds" not in run.stdout           # students run public scenarios only
+    assert "2/3 sums right" in run.stdout and "total: 4/10" in run.stdout
+    assert "defines no function halve()" in run.stdout
+    report = (student / "feedback" / "adder" / "report.html").read_text()
+    assert "defines no function halve" in report and "expected 2.5" in report
+
+
+def test_grade_a_class_with_zips_broken_and_missing_files(tiny_lab, tmp_path):
+    folder = class_folder(tmp_path, {
+        "alice": {"adder.py": GOOD},
+        "bob.zip": {"bob/adder.py": GOOD.replace("x / 2", "x * 2")},
+        "carol": {"adder.py": "def add(a, b)\n    return a + b\n"},
+        "dave": {"notes.txt": "I forgot"},
+        "erin": {"Adder.py": GOOD},
+    })
+    out = tmp_path / "out"
+    run = robograde("grade", "adder", folder, "--out", out, "--jobs", "2")
+    assert run.returncode == 0, run.stderr
+    rows = {r["name"]: r for r in csv.DictReader((out / "grades.csv").open())}
+    assert set(rows) == {"alice", "bob", "carol", "dave", "erin"}
+    assert list(rows["alice"]) == ["name", "total", "max", "adds", "halves", "hidden_adds", "status"]
+    assert (rows["alice"]["total"], rows["alice"]["max"]) == ("15", "15")
+    assert rows["bob"]["halves"] == "0" and rows["bob"]["adds"] == "6"   # partial credit from a zip
+    assert rows["carol"]["total"] == "0"
+    carol = json.loads((out / "carol" / "results.json").read_text())
+    assert "syntax error in adder.py, line 1" in carol["tests"][0]["output"]
+    dave = json.loads((out / "dave" / "grading.json").read_text())
+    assert "no adder.py in the submission" in dave["scenarios"][0]["reason"]
+    erin = json.loads((out / "erin" / "grading.json").read_text())
+    assert "rename it to adder.py" in erin["scenarios"][0]["reason"]
+    results = json.loads((out / "alice" / "results.json").read_text())
+    assert {"score", "execution_time", "tests"} <= set(results)
+    hidden = [t for t in results["tests"] if t["name"] == "add on hidden numbers"][0]
+    assert hidden["visibility"] == "after_published" and hidden["status"] == "passed"
+    assert {"name", "score", "max_score", "status", "output", "visibility"} <= set(results["tests"][0])
+
+
+def test_rerun_resumes_and_force_regrades_identically(tiny_lab, tmp_path):
+    folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD}, "bob": {"adder.py": GOOD}})
+    out = tmp_path / "out"
+    assert robograde("grade", "adder", folder, "--out", out, "--jobs", "1").returncode == 0
+    first = json.loads((out / "alice" / "grading.json").read_text())
+    (folder / "bob" / "adder.py").write_text(GOOD.replace("a + b", "a * b"))
+    again = robograde("grade", "adder", folder, "--out", out, "--jobs", "1")
+    assert "alice: unchanged, kept" in again.stderr and "bob: unchanged" not in again.stderr
+    assert json.loads((out / "alice" / "grading.json").read_text()) == first
+    forced = robograde("grade", "adder", folder, "--out", out, "--jobs", "1", "--force")
+    assert "unchanged" not in forced.stderr
+    regraded = json.loads((out / "alice" / "grading.json").read_text())
+    assert [t["score"] for t in regraded["scenarios"]] == [t["score"] for t in first["scenarios"]]
+
+
+def test_hidden_seeds_differ_between_students_and_repeat_for_one(tiny_lab, tmp_path):
+    folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD}, "bob": {"adder.py": GOOD}})
+    out = tmp_path / "out"
+    assert robograde("grade", "adder", folder, "--out", out).returncode == 0
+    seed = lambda name: [s["seed"] for s in json.loads((out / name / "grading.json").read_text())["scenarios"]
+                         if s["hidden"]][0]
+    alice = seed("alice")
+    assert alice != seed("bob")
+    assert robograde("grade", "adder", folder, "--out", out, "--force").returncode == 0
+    assert seed("alice") == alice
+
+
+@pytest.mark.parametrize("problem, message", [
+    ("missing", "no such folder of submissions"),
+    ("empty", "no submissions"),
+    ("unwritable", "cannot write to"),
+])
+def test_bad_batch_input_is_one_line_and_grades_nothing(tiny_lab, tmp_path, problem, message):
+    folder = tmp_path / "class"
+    if problem != "missing":
+        folder.mkdir()
+    if problem == "unwritable":
+        (folder / "alice").mkdir()
+        (folder / "alice" / "adder.py").write_text(GOOD)
+        blocker = tmp_path / "file"
+        blocker.write_text("not a folder")
+        out = blocker / "out"
+    else:
+        out = tmp_path / "out"
+    run = robograde("grade", "adder", folder, "--out", out)
+    assert run.returncode == 2
+    assert run.stderr.count("\n") == 1 and message in run.stderr
+
+
+def test_missing_secret_stops_a_hidden_grading(tiny_lab, tmp_path, monkeypatch):
+    monkeypatch.delenv("ROBOGRADE_SECRET")
+    monkeypatch.setattr("autograder.seeds.SECRET_FILE", tmp_path / "none")
+    from autograder.seeds import MissingSecret, course_secret
+    with pytest.raises(MissingSecret):
+        course_secret()
+
+
+def test_ik_end_to_end_report_shows_plots_and_the_failing_scenario(tmp_path):
+    folder = tmp_path / "class"
+    (folder / "kim").mkdir(parents=True)
+    (folder / "kim" / "ik.py").write_text((ROOT / "examples/ik/partly_wrong/ik.py").read_text())
+    out = tmp_path / "out"
+    run = robograde("grade", "ik", folder, "--out", out)
+    assert run.returncode == 0, run.stderr
+    grading = json.loads((out / "kim" / "grading.json").read_text())
+    lost = {e["name"] for e in grading["scenarios"] if e["score"] < e["points"]}
+    assert "analytic_ik_reaches_targets" in lost
+    report = (out / "kim" / "report.html").read_text()
+    assert report.count("data:image/png;base64,") >= len(grading["scenarios"])
+    assert "first failure" in report

@@ -1,0 +1,121 @@
+"""The worker: a real subprocess, real pipes, real limits."""
+import numpy as np
+import pytest
+
+from autograder.worker import protocol
+from autograder.worker.errors import (BadReturnValue, ImportFailed, MissingFunction, StudentCrashed,
+                                      StudentRaised, StudentTimeout)
+from autograder.worker.sandbox import Limits, StudentProcess
+
+FAST = Limits(call_seconds=1.0, scenario_seconds=3.0, import_seconds=5.0, output_bytes=1000)
+
+
+def start(write_submission, text, limits=FAST):
+    return StudentProcess("lab", write_submission({"lab.py": text}), limits)
+
+
+def test_round_trip_of_plain_data_and_arrays(write_submission):
+    with start(write_submission, "import numpy as np\ndef echo(*a, **k):\n    return [a, k, np.arange(3.0)]") as p:
+        args, kwargs, array = p.call("echo", np.array([[1.0, 2.0]]), (1, "x"), key=float("nan"))
+    assert isinstance(array, np.ndarray) and array.tolist() == [0.0, 1.0, 2.0]
+    assert args[0].tolist() == [[1.0, 2.0]] and args[1] == [1, "x"]
+    assert np.isnan(kwargs["key"])
+
+
+def test_exception_carries_type_mro_and_student_frames_only(write_submission):
+    text = "class Mine(ValueError):\n    pass\ndef f():\n    g()\ndef g():\n    raise Mine('bad input')\n"
+    with start(write_submission, text) as p:
+        with pytest.raises(StudentRaised) as info:
+            p.call("f")
+    error = info.value
+    assert error.exc_type == "Mine" and error.is_a("ValueError")
+    assert "lab.py, line 6" in error.reason and "bad input" in error.reason
+    assert 'File "lab.py", line 4, in f' in error.details
+    assert "child.py" not in error.details and "protocol" not in error.details
+
+
+def test_timeout_kills_the_worker(write_submission):
+    with start(write_submission, "def spin():\n    while True:\n        pass\n") as p:
+        with pytest.raises(StudentTimeout, match="did not return within 1 s"):
+            p.call("spin")
+        assert p._process.poll() is not None
+
+
+def test_scenario_budget_is_shared_by_all_calls(write_submission):
+    limits = Limits(call_seconds=1.0, scenario_seconds=1.5)
+    with start(write_submission, "import time\ndef nap():\n    time.sleep(0.6)\n", limits) as p:
+        p.call("nap")
+        p.call("nap")
+        with pytest.raises(StudentTimeout):
+            p.call("nap")
+
+
+def test_crash_is_reported_with_the_signal(write_submission):
+    with start(write_submission, "import os, signal\ndef die():\n    os.kill(os.getpid(), signal.SIGSEGV)\n") as p:
+        with pytest.raises(StudentCrashed, match="SIGSEGV"):
+            p.call("die")
+
+
+def test_exit_inside_a_call_is_an_answer_not_a_crash(write_submission):
+    with start(write_submission, "import sys\ndef leave():\n    sys.exit(3)\ndef ok():\n    return 1\n") as p:
+        with pytest.raises(StudentRaised, match="SystemExit"):
+            p.call("leave")
+        assert p.call("ok") == 1
+
+
+def test_huge_output_is_bounded_and_does_not_block(write_submission):
+    text = "def shout():\n    for _ in range(20000):\n        print('x' * 100)\n    return 7\n"
+    with start(write_submission, text) as p:
+        assert p.call("shout") == 7
+        output = p.output()
+    assert len(output) < 1200 and "more bytes of output not shown" in output
+
+
+def test_missing_function_and_non_plain_return(write_submission):
+    with start(write_submission, "def f():\n    return object()\n") as p:
+        with pytest.raises(MissingFunction, match="no function g"):
+            p.call("g")
+        with pytest.raises(BadReturnValue, match="not plain data"):
+            p.call("f")
+
+
+def test_syntax_error_names_file_and_line(write_submission):
+    with start(write_submission, "def f(:\n    pass\n") as p:
+        with pytest.raises(ImportFailed, match=r"syntax error in lab.py, line 1"):
+            p.call("f")
+
+
+def test_sleep_at_import_times_out(write_submission):
+    limits = Limits(import_seconds=1.0)
+    with start(write_submission, "import time\ntime.sleep(30)\n", limits) as p:
+        with pytest.raises(StudentTimeout, match="importing lab.py took longer"):
+            p.wait_ready()
+
+
+def test_memory_limit_stops_a_memory_hog(write_submission):
+    limits = Limits(memory_mb=600)
+    with start(write_submission, "def hog():\n    return len(bytearray(2 * 1024 ** 3))\n", limits) as p:
+        with pytest.raises(StudentRaised, match="MemoryError"):
+            p.call("hog")
+
+
+def test_student_process_group_is_killed_on_close(write_submission):
+    text = "import subprocess\ndef spawn():\n    return subprocess.Popen(['sleep', '60']).pid\n"
+    p = start(write_submission, text)
+    child = p.call("spawn")
+    p.close()
+    import os, time
+    for _ in range(50):
+        try:
+            os.kill(child, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        pytest.fail("the student's child process outlived the worker")
+
+
+def test_frames_are_length_checked():
+    with pytest.raises(protocol.NotPlainData):
+        protocol.to_plain({"f": lambda: 0})
+    assert protocol.from_plain(protocol.to_plain({"a": np.float32(1.5)})) == {"a": 1.5}
