@@ -4,6 +4,7 @@
     robograde check LAB [DIR]                        students: public scenarios, terminal table + report
     robograde grade LAB SUBMISSIONS --out OUT        TAs: all scenarios, a whole class, resumable
     robograde release LAB [--check]                  instructors: regenerate and verify the template
+    robograde replay LAB DIR SCENARIO --seed N       instructors: rerun one scenario with a report's seed
     robograde demo                                   grade the bundled examples of every lab
 
 Bad input gets one line on stderr and exit status 2.
@@ -97,6 +98,28 @@ def cmd_grade(args):
           f"grades: {out / 'grades.csv'}; reports: {out}/NAME/report.html")
 
 
+def cmd_replay(args):
+    from .outputs import atomic_write
+    from .pipeline import grade_submission
+    from .report import render
+
+    lab = load_lab(args.lab)
+    names = [s.name for s in lab.scenarios(include_hidden=True)]
+    if args.scenario not in names:
+        raise CliError(f"lab {lab.name} has no scenario '{args.scenario}' (scenarios: {', '.join(names)})")
+    folder = Path(args.dir).resolve()
+    if not folder.is_dir():
+        raise CliError(f"{folder}: no such folder")
+    overrides = {args.scenario: args.seed} if args.seed is not None else None
+    result = grade_submission(lab, folder, name=args.name or folder.name, include_hidden=True,
+                              only={args.scenario}, seeds_override=overrides,
+                              reference=lab.load_reference())
+    print_result(result)
+    out = Path(args.out or folder / "feedback" / lab.name / f"replay-{args.scenario}.html")
+    atomic_write(out, render(result))
+    print(f"seed {result['scenarios'][0]['seed']}; report: {out}")
+
+
 def _grade_for_release(lab):
     from .pipeline import grade_submission
     return lambda folder: grade_submission(lab, folder, name="release-check", include_hidden=True)
@@ -163,6 +186,14 @@ def build_parser():
     p.add_argument("lab")
     p.add_argument("--check", action="store_true", help="only check that the template is up to date")
     p.set_defaults(run=cmd_release)
+    p = sub.add_parser("replay", help="instructors: rerun one scenario of a submission with a given seed")
+    p.add_argument("lab")
+    p.add_argument("dir", help="the submission's folder")
+    p.add_argument("scenario")
+    p.add_argument("--seed", type=int, default=None, help="the seed shown in the report (default: recompute)")
+    p.add_argument("--name", default=None, help="the submission's name, to recompute its hidden seed")
+    p.add_argument("--out", default=None, help="where to write the replay report")
+    p.set_defaults(run=cmd_replay)
     p = sub.add_parser("demo", help="grade the bundled example submissions of every lab")
     p.add_argument("--out", default=str(PROJECT_ROOT / "demo-out"))
     p.add_argument("--jobs", type=int, default=None)

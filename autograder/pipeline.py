@@ -76,7 +76,7 @@ def _plain_metrics(metrics):
     return plain
 
 
-def run_scenarios(lab, staged, specs, secret, reference, world_factory):
+def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None):
     """Each scenario gets a fresh worker (module state lasts one scenario); the next one is
     started while the current one runs, so its import overlaps the grader's simulation."""
     entries = []
@@ -84,7 +84,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory):
     shared_failure = ImportFailed(missing) if missing else None
     upcoming = None if shared_failure else start_worker(lab, specs[0], staged) if specs else None
     for index, spec in enumerate(specs):
-        seed = scenario_seed(lab, spec, staged.name, secret)
+        seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, staged.name, secret)
         started = time.monotonic()
         if shared_failure is not None:
             entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
@@ -118,15 +118,19 @@ def submission_status(entries):
     return "success"
 
 
-def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None):
+def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
+                 only=None, seeds_override=None):
+    """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
+    a report's seed exactly."""
     if world_factory is None:
         from sim.world import shared_world
         world_factory = shared_world
-    specs = lab.scenarios(include_hidden)
-    if include_hidden and lab.hidden_scenarios and secret is None:
+    specs = [s for s in lab.scenarios(include_hidden) if only is None or s.name in only]
+    needs_secret = any(s.hidden and s.name not in (seeds_override or {}) for s in specs)
+    if needs_secret and secret is None:
         secret = seeds.course_secret()
     started = time.monotonic()
-    entries = run_scenarios(lab, staged, specs, secret, reference, world_factory)
+    entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override)
     return {
         "lab": lab.name, "title": lab.title, "name": staged.name,
         "score": round(sum(e["score"] for e in entries), 4),

@@ -211,3 +211,18 @@ def test_ik_end_to_end_report_shows_plots_and_the_failing_scenario(tmp_path):
     report = (out / "kim" / "report.html").read_text()
     assert report.count("data:image/png;base64,") >= len(grading["scenarios"])
     assert "first failure" in report
+
+
+def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):
+    folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD.replace("a + b", "round(a + b, 1)")}})
+    out = tmp_path / "out"
+    assert robograde("grade", "adder", folder, "--out", out).returncode == 0
+    hidden = [s for s in json.loads((out / "alice" / "grading.json").read_text())["scenarios"] if s["hidden"]][0]
+    replay = robograde("replay", "adder", folder / "alice", "hidden_adds", "--seed", hidden["seed"],
+                       "--out", tmp_path / "replay.html")
+    assert replay.returncode == 0, replay.stderr
+    assert hidden["reason"] in replay.stdout and f"seed {hidden['seed']}" in replay.stdout
+    other = robograde("replay", "adder", folder / "alice", "hidden_adds", "--seed", hidden["seed"] + 1,
+                      "--out", tmp_path / "other.html")
+    assert hidden["reason"] not in other.stdout
+    assert robograde("replay", "adder", folder / "alice", "nope").returncode == 2
