@@ -1,0 +1,32 @@
+"""`robograde grade LAB SUBMISSIONS --out OUT`: TAs grade a whole class, resumably."""
+from pathlib import Path
+
+from ..labs import load_lab
+from .common import CliError
+
+
+def register(sub):
+    p = sub.add_parser("grade", help="TAs: grade every submission in a folder")
+    p.add_argument("lab")
+    p.add_argument("submissions", help="a folder with one subfolder or NAME.zip per submission")
+    p.add_argument("--out", required=True, help="where results, reports and grades.csv go")
+    p.add_argument("--jobs", type=int, default=None, help="parallel graders (default: cores)")
+    p.add_argument("--force", action="store_true", help="regrade submissions already graded")
+    p.set_defaults(run=run)
+
+
+def run(args):
+    from ..batch import BatchError, grade_batch
+
+    lab = load_lab(args.lab)
+    try:
+        results = grade_batch(lab, args.submissions, args.out, jobs=args.jobs, force=args.force)
+    except BatchError as exc:
+        raise CliError(str(exc)) from None
+    out = Path(args.out)
+    statuses = {}
+    for r in results:
+        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+    summary = ", ".join(f"{n} {s}" for s, n in sorted(statuses.items()))
+    print(f"graded {len(results)} submissions of {lab.name} ({summary}); "
+          f"grades: {out / 'grades.csv'}; reports: {out}/NAME/report.html")
