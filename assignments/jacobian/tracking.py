@@ -77,30 +77,46 @@ class Circle:
 
 
 class Polyline:
-    """Waypoints visited in order at a constant speed (m/s); held at the last one afterwards.
-    The velocity jumps at every corner: the feed-forward term has to turn with it."""
+    """Waypoints visited in order at a constant speed (m/s), pausing holds[i] seconds at
+    waypoint i (default none), and held at the last one afterwards. The velocity jumps at
+    every corner: the feed-forward term has to turn with it."""
 
     kind = "polyline"
 
-    def __init__(self, waypoints, speed, name="path"):
+    def __init__(self, waypoints, speed, name="path", holds=None):
         self.points = np.asarray(waypoints, dtype=float)
         self.speed, self.name = float(speed), name
+        holds = np.zeros(len(self.points)) if holds is None else np.asarray(holds, dtype=float)
         segments = np.diff(self.points, axis=0)
-        self.lengths = np.linalg.norm(segments, axis=1)
-        self.directions = segments / self.lengths[:, None]
-        self.times = np.concatenate([[0.0], np.cumsum(self.lengths / self.speed)])
+        lengths = np.linalg.norm(segments, axis=1)
+        self.directions = segments / lengths[:, None]
+        # pieces: (start time, start point, velocity); a pause is a piece with zero velocity
+        self.pieces, t = [], 0.0
+        for i, (length, direction) in enumerate(zip(lengths, self.directions)):
+            if holds[i] > 0:
+                self.pieces.append((t, self.points[i], np.zeros(2)))
+                t += holds[i]
+            self.pieces.append((t, self.points[i], direction * self.speed))
+            t += length / self.speed
+        self.end_time = t
 
     @property
     def duration(self):
-        return float(self.times[-1])
+        return float(self.end_time)
 
     def __call__(self, t):
-        if t >= self.times[-1]:
+        if t >= self.end_time:
             return self.points[-1].copy(), np.zeros(2)
-        k = int(np.searchsorted(self.times, t, side="right") - 1)
-        k = min(max(k, 0), len(self.lengths) - 1)
-        return (self.points[k] + self.directions[k] * self.speed * (t - self.times[k]),
-                self.directions[k] * self.speed)
+        start, point, velocity = self.pieces[0]
+        for piece in self.pieces:
+            if piece[0] <= t:
+                start, point, velocity = piece
+        return point + velocity * (t - start), velocity.copy()
+
+    def departure_time(self, index):
+        """When the path leaves waypoint `index` (after its pause)."""
+        moving = [piece for piece in self.pieces if np.any(piece[2])]
+        return moving[index][0] if index < len(moving) else self.end_time
 
     def describe(self):
         return f"{self.name}, {self.speed:.2f} m/s"
@@ -246,33 +262,70 @@ def feasible(lengths, q0, path, duration, gain, damping=0.0, speed_limit=JOINT_S
 
 
 # --- plots -------------------------------------------------------------------------------
+def quiet_corner(axes, points, box=(0.42, 0.42)):
+    """The legend corner of `axes` covering the fewest of `points`: matplotlib's loc="best"
+    does the same search over every line vertex and costs a large share of the drawing."""
+    points = np.asarray(points, dtype=float)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    u, v = axes.transAxes.inverted().transform(axes.transData.transform(points)).T   # log axes too
+    counts = {"upper left": np.sum((u < box[0]) & (v > 1 - box[1])),
+              "upper right": np.sum((u > 1 - box[0]) & (v > 1 - box[1])),
+              "lower left": np.sum((u < box[0]) & (v < box[1])),
+              "lower right": np.sum((u > 1 - box[0]) & (v < box[1]))}
+    return min(counts, key=counts.get)
+
+
+def panel_figure(columns, heights, title, column_width=4.6, title_lines=1, panel_title_lines=2):
+    """A figure of `columns` x len(heights) axes laid out in inches (heights top to bottom).
+
+    Fixed margins instead of constrained layout, and no minor ticks: a report renders a dozen
+    of these per submission, and together those two settings cost two thirds of the drawing."""
+    left, right, gap_x = 0.75, 0.25, 0.8
+    title_h, panel_title_h, label_h = 0.3 + 0.2 * title_lines, 0.2 * panel_title_lines + 0.1, 0.6
+    width = left + right + columns * column_width + (columns - 1) * gap_x
+    height = title_h + panel_title_h + sum(heights) + label_h * len(heights)
+    figure, _ = new_figure(width, height)
+    figure.clear()
+    figure.set_layout_engine(None)
+    figure.suptitle(title, fontsize=11, y=1 - 0.12 / height)
+    grid = []
+    for row, h in enumerate(heights):
+        top = title_h + panel_title_h + sum(heights[:row]) + label_h * row
+        line = []
+        for column in range(columns):
+            x = left + column * (column_width + gap_x)
+            axes = figure.add_axes([x / width, 1 - (top + h) / height, column_width / width, h / height])
+            axes.grid(True, alpha=0.3)
+            axes.minorticks_off()
+            line.append(axes)
+        grid.append(line)
+    return figure, grid
+
+
 def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=None):
     """Per run, one column: top, desired vs actual end-effector path with the arm at the start
     (light) and the end; beneath, the tracking error over time (and joint speeds if asked)."""
-    rows = 3 if speed_panel else 2
-    figure, _ = new_figure(5.0 * len(runs), 4.4 + 2.0 * (rows - 1))
-    figure.clear()
-    grid = figure.add_gridspec(rows, len(runs), height_ratios=[3.2] + [1.5] * (rows - 1))
+    heights = [3.3, 1.4] + ([1.4] if speed_panel else [])
+    figure, grid = panel_figure(len(runs), heights, title, title_lines=title.count("\n") + 1)
     for column, run in enumerate(runs):
         ok = getattr(run, "ok", True)
         color = PASS_COLOR if ok else FAIL_COLOR
-        top = figure.add_subplot(grid[0, column])
-        top.grid(True, alpha=0.3)
+        top = grid[0][column]
         desired, actual = np.asarray(run.desired), np.asarray(run.actual)
         draw_planar_arm(top, planar_arm_points(run.q0, run.lengths), color=REFERENCE_COLOR, alpha=0.7,
                         linewidth=2, label="arm at the start")
         if run.final_q is not None:
             draw_planar_arm(top, planar_arm_points(run.final_q, run.lengths), color="#1565c0", alpha=0.9,
                             linewidth=2, label="arm at the end")
-        top.plot(desired[:, 0], desired[:, 1], "--", color="black", linewidth=1.4, label="desired p_d(t)")
-        top.plot(actual[:, 0], actual[:, 1], "-", color=color, linewidth=2, label="actual (pybullet)")
+        top.plot(actual[:, 0], actual[:, 1], "-", color=color, linewidth=3, alpha=0.75, label="actual (pybullet)")
+        top.plot(desired[:, 0], desired[:, 1], "--", color="black", linewidth=1.2, label="desired p_d(t)")
         top.plot(*actual[0], "o", color=color, markersize=5)
         if run.failure:
             top.plot(*actual[-1], "X", color=FAIL_COLOR, markersize=11, label="your code failed here")
         reach = float(np.sum(run.lengths))
         circle = np.linspace(0, 2 * np.pi, 200)
         top.plot(reach * np.cos(circle), reach * np.sin(circle), ":", color="grey", linewidth=1, label="reach")
-        span = np.vstack([desired, planar_arm_points(run.q0, run.lengths), [[0, 0]]])
+        span = np.vstack([desired, actual, planar_arm_points(run.q0, run.lengths), [[0, 0]]])
         spread = np.ptp(span, axis=0).max() / 2 + 0.08
         middle = (span.max(axis=0) + span.min(axis=0)) / 2
         top.set_xlim(middle[0] - spread, middle[0] + spread)
@@ -282,31 +335,43 @@ def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=Non
                       + (f", lambda = {run.damping:g}" if run.damping else ""), fontsize=10)
         top.set_xlabel("x (m)")
         top.set_ylabel("y (m)")
-        top.legend(loc="best", fontsize=7)
+        drawn = np.vstack([desired, actual, planar_arm_points(run.q0, run.lengths)]
+                          + ([planar_arm_points(run.final_q, run.lengths)] if run.final_q is not None else []))
+        top.legend(loc=quiet_corner(top, drawn), fontsize=7)
 
-        bottom = figure.add_subplot(grid[1, column])
-        bottom.grid(True, alpha=0.3)
-        errors_mm = np.maximum(run.errors * 1000, 1e-3)
-        bottom.semilogy(run.times, errors_mm, color=color, label="|p_d - p|")
+        bottom = grid[1][column]
+        floor = 0.01   # mm: starting exactly on the path gives 0, which a log axis cannot show
+        shown = np.maximum(run.errors * 1000, floor)
+        bottom.semilogy(run.times, shown, color=color, label="|p_d - p|")
+        bottom.set_ylim(floor, 3.0 * max(np.max(shown), (limits.rms_full * 1000) if limits else 1.0))
         if limits is not None:
             bottom.axhline(limits.rms_full * 1000, color="black", linestyle="--", linewidth=1,
                            label=f"RMS for full marks ({limits.rms_full * 1000:g} mm)")
         if run.settle:
             bottom.axvspan(0, run.settle, color="grey", alpha=0.15, label="approach (not in RMS)")
+        outside = np.linalg.norm(desired, axis=1) > reach
+        if np.any(outside):
+            times = np.asarray(run.times)
+            bottom.axvspan(times[outside][0], times[outside][-1], color="#ffb74d", alpha=0.25,
+                           label="p_d out of reach")
+            far = desired[np.argmax(np.linalg.norm(desired, axis=1))]
+            top.plot(*far, "*", color="black", markersize=10, label="out-of-reach target")
+            top.legend(loc=quiet_corner(top, drawn), fontsize=7)
         bottom.set_xlabel("t (s)")
         bottom.set_ylabel("tracking error (mm)")
         bottom.set_xlim(0, run.duration)
-        bottom.legend(loc="upper right", fontsize=7)
+        bottom.legend(loc=quiet_corner(bottom, np.column_stack([run.times, shown])), fontsize=7)
 
         if speed_panel:
-            speeds = figure.add_subplot(grid[2, column])
-            speeds.grid(True, alpha=0.3)
+            speeds = grid[2][column]
             if run.requested:
                 steps = np.asarray(run.times[:len(run.requested)])
-                speeds.semilogy(steps, np.maximum(np.max(np.abs(run.requested), axis=1), 1e-3), color=color,
-                                label="requested max |qdot_i| (yours)")
-                speeds.semilogy(steps, np.maximum(np.max(np.abs(run.delivered), axis=1), 1e-3), color="#1565c0",
-                                linewidth=1, alpha=0.8, label="delivered (after the motor's limit)")
+                speeds.semilogy(steps, np.maximum(np.max(np.abs(run.requested), axis=1), 1e-2), color=color,
+                                linewidth=2.5, alpha=0.75, label="requested max |qdot_i| (yours)")
+                speeds.semilogy(steps, np.maximum(np.max(np.abs(run.delivered), axis=1), 1e-2), "--",
+                                color="#1565c0", linewidth=1, label="delivered (after the motor's limit)")
+                top_speed = max(np.max(np.abs(run.requested)), speed_bound or 0.0, JOINT_SPEED_LIMIT)
+                speeds.set_ylim(1e-2, 2.0 * top_speed)
             speeds.axhline(JOINT_SPEED_LIMIT, color="grey", linestyle=":", label="motor speed limit")
             if speed_bound is not None:
                 speeds.axhline(speed_bound, color="black", linestyle="--", linewidth=1,
@@ -314,6 +379,10 @@ def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=Non
             speeds.set_xlabel("t (s)")
             speeds.set_ylabel("joint speed (rad/s)")
             speeds.set_xlim(0, run.duration)
-            speeds.legend(loc="upper right", fontsize=7)
-    figure.suptitle(title)
+            if run.requested:
+                requested = np.maximum(np.max(np.abs(run.requested), axis=1), 1e-2)
+                speeds.legend(loc=quiet_corner(speeds, np.column_stack([steps, requested]), box=(0.45, 0.5)),
+                              fontsize=7)
+    for axes in figure.axes:
+        axes.minorticks_off()   # log axes switch their minor ticks back on
     return figure

@@ -1,0 +1,27 @@
+# expect: fails resolved_rate_matches_formula tracks_fast_circle tracks_line_from_off_path tracks_square_corners damping_bounds_speed_at_singularity
+# Bug: np.linalg.inv(J) ignores damping and raises LinAlgError for a 3-link (2 x 3) Jacobian.
+import numpy as np
+
+
+def forward_kinematics(q, lengths):
+    theta = np.cumsum(np.asarray(q, dtype=float))
+    lengths = np.asarray(lengths, dtype=float)
+    return np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
+
+
+def jacobian(q, lengths):
+    theta = np.cumsum(np.asarray(q, dtype=float))
+    lengths = np.asarray(lengths, dtype=float)
+    n = len(theta)
+    J = np.zeros((2, n))
+    for k in range(n):
+        J[0, k] = -np.sum(lengths[k:] * np.sin(theta[k:]))
+        J[1, k] = np.sum(lengths[k:] * np.cos(theta[k:]))
+    return J
+
+
+def resolved_rate(q, lengths, p_desired, v_desired, gain, damping=0.0):
+    J = jacobian(q, lengths)
+    error = np.asarray(p_desired, dtype=float) - forward_kinematics(q, lengths)
+    v = np.asarray(v_desired, dtype=float) + gain * error
+    return np.linalg.inv(J) @ v
