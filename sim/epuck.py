@@ -5,14 +5,19 @@ Body: a cylinder of radius 0.037 m, about 0.045 m tall, 0.15 kg in all. Two whee
 contact points (front and rear) keep the body level, as the real robot's body rim does.
 
 The wheels are loaded as implicit cylinders (URDF_USE_IMPLICIT_CYLINDER): a convex-hull
-cylinder gets bullet's ~1 mm collision margin and rolls about 4 % too far. Joint angle 0 is the
-wheel's angle at load time; positive wheel angles drive the robot forward.
+cylinder gets bullet's ~1 mm collision margin and rolls about 4 % too far. A flat cylinder
+touches the ground at one rim, so the tyres' collision cylinders are only 1 mm wide (the axle
+stays 0.052 m within 1 mm). Motor targets ramp at MAX_WHEEL_ACCELERATION (0 to top speed in
+31 ms): an instant jump makes the tyres skid, and bullet's pyramid friction then turns the
+robot by a few mrad per start. Measured (tests/test_sim_epuck.py): straight runs within 0.25 %
+and turns in place within 0.05 % of the kinematic prediction. Joint angle 0 is the wheel's
+angle at load time; positive wheel angles drive the robot forward.
 
     >>> from sim.world import shared_world
     >>> robot = EPuck(shared_world(), pose=(0.0, 0.0, 0.0))
     >>> robot.set_wheel_speeds(5.0, 5.0); robot.run(1.0)
-    >>> round(float(robot.pose()[0]), 3)     # about r * phidot * t = 0.1025 m
-    0.102
+    >>> round(float(robot.pose()[0]), 3)     # r * phidot * t = 0.1025 m, less the 31 ms ramp
+    0.101
 
 The robot frame has x forward, y to the left; pose() is (x, y, theta) of the axle centre.
 Run the controller once per CONTROL_PERIOD (32 ms, the e-puck's usual control step); each
@@ -31,7 +36,7 @@ BODY_RADIUS = 0.037         # m
 BODY_HEIGHT = 0.045         # m
 MASS = 0.15                 # kg, all links together
 CONTROL_PERIOD = 0.032      # s
-PHYSICS_STEP = 0.004        # s: 8 physics steps per control period
+PHYSICS_STEP = 0.008        # s: 4 physics steps per control period
 ENCODER_RESOLUTION = 2 * math.pi / 1000   # rad: 1000 steps per wheel turn (0.00628 rad)
 
 WHEEL_WIDTH = 0.004         # m, as drawn
@@ -134,6 +139,7 @@ class EPuck:
         self.commanded = np.zeros(2)   # what set_wheel_speeds was asked for (before clamping)
         self.applied = np.zeros(2)     # the clamped command the motors ramp towards
         self.motor_target = np.zeros(2)  # the motors' current target speed (ramped)
+        self._at_target = False
         self.time = 0.0
         self.set_wheel_speeds(0.0, 0.0)
         self._drive_motors()
@@ -151,10 +157,14 @@ class EPuck:
         """Command wheel speeds in rad/s; each is clamped to +-MAX_WHEEL_SPEED as the motors do."""
         self.commanded = np.array([float(left), float(right)])
         self.applied = np.clip(self.commanded, -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED)
+        self._at_target = False
 
     def _drive_motors(self):
+        if self._at_target:
+            return
         step = MAX_WHEEL_ACCELERATION * PHYSICS_STEP
         self.motor_target = self.motor_target + np.clip(self.applied - self.motor_target, -step, step)
+        self._at_target = bool(np.all(self.motor_target == self.applied))
         self.bullet.setJointMotorControlArray(
             self.body, [LEFT_WHEEL, RIGHT_WHEEL], self.bullet.VELOCITY_CONTROL,
             targetVelocities=self.motor_target.tolist(), forces=[MOTOR_TORQUE, MOTOR_TORQUE])

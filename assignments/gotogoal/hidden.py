@@ -1,0 +1,93 @@
+"""Hidden scenarios of lab gotogoal: the public checks on cases drawn from the submission's
+hidden seed (course secret + submission name): random starts, goals, increments and commands.
+Never shipped to students."""
+import math
+
+from autograder.scenario import scenario, wrap_angle
+
+from .scenarios import (SCRIPTS, check_errors, check_odometry, check_wheel_speeds, check_wrap_angle,
+                        run_goals)
+
+
+def random_goal_around(rng, start, distance_range=(0.08, 0.4), behind=False):
+    """A goal at a random bearing (behind the robot when asked) and distance, random heading."""
+    x, y, theta = start
+    relative = rng.uniform(2.2, math.pi) * rng.choice([-1, 1]) if behind else rng.uniform(-math.pi, math.pi)
+    distance = rng.uniform(*distance_range)
+    bearing = theta + relative
+    return (x + distance * math.cos(bearing), y + distance * math.sin(bearing), wrap_angle(rng.uniform(-math.pi, math.pi)))
+
+
+def random_start(rng):
+    return (float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-math.pi, math.pi)))
+
+
+@scenario(points=4)
+def hidden_wrap_and_errors(ctx):
+    """wrap_angle and errors on hidden random angles, poses and goals"""
+    rng = ctx.rng
+    wrap = check_wrap_angle(ctx, list(rng.uniform(-15, 15, 10)) + [float(rng.choice([-1, 1])) * (math.pi + 1e-6)],
+                            figure=False)
+    cases = []
+    for index in range(10):
+        start = random_start(rng)
+        cases.append((start, random_goal_around(rng, start, (0.05, 1.0), behind=index % 2 == 0)))
+    errors = check_errors(ctx, cases, "Hidden goals seen from the robot")
+    score = (wrap.score + 2 * errors.score) / 3
+    reason = f"wrap_angle: {wrap.reason} | errors: {errors.reason}"
+    errors.score, errors.reason = score, " ".join(reason.split())
+    return errors
+
+
+@scenario(points=4)
+def hidden_wheel_speeds(ctx):
+    """wheel_speeds on hidden random commands, half of them saturated"""
+    rng = ctx.rng
+    cases = []
+    for index in range(10):
+        scale = 0.6 if index % 2 == 0 else 3.0
+        xdot = float(rng.uniform(-0.12, 0.12) * scale)
+        thetadot = float(rng.uniform(-4.0, 4.0) * scale)
+        cases.append((xdot, thetadot, None, None, None))
+    cases.append((float(rng.uniform(0.05, 0.2)), float(rng.uniform(-3, 3)), float(rng.uniform(0.02, 0.04)),
+                  float(rng.uniform(0.05, 0.12)), float(rng.uniform(2.0, 5.0))))
+    return check_wheel_speeds(ctx, cases, "Hidden wheel-speed commands")
+
+
+@scenario(points=4)
+def hidden_odometry(ctx):
+    """odometry_update on hidden random increments and a hidden dead-reckoning start"""
+    rng = ctx.rng
+    cases = []
+    for index in range(8):
+        pose = random_start(rng)
+        dl, dr = (float(v) for v in rng.uniform(-0.2, 0.2, 2))
+        if index == 7:
+            cases.append((pose, dl, dr, float(rng.uniform(0.02, 0.04)), float(rng.uniform(0.05, 0.12))))
+        else:
+            cases.append((pose, dl, dr, None, None))
+    name = sorted(SCRIPTS)[int(rng.integers(len(SCRIPTS)))]
+    return check_odometry(ctx, cases, [(random_start(rng), name)])
+
+
+@scenario(points=20)
+def hidden_go_to_goal(ctx):
+    """go_to_goal from a hidden random start to hidden goals all around (true pose fed back)"""
+    rng = ctx.rng
+    problems = []
+    for index in range(6):
+        start = random_start(rng)
+        problems.append((start, random_goal_around(rng, start, behind=index % 2 == 1)))
+    return run_goals(ctx, problems, "Hidden starts and goals (ground-truth pose)", error_plot=False)
+
+
+@scenario(points=8)
+def hidden_go_to_goal_on_odometry(ctx):
+    """go_to_goal on your own odometry, hidden random start and goals, scored on the true pose"""
+    rng = ctx.rng
+    problems = []
+    for index in range(2):
+        start = random_start(rng)
+        problems.append((start, random_goal_around(rng, start, (0.15, 0.4), behind=index == 1)))
+    return run_goals(ctx, problems, "Hidden goals, steering on your odometry (dotted)", odometry=True,
+                     error_plot=False)

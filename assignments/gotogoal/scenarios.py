@@ -1,0 +1,498 @@
+"""Public scenarios of lab gotogoal.
+
+The formula functions are checked against the handout's formulas, with cases chosen where the
+classic mistakes show (angles across +-pi, goals behind the robot, saturation). The controller
+is judged by outcomes only: the simulated e-puck (pybullet, wheels in velocity control) must
+end within 2 cm and 0.1 rad of each goal within a fair time bound, whatever the gains or the
+switching strategy. One run steers on the student's own odometry and is scored on the true pose.
+
+The check_* functions take explicit cases; hidden.py feeds them random ones.
+"""
+import math
+
+import numpy as np
+
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.scenario import Tally as BaseTally
+from autograder.scenario import expect_scalar, expect_vector, scenario, wrap_angle
+from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck
+
+from .driving import (COMMAND_SLACK, HEADING_TOLERANCE, POSITION_TOLERANCE, drive, ghost_path,
+                      plot_commands, plot_episodes, plot_errors, replay_gif)
+
+ANGLE_TOLERANCE = 1e-9
+FORMULA_TOLERANCE = 1e-9
+DEAD_RECKONING_POSITION = 0.01    # m after a 3 s scripted drive
+DEAD_RECKONING_HEADING = 0.03     # rad
+
+
+def one_line(verdict):
+    """Reasons are one line; an exception message quoted in one may hold newlines."""
+    verdict.reason = " ".join(verdict.reason.split())
+    return verdict
+
+
+class Tally(BaseTally):
+    """The engine's Tally, with one-line reasons."""
+
+    def verdict(self, *args, **kwargs):
+        return one_line(super().verdict(*args, **kwargs))
+
+
+def as_input(values, kind):
+    """The same numbers as a list, a tuple or an array: the contract accepts all three."""
+    values = np.asarray(values, dtype=float)
+    return {"list": values.tolist(), "tuple": tuple(values.tolist()), "array": values}[kind]
+
+
+KINDS = ("list", "tuple", "array")
+
+
+# --- wrap_angle -------------------------------------------------------------------------------
+def wrapped_equal(answer, expected, tolerance=ANGLE_TOLERANCE):
+    """Equal as wrapped angles; at exactly +-pi either sign is the same direction."""
+    if abs(abs(expected) - math.pi) < tolerance:
+        return abs(abs(answer) - math.pi) < tolerance
+    return abs(answer - expected) < tolerance
+
+
+def check_wrap_angle(ctx, values, figure=True):
+    """values: angles to wrap; figure: also sweep [-3 pi, 3 pi] for the sawtooth picture."""
+    tally = Tally()
+    for a in values:
+        expected = wrap_angle(a)
+        with tally.case(f"wrap_angle({a:.6g})") as case:
+            answer = expect_scalar(ctx.student.wrap_angle(float(a)), "wrap_angle")
+            case.check(-math.pi - ANGLE_TOLERANCE < answer <= math.pi + ANGLE_TOLERANCE,
+                       f"returned {answer:.6f}, outside (-pi, pi]")
+            case.check(wrapped_equal(answer, expected), f"returned {answer:.6f}, expected {expected:.6f}")
+    if not figure:
+        return tally.verdict("angles wrapped to (-pi, pi]")
+    sweep = np.linspace(-3 * math.pi + 0.05, 3 * math.pi - 0.05, 41)
+    answers = []
+    for a in sweep:
+        try:
+            answers.append(expect_scalar(ctx.student.wrap_angle(float(a)), "wrap_angle"))
+        except Exception:  # noqa: BLE001  (a crash here is already scored above)
+            answers.append(np.nan)
+    figure, axes = new_figure(6.4, 3.6)
+    dense = np.linspace(sweep[0], sweep[-1], 1200)
+    wrapped = wrap_angle(dense)
+    wrapped[np.abs(np.diff(wrapped, prepend=wrapped[0])) > math.pi] = np.nan
+    axes.plot(dense, wrapped, "-", color=REFERENCE_COLOR, linewidth=2, label="wrap(a), expected")
+    ok = np.array([wrapped_equal(s, wrap_angle(a)) if np.isfinite(s) else False for a, s in zip(sweep, answers)])
+    answers = np.asarray(answers)
+    axes.plot(sweep[ok], answers[ok], "o", color=PASS_COLOR, markersize=4, label="yours, right")
+    axes.plot(sweep[~ok], answers[~ok], "x", color=FAIL_COLOR, markersize=7, label="yours, wrong")
+    for level in (-math.pi, math.pi):
+        axes.axhline(level, color="black", linestyle=":", linewidth=0.8)
+    axes.set_xlabel("a (rad)")
+    axes.set_ylabel("wrap_angle(a)")
+    axes.set_title("wrap_angle: a sawtooth between -pi and pi")
+    axes.legend(fontsize=7, loc="upper left")
+    return tally.verdict("angles wrapped to (-pi, pi]", figures=[figure])
+
+
+PUBLIC_WRAP_VALUES = [0.0, 0.5, -0.5, 3.0, -3.0, math.pi, -math.pi, 3 * math.pi / 2, -3 * math.pi / 2,
+                      2 * math.pi, 7.0, -7.0, 10 * math.pi + 0.3, -20.5, math.pi + 1e-7, -math.pi - 1e-7]
+
+
+@scenario(points=4)
+def wrap_angle_wraps(ctx):
+    """wrap_angle maps any angle to (-pi, pi]"""
+    return check_wrap_angle(ctx, PUBLIC_WRAP_VALUES)
+
+
+# --- odometry ---------------------------------------------------------------------------------
+def exact_arc(pose, dl, dr, r, d):
+    x, y, theta = (float(v) for v in pose)
+    ds, dtheta = r * (dl + dr) / 2, r * (dr - dl) / d
+    if abs(dtheta) < 1e-12:
+        return np.array([x + ds * math.cos(theta), y + ds * math.sin(theta), wrap_angle(theta)])
+    radius = ds / dtheta
+    return np.array([x + radius * (math.sin(theta + dtheta) - math.sin(theta)),
+                     y - radius * (math.cos(theta + dtheta) - math.cos(theta)), wrap_angle(theta + dtheta)])
+
+
+def odometry_tolerance(dl, dr, r, d):
+    """Euler, midpoint and exact arc differ by about |ds dtheta| / 2 in position: all accepted."""
+    ds, dtheta = r * (dl + dr) / 2, r * (dr - dl) / d
+    return 0.6 * abs(ds * dtheta) + 1e-9
+
+
+def check_odometry_formula(tally, ctx, cases):
+    """cases: (pose, dl, dr, r or None, d or None)."""
+    for index, (pose, dl, dr, r, d) in enumerate(cases):
+        kwargs = {}
+        if r is not None:
+            kwargs["r"] = r
+        if d is not None:
+            kwargs["d"] = d
+        rr, dd = r or WHEEL_RADIUS, d or AXLE_LENGTH
+        expected = exact_arc(pose, dl, dr, rr, dd)
+        extra = f", r={r}, d={d}" if kwargs else ""
+        with tally.case(f"pose {np.round(pose, 3).tolist()}, increments ({dl:g}, {dr:g}) rad{extra}") as case:
+            answer = expect_vector(ctx.student.odometry_update(as_input(pose, KINDS[index % 3]), dl, dr, **kwargs),
+                                   3, "odometry_update")
+            gap = float(np.hypot(*(answer[:2] - expected[:2])))
+            case.check(gap <= odometry_tolerance(dl, dr, rr, dd),
+                       f"position ({answer[0]:.6f}, {answer[1]:.6f}), expected ({expected[0]:.6f}, "
+                       f"{expected[1]:.6f}) (ds = r (dl + dr) / 2)")
+            case.check(wrapped_equal(answer[2], expected[2], 1e-9),
+                       f"theta {answer[2]:.6f}, expected {expected[2]:.6f} (dtheta = r (dr - dl) / d, wrapped)")
+
+
+SCRIPTS = {
+    # (seconds, left, right) segments of a scripted drive, read by the grader's encoders
+    "S-curve": [(0.8, 6.0, 6.0), (1.0, 3.0, 6.0), (1.0, 6.0, 2.5), (0.4, 5.0, 5.0)],
+    "spin, then reverse": [(0.7, -5.0, 5.0), (0.9, -6.0, -6.0), (0.8, 4.0, -2.0), (0.5, 6.0, 4.0)],
+}
+
+
+def dead_reckoning(ctx, start, script):
+    """Drive the e-puck open-loop by `script`, feed the student's odometry_update the encoder
+    increments of every 32 ms period; return (true path, estimated path)."""
+    ctx.world.reset()
+    robot = EPuck(ctx.world, pose=start)
+    estimate = robot.pose()
+    true_path, estimates = [robot.pose()], [estimate]
+    last = robot.wheel_angles()
+    for seconds, left, right in script:
+        robot.set_wheel_speeds(left, right)
+        for _ in range(int(round(seconds / CONTROL_PERIOD))):
+            robot.run(CONTROL_PERIOD)
+            reading = robot.wheel_angles()
+            dl, dr = (float(v) for v in reading - last)
+            last = reading
+            estimate = expect_vector(ctx.student.odometry_update(estimate.tolist(), dl, dr), 3, "odometry_update")
+            true_path.append(robot.pose())
+            estimates.append(estimate)
+    return np.asarray(true_path), np.asarray(estimates)
+
+
+def check_odometry(ctx, cases, runs):
+    """Formula cases, then dead reckoning on the simulated robot's encoders (runs: (start, script name))."""
+    tally = Tally()
+    check_odometry_formula(tally, ctx, cases)
+    figure, axes = new_figure(6.4, 5.0)
+    for start, name in runs:
+        with tally.case(f"dead reckoning, {name} from {np.round(start, 2).tolist()}") as case:
+            true_path, estimates = dead_reckoning(ctx, start, SCRIPTS[name])
+            gap = float(np.hypot(*(true_path[-1, :2] - estimates[-1, :2])))
+            turn = abs(wrap_angle(true_path[-1, 2] - estimates[-1, 2]))
+            color = PASS_COLOR if gap < DEAD_RECKONING_POSITION and turn < DEAD_RECKONING_HEADING else FAIL_COLOR
+            axes.plot(true_path[:, 0], true_path[:, 1], "-", color="black", linewidth=1.5,
+                      label="true path (simulator)" if name == runs[0][1] else None)
+            axes.plot(estimates[:, 0], estimates[:, 1], "--", color=color, linewidth=1.8,
+                      label=f"your odometry, {name}")
+            axes.plot(*true_path[0, :2], "o", color="black", markersize=5)
+            case.check(gap < DEAD_RECKONING_POSITION,
+                       f"your estimate ends {100 * gap:.1f} cm from the true pose (allowed "
+                       f"{100 * DEAD_RECKONING_POSITION:.0f} cm)")
+            case.check(turn < DEAD_RECKONING_HEADING,
+                       f"your heading ends {turn:.3f} rad off (allowed {DEAD_RECKONING_HEADING} rad)")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.set_xlabel("x (m)")
+    axes.set_ylabel("y (m)")
+    axes.set_title("Dead reckoning from the simulated encoders (every 32 ms)", fontsize=10)
+    if axes.get_legend_handles_labels()[0]:
+        axes.legend(fontsize=7)
+    return tally.verdict("odometry updates right", figures=[figure])
+
+
+PUBLIC_ODOMETRY_CASES = [
+    ((0.0, 0.0, 0.3), 0.2, 0.2, None, None),            # straight ahead
+    ((0.1, -0.2, 2.5), -0.15, -0.15, None, None),       # straight back
+    ((0.0, 0.0, 3.1), -0.1, 0.1, None, None),           # on the spot, across +pi
+    ((0.3, 0.1, -1.0), 0.05, 0.15, None, None),         # arc to the left
+    ((-0.2, 0.4, -3.1), 0.2, 0.1, None, None),          # arc to the right, across -pi
+    ((0.5, 0.5, 0.0), 0.0, 0.0, None, None),            # standing still
+    ((0.0, 0.0, 1.0), 0.3, 0.1, 0.03, 0.1),             # another robot: r and d must be used
+    ((1.0, -1.0, -2.0), -0.05, 0.25, 0.025, 0.08),
+]
+
+
+@scenario(points=8)
+def odometry_update_integrates(ctx):
+    """odometry_update: the handout's increments, and dead reckoning on the simulated encoders"""
+    return check_odometry(ctx, PUBLIC_ODOMETRY_CASES, [((0.0, 0.0, 0.0), "S-curve"),
+                                                       ((0.1, -0.1, 2.8), "spin, then reverse")])
+
+
+# --- errors -----------------------------------------------------------------------------------
+def expected_errors(pose, goal):
+    rho = math.hypot(goal[0] - pose[0], goal[1] - pose[1])
+    return (rho, wrap_angle(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]),
+            wrap_angle(goal[2] - pose[2]))
+
+
+def check_errors(ctx, cases, title):
+    """cases: (pose, goal). rho, alpha, eta against the formulas."""
+    tally = Tally()
+    figure, axes = new_figure(6.2, 6.0)
+    for index, (pose, goal) in enumerate(cases):
+        pose, goal = np.asarray(pose, float), np.asarray(goal, float)
+        expected = expected_errors(pose, goal)
+        with tally.case(f"pose {np.round(pose, 3).tolist()}, goal {np.round(goal, 3).tolist()}") as case:
+            answer = expect_vector(ctx.student.errors(as_input(pose, KINDS[index % 3]),
+                                                      as_input(goal, KINDS[(index + 1) % 3])), 3, "errors")
+            case.check(abs(answer[0] - expected[0]) < FORMULA_TOLERANCE,
+                       f"rho = {answer[0]:.6f}, expected {expected[0]:.6f}")
+            case.check(wrapped_equal(answer[1], expected[1]),
+                       f"alpha = {answer[1]:.6f}, expected {expected[1]:.6f} (atan2, minus theta, wrapped)")
+            case.check(wrapped_equal(answer[2], expected[2]),
+                       f"eta = {answer[2]:.6f}, expected {expected[2]:.6f} (theta_g - theta, wrapped)")
+        # the goal as seen from the robot: rotate into the robot frame
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        local = np.array([c * (goal[0] - pose[0]) + s * (goal[1] - pose[1]),
+                          -s * (goal[0] - pose[0]) + c * (goal[1] - pose[1])])
+        local = local / max(np.linalg.norm(local), 1e-9)
+        ok = tally.cases[-1].ok
+        axes.plot(*local, "o" if ok else "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=8)
+    t = np.linspace(0, 2 * math.pi, 200)
+    axes.plot(np.cos(t), np.sin(t), ":", color="grey")
+    axes.arrow(0, 0, 0.35, 0, width=0.02, color="black", length_includes_head=True)
+    axes.text(0.05, 0.06, "robot heading (x_R)", fontsize=8)
+    axes.plot([], [], "o", color=PASS_COLOR, label="goal direction: errors right")
+    axes.plot([], [], "x", color=FAIL_COLOR, label="goal direction: errors wrong")
+    axes.fill_between([-1.2, 0], -1.2, 1.2, color="#ffe0b2", alpha=0.4, label="goals behind the robot")
+    axes.set_xlim(-1.25, 1.25)
+    axes.set_ylim(-1.25, 1.25)
+    axes.set_aspect("equal")
+    axes.set_xlabel("x_R: ahead of the robot (unit distance)")
+    axes.set_ylabel("y_R: left of the robot")
+    axes.set_title(title, fontsize=10)
+    axes.legend(fontsize=7, loc="lower right")
+    return tally.verdict("(rho, alpha, eta) right", figures=[figure])
+
+
+def public_error_cases():
+    cases = []
+    for k in range(8):                     # goals all around a robot heading 0.4 rad
+        bearing = 0.4 + k * math.pi / 4 + 0.1
+        distance = 0.1 + 0.05 * k
+        goal = (0.2 + distance * math.cos(bearing), -0.1 + distance * math.sin(bearing), wrap_angle(1.0 + 0.8 * k))
+        cases.append(((0.2, -0.1, 0.4), goal))
+    cases += [((0.0, 0.0, 3.0), (-0.5, -0.2, -3.0)),     # alpha and eta across +-pi
+              ((0.0, 0.0, -3.0), (-0.4, 0.15, 3.0)),
+              ((0.1, 0.1, 0.0), (0.1, 0.4, -2.0)),        # straight left (dx = 0)
+              ((0.1, 0.1, 1.2), (-0.3, 0.1, 1.2)),        # straight behind-left, dy = 0
+              ((0.3, 0.3, -2.5), (0.0, 0.0, 2.9))]
+    return cases
+
+
+@scenario(points=6)
+def errors_all_around(ctx):
+    """errors: rho, alpha, eta for goals all around the robot, across +-pi"""
+    return check_errors(ctx, public_error_cases(), "Goals seen from the robot (x_R forward): "
+                                                   "are rho, alpha, eta right?")
+
+
+# --- velocity command -------------------------------------------------------------------------
+def check_velocity_command(ctx, cases):
+    tally = Tally()
+    for rho, alpha, eta, gains in cases:
+        p1, p2, p3 = gains
+        expected = np.array([p1 * rho, p2 * alpha + p3 * eta])
+        with tally.case(f"rho={rho:g}, alpha={alpha:g}, eta={eta:g}, gains={tuple(gains)}") as case:
+            answer = expect_vector(ctx.student.velocity_command(rho, alpha, eta, list(gains)), 2, "velocity_command")
+            case.check(np.allclose(answer, expected, rtol=1e-9, atol=1e-12),
+                       f"(xdot, thetadot) = ({answer[0]:.6g}, {answer[1]:.6g}), expected "
+                       f"({expected[0]:.6g}, {expected[1]:.6g})")
+    return tally.verdict("update rules right: xdot = p1 rho, thetadot = p2 alpha + p3 eta")
+
+
+@scenario(points=3)
+def velocity_command_update_rules(ctx):
+    """velocity_command follows the update rules"""
+    cases = [(0.5, 0.2, -0.1, (1.0, 2.0, 3.0)), (0.0, -1.0, 0.5, (0.3, 4.0, 1.5)),
+             (1.2, 3.0, -2.9, (2.5, 0.7, 0.2)), (0.05, 0.0, 0.0, (10.0, 1.0, 1.0))]
+    return check_velocity_command(ctx, cases)
+
+
+# --- wheel speeds -----------------------------------------------------------------------------
+def inverse_kinematics(xdot, thetadot, r, d):
+    return np.array([(xdot - thetadot * d / 2) / r, (xdot + thetadot * d / 2) / r])
+
+
+def check_wheel_speeds(ctx, cases, title):
+    """cases: (xdot, thetadot, r, d, max_speed), None meaning the default."""
+    tally = Tally()
+    figure, axes = new_figure(5.8, 5.6)
+    largest = MAX_WHEEL_SPEED
+    for index, (xdot, thetadot, r, d, top) in enumerate(cases):
+        kwargs = {k: v for k, v in (("r", r), ("d", d), ("max_speed", top)) if v is not None}
+        rr, dd, tt = r or WHEEL_RADIUS, d or AXLE_LENGTH, top or MAX_WHEEL_SPEED
+        raw = inverse_kinematics(xdot, thetadot, rr, dd)
+        fastest = float(np.max(np.abs(raw)))
+        expected = raw * (tt / fastest) if fastest > tt else raw
+        saturated = fastest > tt
+        label = f"xdot={xdot:g} m/s, thetadot={thetadot:g} rad/s" + (f", {kwargs}" if kwargs else "")
+        answer = None
+        with tally.case(label) as case:
+            answer = expect_vector(ctx.student.wheel_speeds(xdot, thetadot, **kwargs), 2, "wheel_speeds")
+            if not saturated:
+                case.check(np.allclose(answer, expected, rtol=1e-9, atol=1e-9),
+                           f"({answer[0]:.5f}, {answer[1]:.5f}) rad/s, expected ({expected[0]:.5f}, "
+                           f"{expected[1]:.5f}) (left = (xdot - thetadot d/2) / r)")
+            else:
+                peak = float(np.max(np.abs(answer)))
+                cross = float(answer[0] * raw[1] - answer[1] * raw[0]) / (np.linalg.norm(raw) * max(peak, 1e-12))
+                same_direction = float(np.dot(answer, raw)) > 0
+                case.check(peak <= tt * (1 + 1e-9),
+                           f"({answer[0]:.4f}, {answer[1]:.4f}) rad/s exceeds max_speed {tt:g}")
+                case.check(abs(cross) < 1e-9 and same_direction,
+                           f"({answer[0]:.4f}, {answer[1]:.4f}) rad/s changes the ratio of "
+                           f"({raw[0]:.4f}, {raw[1]:.4f}): scale both wheels by the same factor")
+                case.check(abs(peak - tt) < 1e-9 * tt,
+                           f"({answer[0]:.4f}, {answer[1]:.4f}) rad/s: the faster wheel should run at "
+                           f"max_speed {tt:g}, expected ({expected[0]:.4f}, {expected[1]:.4f})")
+        if top is None and r is None and d is None:
+            largest = max(largest, float(np.max(np.abs(raw))))
+            ok = tally.cases[-1].ok
+            axes.plot(*raw, "o", markerfacecolor="none", markeredgecolor=REFERENCE_COLOR, markersize=7)
+            if saturated:
+                axes.plot([0, raw[0]], [0, raw[1]], ":", color=REFERENCE_COLOR, linewidth=0.8)
+            axes.plot(*expected, ".", color="black", markersize=7)
+            if answer is not None:
+                axes.plot(*answer, "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=9, mew=2)
+    s = MAX_WHEEL_SPEED
+    axes.plot([-s, s, s, -s, -s], [-s, -s, s, s, -s], "-", color=FAIL_COLOR, linewidth=1, label="|phidot| = 6.28")
+    axes.plot([], [], "o", markerfacecolor="none", markeredgecolor=REFERENCE_COLOR, label="inverse kinematics")
+    axes.plot([], [], ".", color="black", label="expected (scaled along the ray)")
+    axes.plot([], [], "x", color=PASS_COLOR, label="yours")
+    lim = min(largest, 40) * 1.1
+    axes.set_xlim(-lim, lim)
+    axes.set_ylim(-lim, lim)
+    axes.set_aspect("equal")
+    axes.axhline(0, color="grey", linewidth=0.5)
+    axes.axvline(0, color="grey", linewidth=0.5)
+    axes.set_xlabel("phidot_left (rad/s)")
+    axes.set_ylabel("phidot_right (rad/s)")
+    axes.set_title(title, fontsize=10)
+    axes.legend(fontsize=7, loc="lower right")
+    return tally.verdict("wheel speeds right (saturation keeps the ratio)", figures=[figure])
+
+
+PUBLIC_WHEEL_CASES = [
+    (0.05, 0.0, None, None, None),        # straight: both 2.44 rad/s
+    (0.0, 1.0, None, None, None),         # on the spot, counter-clockwise: right wheel forward
+    (0.06, -1.5, None, None, None),       # arc to the right
+    (-0.04, 0.8, None, None, None),       # reversing
+    (0.3, 0.0, None, None, None),         # too fast straight: both at 6.28
+    (0.1, 3.0, None, None, None),         # too fast, turning: scaled, ratio kept
+    (0.0, -10.0, None, None, None),       # spinning too fast
+    (-0.2, -2.0, None, None, None),       # too fast backwards
+    (0.1, 1.0, 0.03, 0.1, 3.0),           # another robot: r, d and max_speed must be used
+    (0.02, -0.3, 0.03, 0.1, 3.0),
+]
+
+
+@scenario(points=7)
+def wheel_speeds_inverse_kinematics(ctx):
+    """wheel_speeds: inverse kinematics, saturated by one common factor"""
+    return check_wheel_speeds(ctx, PUBLIC_WHEEL_CASES,
+                              "Wheel-speed plane: a saturated command is scaled back along its ray")
+
+
+# --- closed loop ------------------------------------------------------------------------------
+def command_penalty(verdict, episodes, factor=0.5):
+    """Commands above 6.28 rad/s are never silently accepted: the score is multiplied by factor."""
+    peak = max((e.peak_command for e in episodes), default=0.0)
+    if peak > MAX_WHEEL_SPEED + COMMAND_SLACK:
+        verdict.score *= factor
+        verdict.reason = (f"go_to_goal commanded up to {peak:.2f} rad/s, above the motors' "
+                          f"{MAX_WHEEL_SPEED} rad/s (score x{factor}); " + verdict.reason)
+        verdict.figures.append(plot_commands(episodes, "Your wheel commands: the motors stop at 6.28 rad/s"))
+    verdict.metrics["peak command (rad/s)"] = round(peak, 4)
+    return verdict
+
+
+def run_goals(ctx, problems, title, odometry=False, error_plot=True):
+    """problems: (start, goal). One episode each; a GIF of the first failure. error_plot:
+    True always adds the errors-over-time figure, False only when a goal was missed."""
+    tally, episodes, ghosts, animations = Tally(), [], [], []
+    for start, goal in problems:
+        start, goal = np.asarray(start, float), np.asarray(goal, float)
+        label = f"start {np.round(start, 2).tolist()} -> goal {np.round(goal, 2).tolist()}"
+        with tally.case(label) as case:
+            episode = drive(ctx.world, ctx.student, start, goal, odometry=odometry)
+            episodes.append(episode)
+            ghosts.append(ghost_path(ctx.reference, start, goal, episode.limit))
+            if episode.error is None and not episode.reached and not animations:
+                animations.append(replay_gif(ctx.world, episode))
+            if episode.error is not None:
+                raise episode.error
+            case.check(episode.reached, episode.outcome())
+    figures = []
+    if episodes:
+        figures.append(plot_episodes(episodes, title, ghosts, estimates=odometry))
+        if error_plot or any(not e.reached for e in episodes):
+            figures.append(plot_errors(episodes, "Distance and heading error over time (tolerance dashed)"))
+    reached = [e for e in episodes if e.reached]
+    metrics = {"episodes": len(problems), "reached": len(reached),
+               "worst final distance (m)": round(max((e.final_error[0] for e in episodes), default=0.0), 4),
+               "worst final heading error (rad)": round(max((e.final_error[1] for e in episodes), default=0.0), 4),
+               "slowest (s)": round(max((e.duration for e in reached), default=0.0), 2)}
+    verdict = tally.verdict(f"goals reached within {100 * POSITION_TOLERANCE:.0f} cm and {HEADING_TOLERANCE} rad",
+                            metrics=metrics, figures=figures, animations=animations)
+    return one_line(command_penalty(verdict, episodes))
+
+
+def public_goals():
+    """Goals all around a robot at the origin heading +x: ahead, beside, behind, at several
+    distances, with final headings that need a turn (one of half a turn), one very near."""
+    goals = []
+    headings = [0.0, 1.5, math.pi, -2.0, 2.4, -0.7, 0.9, -2.9]
+    for k in range(8):
+        bearing = k * math.pi / 4 + 0.05
+        distance = (0.12, 0.3, 0.2, 0.35, 0.15, 0.25, 0.1, 0.3)[k]
+        goals.append(((0.0, 0.0, 0.0), (distance * math.cos(bearing), distance * math.sin(bearing),
+                                        wrap_angle(headings[k]))))
+    goals.append(((0.0, 0.0, 0.0), (-0.05, 0.01, math.pi / 2)))     # just behind: turn, creep, turn
+    goals.append(((0.1, 0.1, 1.0), (0.1, 0.1, -2.0)))                # the same spot, another heading
+    return goals
+
+
+@scenario(points=20)
+def go_to_goal_all_around(ctx):
+    """go_to_goal drives the simulated e-puck to goals all around it (true pose fed back)"""
+    return run_goals(ctx, public_goals(), "Your controller on the simulated e-puck (ground-truth pose)")
+
+
+PUBLIC_ODOMETRY_GOALS = [((0.0, 0.0, 0.0), (0.3, 0.2, math.pi / 2)),
+                         ((0.0, 0.0, 0.0), (-0.25, 0.1, -math.pi / 2)),
+                         ((0.05, -0.05, 2.0), (0.1, -0.3, math.pi))]
+
+
+@scenario(points=8)
+def go_to_goal_on_odometry(ctx):
+    """go_to_goal steered by your own odometry_update on the encoders, scored on the true pose"""
+    return run_goals(ctx, PUBLIC_ODOMETRY_GOALS,
+                     "Steering on your odometry (dotted) - scored on the true pose (solid)", odometry=True)
+
+
+def check_command_limit(ctx, problems, seconds=2.5):
+    """Far goals make most controllers ask for more than the motors give: every returned
+    command must stay within 6.28 rad/s (the robot clamps anyway; the command must not rely on it)."""
+    tally, episodes = Tally(), []
+    for start, goal in problems:
+        with tally.case(f"goal {np.round(goal, 2).tolist()} from {np.round(start, 2).tolist()}") as case:
+            episode = drive(ctx.world, ctx.student, start, goal, limit=seconds)
+            episodes.append(episode)
+            if episode.error is not None:
+                raise episode.error
+            case.check(not episode.over_limit,
+                       f"commanded {episode.peak_command:.3f} rad/s, above {MAX_WHEEL_SPEED} rad/s "
+                       "(saturate in wheel_speeds)")
+    peak = max((e.peak_command for e in episodes), default=0.0)
+    figure = plot_commands(episodes, "Your wheel commands towards far goals (first 2.5 s)")
+    return tally.verdict(f"commands within {MAX_WHEEL_SPEED} rad/s", metrics={"peak command (rad/s)": round(peak, 4)},
+                         figures=[figure])
+
+
+@scenario(points=4)
+def commands_within_motor_limit(ctx):
+    """go_to_goal never commands more than 6.28 rad/s, even towards far goals"""
+    return check_command_limit(ctx, [((0.0, 0.0, 0.0), (1.5, 0.1, 0.0)), ((0.0, 0.0, 0.0), (-1.0, 0.8, 2.0)),
+                                     ((0.0, 0.0, 1.0), (0.2, -1.2, -1.5))])
