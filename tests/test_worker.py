@@ -18,7 +18,7 @@ def test_round_trip_of_plain_data_and_arrays(write_submission):
     with start(write_submission, "import numpy as np\ndef echo(*a, **k):\n    return [a, k, np.arange(3.0)]") as p:
         args, kwargs, array = p.call("echo", np.array([[1.0, 2.0]]), (1, "x"), key=float("nan"))
     assert isinstance(array, np.ndarray) and array.tolist() == [0.0, 1.0, 2.0]
-    assert args[0].tolist() == [[1.0, 2.0]] and args[1] == [1, "x"]
+    assert args[0].tolist() == [[1.0, 2.0]] and args[1] == (1, "x")
     assert np.isnan(kwargs["key"])
 
 
@@ -119,3 +119,16 @@ def test_frames_are_length_checked():
     with pytest.raises(protocol.NotPlainData):
         protocol.to_plain({"f": lambda: 0})
     assert protocol.from_plain(protocol.to_plain({"a": np.float32(1.5)})) == {"a": 1.5}
+
+
+def test_lists_tuples_and_arrays_arrive_as_sent(write_submission):
+    text = "def kinds(*values):\n    return [type(v).__name__ for v in values]\n"
+    with start(write_submission, text) as p:
+        assert p.call("kinds", [1.0, 2.0], (1.0, 2.0), np.array([1.0, 2.0])) == ["list", "tuple", "ndarray"]
+
+
+def test_reasons_are_one_line(write_submission):
+    with start(write_submission, "def f():\n    raise ValueError('first\\nsecond')\n") as p:
+        with pytest.raises(StudentRaised) as info:
+            p.call("f")
+    assert "\n" not in info.value.reason and "first second" in info.value.reason

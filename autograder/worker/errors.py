@@ -10,6 +10,7 @@ class StudentCodeError(Exception):
     outcome = "failed"
 
     def __init__(self, reason, details=""):
+        reason = " ".join(str(reason).split())  # one line, whatever the message held
         super().__init__(reason)
         self.reason = reason
         self.details = details

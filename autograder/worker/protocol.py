@@ -2,7 +2,8 @@
 
 A frame is a 4-byte big-endian length followed by that many bytes of UTF-8 JSON. Values are
 plain data only: None, bool, int, float (NaN and inf allowed), str, lists, str-keyed dicts,
-and numpy arrays, which travel as {"__ndarray__": nested lists}. Never pickle: unpickling bytes
+tuples, which travel as {"__tuple__": [...]}, and numpy arrays, which travel as
+{"__ndarray__": nested lists}: a list, a tuple and an array each arrive as what was sent. Never pickle: unpickling bytes
 chosen by student code would run code in the grader.
 
 This module must import with the standard library alone (numpy optional): the worker loads it
@@ -22,6 +23,7 @@ except ImportError:  # pragma: no cover
 HEADER = struct.Struct(">I")
 MAX_FRAME_BYTES = 32 * 1024 * 1024
 ARRAY_KEY = "__ndarray__"
+TUPLE_KEY = "__tuple__"
 
 
 class ProtocolError(Exception):
@@ -47,7 +49,9 @@ def to_plain(value, _depth=0):
             if value.dtype.kind not in "biuf":
                 raise NotPlainData(f"a numpy scalar of dtype {value.dtype}")
             return value.item()
-    if isinstance(value, (list, tuple)):
+    if isinstance(value, tuple):
+        return {TUPLE_KEY: [to_plain(v, _depth + 1) for v in value]}
+    if isinstance(value, list):
         return [to_plain(v, _depth + 1) for v in value]
     if isinstance(value, dict):
         out = {}
@@ -69,6 +73,8 @@ def from_plain(value):
                 return np.asarray(value[ARRAY_KEY])
             except ValueError:  # ragged nesting: keep it as lists, the checker rejects it
                 return value[ARRAY_KEY]
+        if set(value) == {TUPLE_KEY} and isinstance(value[TUPLE_KEY], list):
+            return tuple(from_plain(v) for v in value[TUPLE_KEY])
         return {k: from_plain(v) for k, v in value.items()}
     return value
 
