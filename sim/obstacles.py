@@ -1,5 +1,9 @@
 """Static obstacles for pybullet worlds: vertical cylinders and convex prisms standing on z = 0.
 
+Their collision margin is set to 0: bullet's default (about 1 mm per convex shape) would make
+clearances come out short. Static bodies never report contact points with each other: ask
+closest_distance instead of getContactPoints.
+
 Collision queries use the world's own pybullet: `touching(world, body_a, body_b, margin)`
 returns the closest distance when it is below margin (negative means penetration).
 """
@@ -11,8 +15,10 @@ def add_cylinder(world, center, radius, height=0.1, rgba=(0.55, 0.55, 0.55, 1.0)
     b = world.bullet
     collision = b.createCollisionShape(b.GEOM_CYLINDER, radius=float(radius), height=float(height))
     visual = b.createVisualShape(b.GEOM_CYLINDER, radius=float(radius), length=float(height), rgbaColor=rgba)
-    return b.createMultiBody(baseMass=0, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
+    body = b.createMultiBody(baseMass=0, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
                              basePosition=[float(center[0]), float(center[1]), height / 2])
+    b.changeDynamics(body, -1, collisionMargin=0.0)
+    return body
 
 
 def prism_vertices(polygon, height):
@@ -30,8 +36,10 @@ def add_prism(world, polygon, position=(0.0, 0.0), height=0.1, mass=0.0, rgba=(0
     collision = b.createCollisionShape(b.GEOM_MESH, vertices=vertices)
     visual = b.createVisualShape(b.GEOM_MESH, vertices=vertices,
                                  indices=_prism_triangles(len(polygon)), rgbaColor=rgba)
-    return b.createMultiBody(baseMass=mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
+    body = b.createMultiBody(baseMass=mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
                              basePosition=[float(position[0]), float(position[1]), height / 2])
+    b.changeDynamics(body, -1, collisionMargin=0.0)
+    return body
 
 
 def _prism_triangles(k):
