@@ -132,3 +132,10 @@ def test_reasons_are_one_line(write_submission):
         with pytest.raises(StudentRaised) as info:
             p.call("f")
     assert "\n" not in info.value.reason and "first second" in info.value.reason
+
+
+def test_a_worker_that_imported_long_ago_is_ready_even_past_the_import_deadline(write_submission):
+    import time
+    with start(write_submission, "def f():\n    return 2\n", Limits(import_seconds=0.5)) as p:
+        time.sleep(1.0)   # the grader is busy simulating while this worker waits, imported
+        assert p.call("f") == 2

@@ -47,17 +47,20 @@ def attractive(p, goal, k_att):
     return -k_att * (np.asarray(p, dtype=float) - np.asarray(goal, dtype=float))
 
 
+def _circles(obstacles):
+    array = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    return array[:, :2], array[:, 2]
+
+
 def repulsive(p, obstacles, k_rep, rho0):
     """Vectorised over points: p has shape (..., 2)."""
     p = np.asarray(p, dtype=float)
-    force = np.zeros_like(p)
-    for cx, cy, r in obstacles:
-        d = p - np.array([cx, cy])
-        distance = np.linalg.norm(d, axis=-1, keepdims=True)
-        rho = np.maximum(distance - r, 1e-9)
-        magnitude = np.where(rho <= rho0, k_rep * (1 / rho - 1 / rho0) / rho ** 2, 0.0)
-        force = force + magnitude * d / np.maximum(distance, 1e-12)
-    return force
+    centres, radii = _circles(obstacles)
+    d = p[..., None, :] - centres                        # (..., n, 2)
+    distance = np.linalg.norm(d, axis=-1)               # (..., n)
+    rho = np.maximum(distance - radii, 1e-9)
+    magnitude = np.where(rho <= rho0, k_rep * (1 / rho - 1 / rho0) / rho ** 2, 0.0)
+    return np.sum((magnitude / np.maximum(distance, 1e-12))[..., None] * d, axis=-2)
 
 
 def total(p, goal, obstacles, params):
@@ -68,20 +71,20 @@ def potential(p, goal, obstacles, params):
     """U at points p (..., 2); inf inside obstacles."""
     p = np.asarray(p, dtype=float)
     u = 0.5 * params["k_att"] * np.sum((p - np.asarray(goal, dtype=float)) ** 2, axis=-1)
-    for cx, cy, r in obstacles:
-        rho = np.linalg.norm(p - np.array([cx, cy]), axis=-1) - r
-        safe = np.maximum(rho, 1e-9)
-        u = u + np.where(rho <= params["rho0"], 0.5 * params["k_rep"] * (1 / safe - 1 / params["rho0"]) ** 2, 0.0)
-        u = np.where(rho <= 0, np.inf, u)
-    return u
+    centres, radii = _circles(obstacles)
+    rho = np.linalg.norm(p[..., None, :] - centres, axis=-1) - radii
+    safe = np.maximum(rho, 1e-9)
+    rep = np.where(rho <= params["rho0"], 0.5 * params["k_rep"] * (1 / safe - 1 / params["rho0"]) ** 2, 0.0)
+    u = u + np.sum(rep, axis=-1)
+    return np.where(np.any(rho <= 0, axis=-1), np.inf, u)
 
 
 # --- the grader's descent (field selection only) --------------------------------------------
 def descend(start, goal, obstacles, params, step_size=0.01, max_steps=5000, goal_tolerance=0.02,
-            mode="normalised", window=60):
-    """(path, status) of plain gradient descent: "normalised" steps of exactly step_size, or
-    "clipped" steps F (unit gain) cut to step_size. Stuck: net travel over `window` steps
-    below 3 step sizes."""
+            gain=None, window=60):
+    """(path, status) of plain gradient descent: steps of exactly step_size along F (gain None),
+    or steps gain * F cut to step_size. Stuck: net travel over `window` steps below 3 step
+    sizes (with a gain, also a step below 1e-6 m)."""
     p = np.asarray(start, dtype=float).copy()
     g = np.asarray(goal, dtype=float)
     path = [p.copy()]
@@ -92,12 +95,12 @@ def descend(start, goal, obstacles, params, step_size=0.01, max_steps=5000, goal
         n = np.linalg.norm(f)
         if n == 0:
             return np.array(path), "stuck"
-        if mode == "normalised":
-            p = p + step_size * f / n
-        else:
-            p = p + f * min(1.0, step_size / n)
+        step = f * (step_size / n if gain is None else min(gain, step_size / n))
+        p = p + step
         path.append(p.copy())
         if len(path) > window and np.linalg.norm(path[-1] - path[-1 - window]) < 3 * step_size:
+            return np.array(path), "stuck"
+        if gain is not None and np.linalg.norm(step) < 1e-6:
             return np.array(path), "stuck"
     return np.array(path), "reached" if np.linalg.norm(p - g) <= goal_tolerance else "max_steps"
 
@@ -176,3 +179,48 @@ def trap_obstacles(center, heading, width, depth, radius=0.05, spacing=0.04):
              + circle_wall(bottom + half * left, bottom - half * left, radius, spacing)[1:-1]
              + circle_wall(bottom - half * left, mouth - half * left, radius, spacing))
     return walls
+
+
+# --- fair fields --------------------------------------------------
+# An honest solution may step differently (exactly step_size, a bit less, or a gain times the
+# force cut to step_size) and detect minima differently: a field is used only when every
+# variant below, from the start and from a start nudged by 5 mm, ends the same way.
+DESCENT_VARIANTS = ({"scale": 1.0}, {"scale": 0.5}, {"scale": 1.0, "gain": 1.0}, {"scale": 1.0, "gain": 0.02})
+NUDGES = ((0.0, 0.0), (0.005, -0.005))
+
+
+def all_descents(f, variants=DESCENT_VARIANTS, nudges=NUDGES):
+    for nudge in nudges:
+        start = np.asarray(f.start, dtype=float) + np.asarray(nudge)
+        for variant in variants:
+            yield descend(start, f.goal, f.obstacles, f.params, step_size=variant["scale"] * f.step_size,
+                          max_steps=2000, goal_tolerance=f.goal_tolerance, gain=variant.get("gain"))
+
+
+def reliably_reached(f, margin=0.03):
+    """Every descent reaches the goal keeping `margin` m from every grown obstacle."""
+    for path, status in all_descents(f):
+        if status != "reached" or path_clearance(path, f.obstacles)[0] < margin:
+            return False
+    return True
+
+
+def reliably_trapped(f, margin=0.03, settle=0.05):
+    """Every descent gets stuck, away from the obstacles, near one and the same minimum."""
+    minima = []
+    for path, status in all_descents(f):
+        if status != "stuck" or path_clearance(path, f.obstacles)[0] < margin:
+            return False
+        minima.append(local_minimum(path[-1], f.goal, f.obstacles, f.params))
+        if np.linalg.norm(minima[-1] - path[-1]) > settle:
+            return False
+    return max(np.linalg.norm(m - minima[0]) for m in minima) < 0.01
+
+
+def wall_with_gap(centre, angle, half_gap, length=0.35, radius=0.06, spacing=0.05):
+    """A wall of circles through `centre` along direction `angle`, with a gap there whose grown
+    surfaces are 2 (half_gap - radius) apart."""
+    direction = np.array([np.cos(angle), np.sin(angle)])
+    centre = np.asarray(centre, dtype=float)
+    return (circle_wall(centre + half_gap * direction, centre + (half_gap + length) * direction, radius, spacing)
+            + circle_wall(centre - half_gap * direction, centre - (half_gap + length) * direction, radius, spacing))

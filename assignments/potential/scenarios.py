@@ -1,0 +1,359 @@
+"""Public scenarios of lab potential.
+
+Forces are checked against the handout's formulas (computed here, in fields.py). Paths are
+judged by what they do: they start at the start, never step farther than step_size, never
+enter a grown obstacle, and end the way the field dictates: at the goal, or stuck near a
+local minimum of U well before max_steps. Finally the simulated e-puck drives the path in
+pybullet among the real (ungrown) cylinders, steered by the grader's own pure-pursuit
+controller, and must not touch any of them.
+
+The check_* functions take explicit cases or fields; hidden.py feeds them random ones.
+"""
+import numpy as np
+
+from autograder.scenario import BadReturnValue, Tally, expect_array, expect_vector, scenario
+
+from .fields import (PARAMS, Field, attractive, local_minimum, path_clearance,
+                     repulsive, step_lengths, total, trap_obstacles, wall_with_gap)
+from .plotting import drive_figures, force_figure, overlay_figure, path_figures
+from .tracking import ARRIVED, analytic_clearance, follow
+
+FORCE_RTOL, FORCE_ATOL = 1e-6, 1e-9
+STEP_SLACK = 1e-6          # relative: a step may be step_size (1 + 1e-6) long
+START_TOLERANCE = 1e-6     # m
+SETTLE_DISTANCE = 0.05     # m: a "stuck" path must end this close to a minimum of U
+STATUSES = ("reached", "stuck", "max_steps")
+
+
+def as_input(values, kind):
+    """The same numbers as a list, a tuple or an array: the contract accepts all three."""
+    values = np.asarray(values, dtype=float)
+    return {"list": values.tolist(), "tuple": tuple(values.tolist()), "array": values}[kind]
+
+
+def fmt(v, digits=4):
+    return "(" + ", ".join(f"{x:.{digits}g}" for x in np.asarray(v, dtype=float).ravel()) + ")"
+
+
+def force_ok(answer, expected):
+    return float(np.linalg.norm(answer - expected)) <= FORCE_RTOL * float(np.linalg.norm(expected)) + FORCE_ATOL
+
+
+def force_hint(answer, expected, variants=()):
+    """A short diagnosis of a wrong force: sign flip, or a known wrong formula it matches."""
+    if np.linalg.norm(expected) > 0 and force_ok(-answer, expected):
+        return " (the sign is flipped: the force is MINUS the gradient)"
+    for value, why in variants:
+        if force_ok(answer, value) and not force_ok(value, expected):
+            return f" ({why})"
+    return ""
+
+
+# --- forces ---------------------------------------------------------------------------------
+def check_attractive(ctx, cases):
+    """cases: (p, goal, k_att). F_att = -k_att (p - g)."""
+    tally, points, expected, answers, oks = Tally(), [], [], [], []
+    for index, (p, goal, k_att) in enumerate(cases):
+        kind = ("list", "tuple", "array")[index % 3]
+        want = attractive(p, goal, k_att)
+        points.append(p), expected.append(want), answers.append(None), oks.append(False)
+        with tally.case(f"p={fmt(p)}, goal={fmt(goal)}, k_att={k_att:g}") as case:
+            got = expect_vector(ctx.student.attractive_force(as_input(p, kind), as_input(goal, kind), k_att),
+                                2, "attractive_force")
+            answers[-1] = got
+            oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
+                                 + force_hint(got, want))
+    figure = force_figure(points, expected, answers, oks, [], "attractive_force: direction at each test point")
+    return tally.verdict("attractive forces match -k_att (p - g)", figures=[figure])
+
+
+def repulsive_variants(p, obstacles, k_rep, rho0):
+    """Wrong formulas students often write, for the hint only (never for the score)."""
+    p = np.asarray(p, dtype=float)
+    no_cut, centre, no_square = np.zeros(2), np.zeros(2), np.zeros(2)
+    for cx, cy, r in obstacles:
+        d = p - np.array([cx, cy])
+        distance = np.linalg.norm(d)
+        rho, n = distance - r, d / distance
+        no_cut += k_rep * (1 / rho - 1 / rho0) / rho ** 2 * n
+        if distance <= rho0:
+            centre += k_rep * (1 / distance - 1 / rho0) / distance ** 2 * n
+        if rho <= rho0:
+            no_square += k_rep * (1 / rho - 1 / rho0) * n
+    return [(no_cut, "nonzero beyond rho0: is the cut-off rho <= rho0 missing?"),
+            (centre, "this uses the distance to the centre; rho is the distance to the SURFACE, |p - c| - r"),
+            (no_square, "the 1/rho^2 factor of the gradient is missing")]
+
+
+def check_repulsive(ctx, cases, title="repulsive_force: direction at each test point"):
+    """cases: (label, p, obstacles, k_rep, rho0)."""
+    tally, points, expected, answers, oks = Tally(), [], [], [], []
+    drawn = []
+    for index, (label, p, obstacles, k_rep, rho0) in enumerate(cases):
+        kind = ("list", "tuple", "array")[index % 3]
+        want = repulsive(p, obstacles, k_rep, rho0)
+        points.append(p), expected.append(want), answers.append(None), oks.append(False)
+        drawn += [o for o in obstacles if o not in drawn]
+        with tally.case(f"{label}: p={fmt(p)}, obstacles={[fmt(o, 3) for o in obstacles]}, "
+                        f"k_rep={k_rep:g}, rho0={rho0:g}") as case:
+            obstacle_arg = ([list(o) for o in obstacles] if index % 2 == 0 or not obstacles
+                            else np.asarray(obstacles, dtype=float))   # an (n, 3) array is fine too
+            got = expect_vector(ctx.student.repulsive_force(as_input(p, kind), obstacle_arg, k_rep, rho0),
+                                2, "repulsive_force")
+            answers[-1] = got
+            oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
+                                 + force_hint(got, want, repulsive_variants(p, obstacles, k_rep, rho0)))
+    figure = force_figure(points, expected, answers, oks, drawn, title)
+    return tally.verdict("repulsive forces match the formula", figures=[figure])
+
+
+def check_total(ctx, cases):
+    """cases: (p, goal, obstacles, params)."""
+    tally, points, expected, answers, oks, drawn = Tally(), [], [], [], [], []
+    for index, (p, goal, obstacles, params) in enumerate(cases):
+        want = total(p, goal, obstacles, params)
+        points.append(p), expected.append(want), answers.append(None), oks.append(False)
+        drawn += [o for o in obstacles if o not in drawn]
+        shown = {k: float(f"{v:.3g}") for k, v in params.items()}
+        with tally.case(f"p={fmt(p)}, goal={fmt(goal)}, params={shown}") as case:
+            got = expect_vector(ctx.student.total_force(as_input(p, "list"), as_input(goal, "tuple"),
+                                                        [list(o) for o in obstacles], dict(params)),
+                                2, "total_force")
+            answers[-1] = got
+            oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
+                                 + force_hint(got, want))
+    figure = force_figure(points, expected, answers, oks, drawn, "total_force: direction at each test point")
+    return tally.verdict("total forces equal F_att + F_rep with the given params", figures=[figure])
+
+
+def force_points_around(rng, obstacle, rho0, count):
+    """Points at surface distances spread over (0, 1.6 rho0], in all directions."""
+    cx, cy, r = obstacle
+    rho = rng.uniform(0.15, 1.6, count) * rho0
+    bearing = rng.uniform(-np.pi, np.pi, count)
+    return [np.array([cx + (r + s) * np.cos(b), cy + (r + s) * np.sin(b)]) for s, b in zip(rho, bearing)]
+
+
+def repulsive_cases(rng, k_rep=2e-4, rho0=0.1):
+    cases = []
+    single = (0.3, -0.2, 0.08)
+    # rho < rho0 all around the obstacle, at distances where the centre-distance bug differs
+    for bearing in (0.3, 1.9, -2.6, -1.0):
+        rho = rng.uniform(0.25, 0.8) * rho0
+        p = np.array([single[0], single[1]]) + (single[2] + rho) * np.array([np.cos(bearing), np.sin(bearing)])
+        cases.append(("rho < rho0", p, [single], k_rep, rho0))
+    # just beyond the cut-off: zero force
+    for factor, bearing in ((1.08, 2.2), (1.5, -0.4)):
+        p = np.array([single[0], single[1]]) + (single[2] + factor * rho0) * np.array([np.cos(bearing), np.sin(bearing)])
+        cases.append(("rho > rho0 (zero force)", p, [single], k_rep, rho0))
+    # several obstacles, some in range and some not: a sum
+    group = [(0.0, 0.0, 0.06), (0.2, 0.05, 0.05), (-0.1, 0.25, 0.07), (0.6, 0.6, 0.1)]
+    for p in ([0.1, 0.06], [0.0, 0.12], [0.1, -0.05]):
+        cases.append(("summed over obstacles", np.array(p), group, k_rep, rho0))
+    cases.append(("no obstacles", np.array([0.4, 0.1]), [], k_rep, rho0))
+    # other constants (are k_rep and rho0 used?)
+    cases.append(("k_rep=1e-3, rho0=0.25", np.array([0.45, 0.1]), [single], 1e-3, 0.25))
+    return cases
+
+
+@scenario(points=6)
+def attractive_force_matches(ctx):
+    """attractive_force is -k_att (p - goal)"""
+    cases = [(ctx.rng.uniform(-1, 1, 2), ctx.rng.uniform(-1, 1, 2), float(k)) for k in (1.0, 0.5, 2.5, 1.0, 0.1)]
+    cases.append((np.array([0.3, 0.3]), np.array([0.3, 0.3]), 1.0))   # at the goal: zero
+    return check_attractive(ctx, cases)
+
+
+@scenario(points=12)
+def repulsive_force_matches(ctx):
+    """repulsive_force: cut-off at rho0, distance to the surface, away from the obstacle, summed"""
+    return check_repulsive(ctx, repulsive_cases(ctx.rng))
+
+
+@scenario(points=6)
+def total_force_matches(ctx):
+    """total_force is the sum of both, with k_att, k_rep and rho0 taken from params"""
+    obstacles = [(0.5, 0.0, 0.1), (0.7, 0.25, 0.08)]
+    cases = []
+    for params in (PARAMS, {"k_att": 0.4, "k_rep": 1e-3, "rho0": 0.2}):
+        for p in ([0.36, 0.05], [0.62, 0.22], [0.2, -0.3]):
+            cases.append((np.array(p), np.array([1.0, 0.1]), obstacles, params))
+    return check_total(ctx, cases)
+
+
+# --- planning -------------------------------------------------------------------------------
+def call_plan(ctx, f):
+    """The student's (path, status) for field f, validated as plain data."""
+    answer = ctx.student.plan_path(list(f.start), list(f.goal), f.obstacle_list(), dict(f.params), **f.kwargs())
+    if not isinstance(answer, (list, tuple)) or len(answer) != 2:
+        raise BadReturnValue(f"plan_path returned {type(answer).__name__}, expected a tuple (path, status)")
+    path = expect_array(answer[0], (None, 2), "plan_path's path")
+    status = answer[1]
+    if not isinstance(status, str) or status not in STATUSES:
+        raise BadReturnValue(f"plan_path's status is {status!r}, expected one of {', '.join(STATUSES)}")
+    if len(path) == 0:
+        raise BadReturnValue("plan_path returned an empty path (it should start with the start)")
+    return path, status
+
+
+def judge_path(case, f, path, status):
+    """Record the first thing wrong with a planned path on `case`."""
+    goal, start = np.asarray(f.goal, dtype=float), np.asarray(f.start, dtype=float)
+    case.check(np.linalg.norm(path[0] - start) <= START_TOLERANCE,
+               f"the path starts at {fmt(path[0])}, not at the start {fmt(start)}")
+    steps = step_lengths(path)
+    if len(steps) and np.linalg.norm(path[-1] - goal) <= 1e-9 and len(path) > 1 \
+            and np.linalg.norm(path[-2] - goal) <= f.goal_tolerance:
+        steps = steps[:-1]   # a last hop onto the goal itself, from within goal_tolerance, is fine
+    if len(steps):
+        longest = int(np.argmax(steps))
+        case.check(steps[longest] <= f.step_size * (1 + STEP_SLACK),
+                   f"step {longest + 1} is {steps[longest]:.4g} m long, more than step_size={f.step_size:g}")
+    clearance, which = path_clearance(path, f.obstacles)
+    if which is not None:
+        cx, cy, r = f.obstacles[which]
+        case.check(clearance >= -1e-9, f"the path enters the grown obstacle at ({cx:.3f}, {cy:.3f}), "
+                                       f"r={r:.3f}, by {-clearance * 1000:.1f} mm")
+    final_gap = float(np.linalg.norm(path[-1] - goal))
+    steps_used = len(path) - 1
+    if f.expect == "reached":
+        case.check(status == "reached", f"status {status!r} after {steps_used} steps, {final_gap:.3f} m "
+                                        f"from the goal; this field leads to the goal ('reached')")
+        case.check(final_gap <= f.goal_tolerance + 1e-9,
+                   f"'reached' but the last point is {final_gap:.3f} m from the goal "
+                   f"(goal_tolerance={f.goal_tolerance:g})")
+    elif f.expect == "stuck":
+        case.check(status == "stuck", f"status {status!r} after {steps_used} steps; the field has a "
+                                      f"local minimum in the trap, expected 'stuck' before max_steps")
+        case.check(steps_used < f.max_steps, f"'stuck' only after all {f.max_steps} steps: detect the "
+                                             f"minimum while steps remain")
+        minimum = local_minimum(path[-1], f.goal, f.obstacles, f.params)
+        settle = float(np.linalg.norm(minimum - path[-1]))
+        case.check(settle <= SETTLE_DISTANCE,
+                   f"'stuck' at {fmt(path[-1], 3)}, but U still descends {settle:.3f} m from there to the "
+                   f"minimum at {fmt(minimum, 3)}: the detector fired too early")
+    else:  # max_steps
+        case.check(status == "max_steps", f"status {status!r}; with max_steps={f.max_steps} the budget runs "
+                                          f"out while the path still makes progress: expected 'max_steps'")
+        case.check(len(path) <= f.max_steps + 1, f"{steps_used} steps taken with max_steps={f.max_steps}")
+    return final_gap
+
+
+def check_plans(ctx, fields, title, overlay=False):
+    """plan_path on each field, judged by judge_path; one panel per field in the figure (or all
+    paths in one panel: overlay=True, for fields without obstacles)."""
+    tally, panels, metrics = Tally(), [], {}
+    for f in fields:
+        path, status = None, "-"
+        with tally.case(f"{f.name} (step_size={f.step_size:g}, max_steps={f.max_steps})") as case:
+            path, status = call_plan(ctx, f)
+            judge_path(case, f, path, status)
+            clearance = path_clearance(path, f.obstacles)[0]
+            if np.isfinite(clearance):
+                metrics[f"{f.name}: clearance (m)"] = round(clearance, 4)
+            metrics[f"{f.name}: steps"] = len(path) - 1
+        last = tally.cases[-1]
+        panels.append((f, path, last.ok, status, "" if last.ok else _short(last.why)))
+    figure = overlay_figure(panels, title) if overlay else path_figures(panels, title)
+    return tally.verdict("paths valid", metrics=metrics, figures=[figure])
+
+
+def _short(text, limit=120):
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+FREE_SPACE = [
+    Field("free space", (0.0, 0.0), (0.8, 0.3), []),
+    Field("free space, step 0.02", (0.5, 0.5), (-0.3, 0.1), [], step_size=0.02, goal_tolerance=0.03),
+    Field("free space, step 0.005", (0.2, -0.4), (0.25, -0.1), [], step_size=0.005, goal_tolerance=0.01),
+    Field("budget too small", (0.0, 0.0), (1.0, -0.2), [], max_steps=30, expect="max_steps"),
+]
+ONE_OBSTACLE = [
+    Field("one obstacle", (0.0, 0.0), (1.0, 0.05), [(0.5, -0.02, 0.1)]),
+    Field("one obstacle, step 0.02", (0.9, -0.3), (0.0, 0.15), [(0.45, -0.05, 0.12)], step_size=0.02,
+          goal_tolerance=0.03),
+]
+CLUTTER = [
+    Field("clutter", (0.0, 0.0), (1.1, 0.1),
+          [(0.25, 0.08, 0.08), (0.45, -0.1, 0.09), (0.6, 0.15, 0.08), (0.8, -0.13, 0.085), (0.95, 0.25, 0.07)]),
+    Field("clutter, step 0.005", (1.0, 0.3), (0.0, -0.15),
+          [(0.75, 0.15, 0.09), (0.55, 0.32, 0.07), (0.45, 0.0, 0.08), (0.25, -0.2, 0.075), (0.2, 0.12, 0.08)],
+          step_size=0.005),
+]
+NARROW = [
+    Field("narrow passage", (0.0, -0.25), (0.9, 0.1), wall_with_gap((0.45, 0.0), np.pi / 2, 0.115)),
+    Field("narrow passage, tilted, step 0.02", (0.0, 0.3), (0.85, -0.1), wall_with_gap((0.45, 0.0), 2.0, 0.115),
+          step_size=0.02, goal_tolerance=0.03),
+]
+TRAPS = [
+    Field("U-shaped trap", (0.0, 0.0), (0.9, 0.0), trap_obstacles((0.3, 0.0), 0.0, 0.3, 0.25), expect="stuck"),
+    Field("U-shaped trap, turned", (0.2, 0.6), (0.25, -0.3), trap_obstacles((0.2, 0.3), -np.pi / 2, 0.32, 0.22),
+          expect="stuck"),
+]
+
+
+@scenario(points=8)
+def plan_path_free_space(ctx):
+    """plan_path in free space: reaches the goal in steps of at most step_size; 'max_steps' when the budget ends"""
+    return check_plans(ctx, FREE_SPACE, "plan_path in free space", overlay=True)
+
+
+@scenario(points=8)
+def plan_path_one_obstacle(ctx):
+    """plan_path around one obstacle, never entering it"""
+    return check_plans(ctx, ONE_OBSTACLE, "plan_path past one obstacle")
+
+
+@scenario(points=10)
+def plan_path_clutter(ctx):
+    """plan_path through clutter to the goal without entering any grown obstacle"""
+    return check_plans(ctx, CLUTTER, "plan_path through clutter")
+
+
+@scenario(points=8)
+def plan_path_narrow_passage(ctx):
+    """plan_path through a narrow passage in a wall"""
+    return check_plans(ctx, NARROW, "plan_path through a narrow passage")
+
+
+@scenario(points=10)
+def plan_path_trap_stuck(ctx):
+    """plan_path in a U-shaped trap reports 'stuck' at the local minimum, before max_steps"""
+    return check_plans(ctx, TRAPS, "plan_path into a U-shaped trap: the goal is behind the U")
+
+
+# --- driving the path in pybullet ------------------------------------------------------------
+def check_drive(ctx, fields):
+    """The e-puck drives each of the student's paths among the physical cylinders."""
+    tally, metrics, runs = Tally(), {}, []
+    for f in fields:
+        with tally.case(f.name) as case:
+            path, status = call_plan(ctx, f)
+            ctx.world.reset()
+            # a path that does not reach the goal fails anyway: drive a short piece for the picture
+            drive = follow(ctx.world, path, f.physical_obstacles(), time_limit=None if status == "reached" else 10.0)
+            clearance = analytic_clearance(drive.poses, f.physical_obstacles())
+            final = drive.poses[-1][:2]
+            gap = float(np.linalg.norm(final - np.asarray(f.goal)))
+            metrics[f"{f.name}: clearance (m)"] = round(min(clearance, drive.clearance), 4)
+            metrics[f"{f.name}: driven (s)"] = round(drive.seconds, 2)
+            where = "" if drive.first_contact is None else f" at {fmt(drive.first_contact, 3)}"
+            inside, which = path_clearance(path, f.obstacles)
+            cause = (f"your path enters a grown obstacle by {-inside * 1000:.0f} mm" if inside < 0
+                     else "the path comes too close to an obstacle")
+            case.check(drive.contacts == 0, f"the e-puck touched a cylinder{where}: {cause}")
+            case.check(status == "reached", f"the path ends with status {status!r}, not at the goal")
+            case.check(drive.arrived and gap <= f.goal_tolerance + ARRIVED + 0.005,
+                       f"the e-puck ends {gap:.3f} m from the goal")
+            note = (f"clearance {clearance * 1000:.0f} mm, no contact" if case.ok else _short(case.why))
+            runs.append((f, path, drive, case.ok, note))
+    figures = [drive_figures(runs, "The e-puck in pybullet, steered along your path by the grader's "
+                                   "pure-pursuit controller")] if runs else []
+    return tally.verdict("paths driven by the e-puck without touching an obstacle",
+                         metrics=metrics, figures=figures)
+
+
+@scenario(points=12)
+def epuck_drives_path(ctx):
+    """The e-puck follows your paths in pybullet without touching a cylinder"""
+    return check_drive(ctx, [CLUTTER[0], NARROW[0]])

@@ -1,0 +1,122 @@
+"""Lab potential: the grader's own math, its fields and its path follower (real pybullet)."""
+import doctest
+import importlib.util
+
+import numpy as np
+import pytest
+
+from autograder.labs import load_lab
+
+LAB = load_lab("potential")
+LAB.hidden_scenarios   # makes robograde_labs.potential.* importable
+from robograde_labs.potential import fields as F            # noqa: E402
+from robograde_labs.potential import hidden as H            # noqa: E402
+from robograde_labs.potential import scenarios as S         # noqa: E402
+from robograde_labs.potential import tracking as T          # noqa: E402
+from sim.epuck import BODY_RADIUS                           # noqa: E402
+from sim.world import shared_world                          # noqa: E402
+
+PARAMS = {"k_att": 0.7, "k_rep": 5e-4, "rho0": 0.15}
+OBSTACLES = [(0.3, 0.1, 0.08), (0.5, -0.2, 0.1), (-0.2, 0.3, 0.05)]
+
+
+def numeric_force(p, goal):
+    """Minus the central-difference gradient of the grader's potential."""
+    h = 1e-7
+    grad = [(F.potential(p + e, goal, OBSTACLES, PARAMS) - F.potential(p - e, goal, OBSTACLES, PARAMS)) / (2 * h)
+            for e in (np.array([h, 0.0]), np.array([0.0, h]))]
+    return -np.array(grad)
+
+
+@pytest.mark.parametrize("p", [(0.42, 0.12), (0.3, 0.25), (0.55, -0.05), (0.0, 0.0), (-0.2, 0.4), (0.62, -0.3)])
+def test_force_is_minus_the_gradient_of_the_potential(p):
+    p, goal = np.array(p), np.array([1.0, 0.2])
+    force = F.total(p, goal, OBSTACLES, PARAMS)
+    assert np.allclose(force, numeric_force(p, goal), rtol=1e-5, atol=1e-6)
+
+
+def test_repulsion_has_its_cut_off_at_rho0_on_the_surface():
+    cx, cy, r = OBSTACLES[1]
+    inside = np.array([cx + r + 0.9 * PARAMS["rho0"], cy])
+    outside = np.array([cx + r + 1.01 * PARAMS["rho0"], cy])
+    f_in = F.repulsive(inside, OBSTACLES[1:2], PARAMS["k_rep"], PARAMS["rho0"])
+    assert f_in[0] > 0 and abs(f_in[1]) < 1e-12           # away from the centre, along +x
+    assert np.all(F.repulsive(outside, OBSTACLES[1:2], PARAMS["k_rep"], PARAMS["rho0"]) == 0)
+    # a known value: rho = 0.05, rho0 = 0.1, k_rep = 1e-3 -> 1e-3 * (20 - 10) / 0.0025 = 4
+    assert F.repulsive(np.array([0.15, 0.0]), [(0.0, 0.0, 0.1)], 1e-3, 0.1) == pytest.approx([4.0, 0.0])
+
+
+def test_path_clearance_sees_segments_that_cut_through_an_obstacle():
+    circle = [(0.5, 0.0, 0.1)]
+    through = np.array([[0.3, 0.02], [0.7, 0.02]])       # both ends outside, the segment inside
+    clearance, which = F.path_clearance(through, circle)
+    assert which == 0 and clearance == pytest.approx(0.02 - 0.1)
+    past = np.array([[0.3, 0.15], [0.7, 0.15]])
+    assert F.path_clearance(past, circle)[0] == pytest.approx(0.05)
+    assert F.path_clearance(past, [])[0] == float("inf")
+
+
+def test_long_steps_fail_but_a_last_hop_onto_the_goal_is_allowed():
+    from autograder.scenario import Case
+    f = F.Field("t", (0.0, 0.0), (0.095, 0.0), [])
+    jump = np.array([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0], [0.085, 0.0]])
+    case = Case("jump")
+    S.judge_path(case, f, jump, "reached")
+    assert not case.ok and "step 3" in case.why
+    hop = np.vstack([np.arange(9)[:, None] * [0.01, 0.0], [[0.095, 0.0]]])   # 0.015 m onto the goal
+    case = Case("hop")
+    S.judge_path(case, f, hop, "reached")
+    assert case.ok, case.why
+
+
+@pytest.mark.parametrize("f", S.FREE_SPACE[:3] + S.ONE_OBSTACLE + S.CLUTTER + S.NARROW, ids=lambda f: f.name)
+def test_public_fields_lead_every_honest_descent_to_the_goal(f):
+    assert F.reliably_reached(f, margin=0.03)
+
+
+@pytest.mark.parametrize("f", S.TRAPS, ids=lambda f: f.name)
+def test_public_traps_catch_every_honest_descent(f):
+    assert F.reliably_trapped(f)
+    path, status = F.descend(f.start, f.goal, f.obstacles, f.params)
+    assert status == "stuck" and len(path) < f.max_steps / 10
+
+
+def test_hidden_fields_are_drawn_deterministically_and_fairly():
+    for seed in range(3):
+        a = H.random_clutter(np.random.default_rng(seed), "a")
+        b = H.random_clutter(np.random.default_rng(seed), "a")
+        assert a.obstacles == b.obstacles and a.start == b.start
+        assert a is not S.CLUTTER[0]                   # a fresh field, not the fallback
+        assert F.reliably_reached(a)
+        trap = H.random_trap(np.random.default_rng(seed), "t")
+        assert trap is not S.TRAPS[0] and F.reliably_trapped(trap)
+
+
+def test_pure_pursuit_follows_an_l_shaped_path_closely():
+    world = shared_world()
+    leg = np.linspace(0, 0.4, 41)
+    path = np.vstack([np.column_stack([leg, np.zeros_like(leg)]),
+                      np.column_stack([np.full(40, 0.4), leg[1:]])])
+    drive = T.follow(world, path, [])
+    assert drive.arrived and drive.contacts == 0
+    xy = drive.poses[:, :2]
+    dense = T.densify(path)
+    deviation = np.max(np.min(np.linalg.norm(xy[:, None, :] - dense[None, :, :], axis=2), axis=1))
+    assert deviation < 0.015                           # the corner is cut by about 1 cm at most
+    assert np.linalg.norm(xy[-1] - path[-1]) < T.ARRIVED + 0.005
+
+
+def test_driving_into_a_cylinder_is_reported_as_contact():
+    world = shared_world()
+    path = np.column_stack([np.linspace(0, 0.5, 51), np.zeros(51)])
+    drive = T.follow(world, path, [(0.3, 0.0, 0.03)])
+    assert drive.contacts > 0 and drive.first_contact is not None
+    assert drive.first_contact[0] < 0.3 - 0.03 - BODY_RADIUS + 0.01
+
+
+def test_reference_docstring_examples():
+    spec = importlib.util.spec_from_file_location("potential_reference", LAB.reference_file)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    result = doctest.testmod(module)
+    assert result.attempted >= 5 and result.failed == 0
