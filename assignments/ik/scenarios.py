@@ -304,7 +304,7 @@ def check_gradient_descent(ctx, problems, title):
                 inside = np.all((q >= limits[:, 0] - 1e-9) & (q <= limits[:, 1] + 1e-9))
                 inside_wrapped = np.all((wrap_angle(q) >= limits[:, 0] - 1e-9) & (wrap_angle(q) <= limits[:, 1] + 1e-9))
                 case.check(inside or inside_wrapped,
-                           f"q = {np.round(q, 3).tolist()} leaves the joint limits {limits.tolist()}")
+                           f"q = {np.round(q, 3).tolist()} leaves the joint limits {np.round(limits, 3).tolist()}")
             draw_planar_arm(axes, points, color=PASS_COLOR if case.ok else FAIL_COLOR, alpha=0.7, linewidth=2)
             axes.plot(*target, "*", color="black", markersize=10)
     reach = max(np.sum(p[1]) for p in problems)
