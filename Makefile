@@ -5,10 +5,24 @@ SYSTEM_PYTHON := $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || co
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
+# The isolation tests and the hostile-submission suite: what `make hostile` runs in each mode.
+SANDBOX_TESTS := tests/test_jail.py tests/test_hostile.py tests/test_worker.py
 
-.PHONY: install test demo bench release clean
+.PHONY: install system-packages sandbox-tests hostile doctor test demo bench release clean browser
 
-install: $(STAMP)
+install: system-packages $(STAMP)
+
+# The jail's system parts, bubblewrap (namespaces) and libseccomp (the seccomp filter): as
+# root with apt (CI, Gradescope, the Docker image), install what is missing; otherwise say
+# so and carry on (`robograde check` on a student's machine needs neither).
+system-packages:
+	@missing=""; command -v bwrap >/dev/null 2>&1 || missing="bubblewrap"; \
+	{ ldconfig -p || /sbin/ldconfig -p; } 2>/dev/null | grep -q 'libseccomp\.so\.2' || missing="$$missing libseccomp2"; \
+	if [ -z "$$missing" ]; then exit 0; fi; \
+	if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+		apt-get install -y --no-install-recommends $$missing >/dev/null 2>&1 || \
+		{ apt-get update >/dev/null && apt-get install -y --no-install-recommends $$missing; }; \
+	else echo "make: not installed: $$missing (the jail needs them: see robograde doctor)"; fi
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(SYSTEM_PYTHON) -m venv $(VENV)
@@ -16,8 +30,26 @@ $(STAMP): pyproject.toml
 	$(PY) -c "from autograder.seeds import ensure_secret_file; ensure_secret_file()"
 	touch $(STAMP)
 
-test: install
+test: install browser
 	$(PY) -m pytest -q
+
+# Headless Chromium for tests/test_browser.py: Debian's package (root, as on CI). Elsewhere the
+# browser tests skip, except under CI, where a missing browser fails them.
+browser:
+	@command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+		apt-get install -y -qq chromium >/dev/null) || echo "make browser: cannot install chromium"
+
+# In the mode $ROBOGRADE_SANDBOX picks (auto: jail where bubblewrap works).
+sandbox-tests: install
+	$(PY) -m pytest -q $(SANDBOX_TESTS)
+
+# Both modes, whatever auto would pick here: with namespaces (jail) and without (basic).
+hostile:
+	ROBOGRADE_SANDBOX=jail $(MAKE) sandbox-tests
+	ROBOGRADE_SANDBOX=basic $(MAKE) sandbox-tests
+
+doctor: install
+	$(VENV)/bin/robograde doctor
 
 demo: install
 	$(VENV)/bin/robograde demo

@@ -1,8 +1,16 @@
 """Grade a class: every subfolder or NAME.zip of SUBMISSIONS is one submission, named NAME.
 
-Parallel over processes (one pybullet world each), resumable (a submission whose grading.json
-holds the same key, i.e. the same content graded by the same lab version, is not graded again),
-and one broken submission never stops the batch: grader errors become an "error" result.
+Parallel over processes (one pybullet world each) or, with a scheduler address, over a Dask
+cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of both. Resumable
+(a submission whose grading.json holds the same key, i.e. the same content graded by the same
+lab version, is not graded again), and one broken submission never stops the batch: grader
+errors become an "error" result (graded again on the next run), and a local grading process
+that dies is replaced once. At the end the class files are rebuilt from every result:
+grades.csv, canvas.csv (gradebook.py) and the TA's summary.html (summary.py, similarity.py).
+
+Crash-safe: a batch killed at any moment, even by SIGKILL, takes its grading processes and
+their workers with it (jail.die_with_parent), leaves only whole files (outputs.atomic_write),
+and a rerun grades what had not finished and rebuilds the class files from every grading.json.
 """
 import hashlib
 import os
@@ -10,6 +18,7 @@ import sys
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -17,6 +26,9 @@ from . import __version__, outputs, seeds
 from .labs import load_lab
 from .pipeline import failed_submission, grade_staged
 from .submission import SubmissionError, stage
+from .worker import jail
+
+POOL_ATTEMPTS = 2   # a submission whose grading process died twice gets an "error" result
 
 
 class BatchError(Exception):
@@ -61,32 +73,53 @@ def check_output_folder(out):
     return out
 
 
-def grade_one(lab_name, source, name, out, secret, fingerprint, force):
-    """One submission, start to finish, in a pool process; returns (name, result, skipped)."""
-    lab = load_lab(lab_name)
-    folder = Path(out) / name
+def stage_or_finish(lab, source, name, folder, fingerprint, force):
+    """(staged, key, None) when the submission needs grading, else (None, None, triple): it is
+    unreadable (its zero result is written to folder, if any) or unchanged since the last run.
+    The caller cleans the staged copy up."""
     try:
         staged = stage(source, name)
     except SubmissionError as exc:
         result = failed_submission(lab, name, str(exc))
+        if folder is None:
+            return None, None, (name, result, False)
         outputs.write_submission(folder, result, key=f"unreadable:{fingerprint}")
-        return name, outputs.without_plots(result), False
+        return None, None, (name, outputs.without_plots(result), False)
+    key = f"{staged.sha256}:{fingerprint}"
+    previous = outputs.read_grading(folder) if folder is not None else None
+    if not force and previous is not None and previous.get("key") == key \
+            and previous.get("status") != "error":   # a grader error is retried
+        staged.cleanup()
+        return None, None, (name, previous, True)
+    return staged, key, None
+
+
+def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=None):
+    """One submission, start to finish: the unit of work of the local pool and of a Dask task.
+
+    Returns (name, result, skipped). With out=None (a Dask worker) nothing is written and the
+    result keeps its plots for the client to write; seeds ({scenario: seed}) replace the
+    secret there, so the course secret never leaves the TA's machine.
+    """
+    lab = load_lab(lab_name)
+    folder = Path(out) / name if out is not None else None
+    staged, key, finished = stage_or_finish(lab, source, name, folder, fingerprint, force)
+    if finished is not None:
+        return finished
     try:
-        key = f"{staged.sha256}:{fingerprint}"
-        previous = outputs.read_grading(folder)
-        if not force and previous is not None and previous.get("key") == key:
-            return name, previous, True
         try:
             result = grade_staged(lab, staged, include_hidden=True, secret=secret,
-                                  reference=None)
+                                  reference=None, seeds_override=seeds)
         except Exception as exc:  # the grader's fault: record it, keep the batch going
             result = failed_submission(lab, name, f"grader error: {type(exc).__name__}: {exc}")
             result["status"] = "error"
             result["notes"].append(traceback.format_exc()[-2000:])
-        outputs.write_submission(folder, result, key)
-        return name, outputs.without_plots(result), False
     finally:
         staged.cleanup()
+    if folder is None:
+        return name, result, False
+    outputs.write_submission(folder, result, key)
+    return name, outputs.without_plots(result), False
 
 
 class Progress:
@@ -111,38 +144,95 @@ class Progress:
         self.stream.flush()
 
 
-def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stream=sys.stderr):
-    """Grade every submission; returns the list of results (without plots)."""
+def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stream=sys.stderr,
+                scheduler=None, gradebook=None):
+    """Grade every submission; returns the list of results (without plots).
+
+    scheduler: a Dask scheduler address (tcp://HOST:PORT) to grade on that cluster instead of
+    local processes (autograder/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
+    """
     submissions = find_submissions(submissions_dir)
     out = check_output_folder(out)
+    try:  # a sandbox that cannot work here fails the batch in one line, before any grading
+        jail.choose()
+        jail.shield(submissions_dir, out)
+    except jail.SandboxUnavailable as exc:
+        raise BatchError(str(exc)) from None
     secret = seeds.course_secret() if lab.hidden_scenarios else None
     fingerprint = lab_fingerprint(lab)
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(submissions)))
     progress = Progress(len(submissions), progress_stream)
-    results = {}
-    tasks = [(lab.name, str(path), name, str(out), secret, fingerprint, force)
-             for name, path in submissions.items()]
-    if jobs == 1:
-        for task in tasks:
-            name, result, skipped = grade_one(*task)
-            results[name] = result
-            progress.update(name, result, skipped)
+    if scheduler:
+        finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force)
     else:
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(grade_one, *task): task[2] for task in tasks}
-            for future in as_completed(futures):
-                name = futures[future]
-                try:
-                    name, result, skipped = future.result()
-                except Exception as exc:  # a pool process died: the grader's problem
-                    result = failed_submission(lab, name, f"grader error: {type(exc).__name__}: {exc}")
-                    result["status"], skipped = "error", False
-                results[name] = result
-                progress.update(name, result, skipped)
-    write_class_files(lab, out, results.values())
+        tasks = [(lab.name, str(path), name, str(out), secret, fingerprint, force)
+                 for name, path in submissions.items()]
+        finished = _on_this_machine(lab, tasks, jobs)
+    results = {}
+    for name, result, skipped in finished:
+        results[name] = result
+        progress.update(name, result, skipped)
+    write_class_files(lab, out, results.values(), submissions, gradebook)
     return [results[name] for name in submissions]
 
 
-def write_class_files(lab, out, results):
+def _on_this_machine(lab, tasks, jobs):
+    """Yield grade_one's triples: in this process for one job, else a pool of processes
+    (spawned, so each starts clean; each keeps its pybullet world for all its submissions)."""
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+    if jobs == 1:
+        for task in tasks:
+            yield grade_one(*task)
+        return
+    for attempt in range(POOL_ATTEMPTS):
+        lost = []
+        yield from _in_pool(lab, tasks, jobs, lost if attempt + 1 < POOL_ATTEMPTS else None)
+        if not lost:
+            return
+        tasks = lost
+
+
+def _in_pool(lab, tasks, jobs, lost):
+    """Grade tasks in a fresh pool whose processes die with this one; the tasks a dying pool
+    took with it go to `lost` (to retry), or become "error" results when lost is None."""
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"),
+                             initializer=jail.die_with_parent, initargs=(os.getpid(),)) as pool:
+        futures = {pool.submit(grade_one, *task): task for task in tasks}
+        for future in as_completed(futures):
+            name = futures[future][2]
+            try:
+                yield future.result()
+            except BrokenProcessPool:
+                if lost is not None:
+                    lost.append(futures[future])
+                    continue
+                yield name, _grader_error(lab, name, "its grading process died twice"), False
+            except Exception as exc:  # the grader's problem, never the student's
+                yield name, _grader_error(lab, name, f"{type(exc).__name__}: {exc}"), False
+
+
+def _grader_error(lab, name, what):
+    result = failed_submission(lab, name, f"grader error: {what}")
+    result["status"] = "error"
+    return result
+
+
+def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
+    from .cluster import ClusterUnreachable, LabVersionMismatch, grade_on_cluster
+    try:
+        yield from grade_on_cluster(scheduler, lab, list(submissions.items()), out, secret,
+                                    fingerprint, force)
+    except (ClusterUnreachable, LabVersionMismatch) as exc:
+        raise BatchError(str(exc)) from None
+
+
+def write_class_files(lab, out, results, submissions=None, gradebook=None):
+    """grades.csv, and for the TA: canvas.csv and summary.html (with similarity flags)."""
+    from . import gradebook as canvas, similarity, summary
+
+    results = list(results)
     names = [s.name for s in lab.scenarios(include_hidden=True)]
-    outputs.atomic_write(Path(out) / "grades.csv", outputs.grades_csv(list(results), names))
+    outputs.atomic_write(Path(out) / "grades.csv", outputs.grades_csv(results, names))
+    outputs.atomic_write(Path(out) / canvas.CANVAS_FILE,
+                         canvas.canvas_csv(lab, results, gradebook or canvas.CanvasOptions()))
+    pairs = similarity.similar_pairs(submissions, lab) if submissions else []
+    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs))

@@ -1,23 +1,38 @@
-"""make bench: seconds per submission per lab (1 and 2 workers) and the worker's costs.
+"""make bench: seconds per submission per lab (1 and 2 workers) beside nbgrader's, in one run.
 
-    python -m autograder.bench [--copies N] [--write docs/benchmarks.md]
+    python -m autograder.bench [--copies N] [--labs ik,cspace] [--write docs/benchmarks.md]
+
+What it measures, all on this machine and in the same run (the machine may be shared: the
+load average before and after is printed with the tables, read the numbers against it):
+
+- per lab, a batch of N copies of examples/LAB/correct graded with all scenarios (public and
+  hidden, reports included) with 1 and with 2 local workers: wall seconds per submission;
+- per lab, where one submission's CPU goes: the grading process (scenario code and pybullet),
+  of which figure rendering, and the sandboxed student workers (their start-up and calls);
+- the anchor: `nbgrader autograde` of N trivial one-cell notebooks in a real nbgrader course
+  (real kernel), seconds per notebook, and of a single notebook alone;
+- the worker: start to ready, and the round trip of one call (the protocol's overhead).
 
 Timings live here and in docs/benchmarks.md, never in tests.
 """
 import argparse
 import io
+import json
 import os
 import platform
+import resource
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
-from contextlib import redirect_stderr
 from pathlib import Path
 
+from . import plots
 from .batch import grade_batch
 from .labs import all_lab_names, load_lab
+from .pipeline import grade_submission
 from .worker.sandbox import StudentProcess
 
 
@@ -40,56 +55,250 @@ def worker_costs(rounds=2000):
     return 1000 * statistics.median(starts), 1e6 * per_call
 
 
+def sample_submission(lab):
+    return next((f for f in sorted(lab.examples_dir.glob("*/")) if f.name == "correct"), None)
+
+
+class Stopwatch:
+    """Wall seconds and CPU seconds (this process and its reaped children) of a block: CPU
+    does not depend on what else the machine runs, wall time does."""
+
+    @staticmethod
+    def _cpu():
+        own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+    def __enter__(self):
+        self._wall, self._cpu_start = time.perf_counter(), self._cpu()
+        return self
+
+    def __exit__(self, *exc):
+        self.wall = time.perf_counter() - self._wall
+        self.cpu = self._cpu() - self._cpu_start
+
+
 def seconds_per_submission(lab, copies, jobs):
-    sample = next((f for f in sorted(lab.examples_dir.glob("*/")) if f.name == "correct"), None)
-    if sample is None:
-        return None
+    """Wall seconds per submission of a batch of `copies` copies of examples/LAB/correct."""
+    sample = sample_submission(lab)
     with tempfile.TemporaryDirectory() as tmp:
         batch = Path(tmp, "class")
         for i in range(copies):
             shutil.copytree(sample, batch / f"student{i:03d}")
-        started = time.perf_counter()
-        with redirect_stderr(io.StringIO()):
-            grade_batch(lab, batch, Path(tmp, "out"), jobs=jobs, force=True)
-        return (time.perf_counter() - started) / copies
+        with Stopwatch() as watch:
+            grade_batch(lab, batch, Path(tmp, "out"), jobs=jobs, force=True, progress_stream=io.StringIO())
+        return watch.wall / copies
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--copies", type=int, default=4, help="submissions per batch")
-    parser.add_argument("--write", help="also write the table to this Markdown file")
-    args = parser.parse_args(argv)
-    os.environ.setdefault("ROBOGRADE_SECRET", "bench")
+def cpu_breakdown(lab):
+    """CPU seconds of one graded submission: (grading process, of which figures, workers).
+
+    Graded in this process after a warm-up submission, so imports are not counted; figure
+    time is measured by wrapping plots.figure_png for the duration. Run it in the basic
+    sandbox (cpu_breakdown_basic): in the jail a worker is bubblewrap's grandchild, killed with
+    its parent, and its CPU time never reaches this process's RUSAGE_CHILDREN."""
+    sample = sample_submission(lab)
+    grade_submission(lab, sample, "warmup", secret="bench")
+    figures = [0.0]
+    render = plots.figure_png
+
+    def timed(figure):
+        started = time.process_time()
+        try:
+            return render(figure)
+        finally:
+            figures[0] += time.process_time() - started
+
+    plots.figure_png = timed
+    try:
+        children = resource.getrusage(resource.RUSAGE_CHILDREN)
+        started = time.process_time()
+        grade_submission(lab, sample, "student", secret="bench")
+        grader = time.process_time() - started
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    finally:
+        plots.figure_png = render
+    workers = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
+    return grader, figures[0], workers
+
+
+def cpu_breakdown_basic(lab_name):
+    """cpu_breakdown in a fresh process whose workers run in the basic sandbox (same worker
+    code, limits and seccomp; no bubblewrap, whose own start, about 6 ms, is not counted)."""
+    env = {**os.environ, "ROBOGRADE_SANDBOX": "basic"}
+    run = subprocess.run([sys.executable, "-m", "autograder.bench", "--breakdown", lab_name],
+                         capture_output=True, text=True, env=env, timeout=1800)
+    if run.returncode != 0:
+        raise RuntimeError(f"the CPU breakdown of {lab_name} failed: {run.stderr[-600:]}")
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+# -- the nbgrader anchor --------------------------------------------------------------------
+NBGRADER_CONFIG = """c = get_config()
+c.CourseDirectory.course_id = "anchor"
+c.CourseDirectory.root = "."
+c.CourseDirectory.db_assignments = [dict(name="ps1")]
+c.CourseDirectory.db_students = [dict(id=f"s{i:03d}") for i in range(%d)]
+"""
+
+
+def nbgrader_course(root, students):
+    """A real nbgrader course: one assignment, one solution cell and one graded test cell,
+    released with `nbgrader generate_assignment` and answered correctly by every student."""
+    import nbformat
+
+    Path(root, "nbgrader_config.py").write_text(NBGRADER_CONFIG % students)
+    solution = nbformat.v4.new_code_cell(
+        "def add(a, b):\n    ### BEGIN SOLUTION\n    return a + b\n    ### END SOLUTION\n")
+    solution.metadata["nbgrader"] = {"grade": False, "solution": True, "locked": False,
+                                     "grade_id": "add", "schema_version": 3}
+    test = nbformat.v4.new_code_cell("assert add(1, 2) == 3")
+    test.metadata["nbgrader"] = {"grade": True, "solution": False, "locked": True, "points": 1,
+                                 "grade_id": "test_add", "schema_version": 3}
+    notebook = nbformat.v4.new_notebook(cells=[solution, test])
+    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    Path(root, "source", "ps1").mkdir(parents=True)
+    nbformat.write(notebook, Path(root, "source", "ps1", "ps1.ipynb"))
+    nbgrader(root, "generate_assignment", "ps1")
+    released = Path(root, "release", "ps1", "ps1.ipynb").read_text()
+    answered = released.replace("raise NotImplementedError()", "return a + b")
+    for i in range(students):
+        folder = Path(root, "submitted", f"s{i:03d}", "ps1")
+        folder.mkdir(parents=True)
+        (folder / "ps1.ipynb").write_text(answered)
+
+
+def nbgrader(root, *args):
+    """Run nbgrader with the venv's bin first on PATH: it creates its database with alembic."""
+    bin_dir = str(Path(sys.executable).parent)
+    env = {**os.environ, "PATH": bin_dir + os.pathsep + os.environ.get("PATH", "")}
+    run = subprocess.run([os.path.join(bin_dir, "nbgrader"), *args, "--force"], cwd=root, env=env,
+                         capture_output=True, text=True, timeout=1800)
+    if run.returncode != 0:
+        raise RuntimeError(f"nbgrader {args[0]} failed: {run.stderr[-600:]}")
+    return run
+
+
+def nbgrader_anchor(students):
+    """{"wall", "cpu"}: seconds per notebook when autograding `students` notebooks in one run
+    (the kernel's CPU included), and "alone": wall seconds of one notebook on its own."""
+    with tempfile.TemporaryDirectory() as root:
+        nbgrader_course(root, students)
+        with Stopwatch() as watch:
+            nbgrader(root, "autograde", "ps1")
+        graded = list(Path(root, "autograded").glob("*/ps1/ps1.ipynb"))
+        if len(graded) != students:
+            raise RuntimeError(f"nbgrader autograded {len(graded)} of {students} notebooks")
+        with Stopwatch() as alone:
+            nbgrader(root, "autograde", "ps1", "--student", "s000")
+    return {"wall": watch.wall / students, "cpu": watch.cpu / students, "alone": alone.wall}
+
+
+# -- the report ---------------------------------------------------------------------------
+def measure(labs, copies):
+    loads = [os.getloadavg()[0]]
+    anchor = nbgrader_anchor(copies)
     start_ms, call_us = worker_costs()
     rows = []
-    for name in all_lab_names():
+    for name in labs:
         lab = load_lab(name)
-        one = seconds_per_submission(lab, args.copies, 1)
-        if one is None:
+        if sample_submission(lab) is None:
             continue
-        two = seconds_per_submission(lab, args.copies, 2)
-        rows.append(f"| {name} | {len(lab.scenarios())} | {one:.2f} | {two:.2f} | {one / two:.2f}x |")
-    text = "\n".join([
+        one = seconds_per_submission(lab, copies, 1)
+        two = seconds_per_submission(lab, copies, 2)
+        grader, figures, workers = cpu_breakdown_basic(name)
+        rows.append({"lab": name, "scenarios": len(lab.scenarios()), "one": one, "two": two,
+                     "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures,
+                     "worker_cpu": workers})
+    loads.append(os.getloadavg()[0])
+    return {"rows": rows, "anchor": anchor, "start_ms": start_ms, "call_us": call_us,
+            "loads": loads, "copies": copies, "cores": os.cpu_count()}
+
+
+def markdown(m):
+    anchor, cores = m["anchor"], m["cores"]
+    lab_rows = [f"| {r['lab']} | {r['scenarios']} | {r['one']:.2f} | {r['two']:.2f} | {r['one'] / r['two']:.2f}x "
+                f"| {r['two'] / anchor['wall']:.2f} | {r['cpu']:.2f} | {r['cpu'] / cores / anchor['cpu']:.2f} |"
+                for r in m["rows"]]
+    cpu_rows = [f"| {r['lab']} | {r['grader_cpu']:.2f} | {r['figure_cpu']:.2f} | {r['worker_cpu']:.2f} "
+                f"| {r['grader_cpu'] + r['worker_cpu']:.2f} |" for r in m["rows"]]
+    return "\n".join([
         "# Benchmarks",
         "",
-        f"Measured by `make bench` on {platform.machine()}, {os.cpu_count()} cores, Python "
-        f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}. A batch of {args.copies} copies of "
-        "examples/LAB/correct, all scenarios (public and hidden), reports included.",
+        f"Measured by `make bench` on {platform.machine()}, {cores} cores, Python "
+        f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; load average "
+        f"{m['loads'][0]:.1f} before, {m['loads'][1]:.1f} after. Wall seconds depend on what else "
+        "the machine runs (compare within one run: the nbgrader anchor is measured in the same "
+        "run); CPU seconds do not.",
         "",
-        "| lab | scenarios | s/submission, 1 worker | s/submission, 2 workers | speed-up |",
+        f"## Seconds per submission: a batch of {m['copies']} copies of examples/LAB/correct",
+        "",
+        "All scenarios (public and hidden), reports and figures included; `robograde grade --jobs N`.",
+        "vs nbgrader: the 2-worker wall time over nbgrader's per notebook. CPU s: one submission's",
+        f"CPU (grader and workers, the table below); CPU / cores vs nbgrader: that spread over the {cores}",
+        "cores, over nbgrader's CPU per notebook: the wall ratio of an idle machine. Below 1: cheaper.",
+        "",
+        "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | vs nbgrader | CPU s | CPU / cores vs nbgrader |",
+        "|---|---|---|---|---|---|---|---|",
+        *lab_rows,
+        "",
+        "## The anchor: nbgrader on a trivial one-cell notebook",
+        "",
+        "| nbgrader autograde (real course, real kernel) | seconds |",
+        "|---|---|",
+        f"| wall per notebook, {m['copies']} notebooks in one `nbgrader autograde ps1` | {anchor['wall']:.2f} |",
+        f"| CPU per notebook (nbgrader and its kernels) | {anchor['cpu']:.2f} |",
+        f"| wall, one notebook alone (`--student s000`) | {anchor['alone']:.2f} |",
+        "",
+        "## Where one submission's CPU goes (seconds, 1 worker)",
+        "",
+        "Workers in the basic sandbox here: in the jail a worker's CPU time is not visible to the",
+        "grader (it is bubblewrap's grandchild); bubblewrap's own start adds about 6 ms per worker.",
+        "",
+        "| lab | grading process | of which figures | student workers | total |",
         "|---|---|---|---|---|",
-        *rows,
+        *cpu_rows,
+        "",
+        "## The student worker",
         "",
         "| worker cost | value |",
         "|---|---|",
-        f"| start to ready (interpreter + numpy + student import) | {start_ms:.0f} ms |",
-        f"| call round trip, 6 floats in, 2 out (JSON frames) | {call_us:.0f} us |",
+        f"| start to ready (interpreter + numpy + student import) | {m['start_ms']:.0f} ms |",
+        f"| call round trip, 6 floats in, 2 out (JSON frames): the per-call overhead | {m['call_us']:.0f} us |",
         "",
     ])
+
+
+NOTES_MARK = "<!-- make bench keeps everything below this line -->"
+
+
+def write_keeping_notes(path, text):
+    """Replace the measured tables; keep the hand-written analysis under NOTES_MARK."""
+    old = path.read_text() if path.is_file() else ""
+    notes = old[old.index(NOTES_MARK):] if NOTES_MARK in old else NOTES_MARK + "\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text + "\n" + notes)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--copies", type=int, default=4, help="submissions per batch (and notebooks)")
+    parser.add_argument("--labs", help="comma-separated labs (default: every lab with examples)")
+    parser.add_argument("--write", help="also write the tables to this Markdown file")
+    parser.add_argument("--json", help="also write the raw numbers to this file")
+    parser.add_argument("--breakdown", metavar="LAB", help=argparse.SUPPRESS)  # cpu_breakdown_basic
+    args = parser.parse_args(argv)
+    os.environ.setdefault("ROBOGRADE_SECRET", "bench")
+    if args.breakdown:
+        print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
+        return 0
+    labs = args.labs.split(",") if args.labs else all_lab_names()
+    m = measure(labs, args.copies)
+    text = markdown(m)
     print(text)
     if args.write:
-        Path(args.write).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.write).write_text(text)
+        write_keeping_notes(Path(args.write), text)
+    if args.json:
+        Path(args.json).write_text(json.dumps(m, indent=2))
     return 0
 
 

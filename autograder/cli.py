@@ -18,6 +18,7 @@ from . import commands
 from .commands.common import CliError
 from .labs import UnknownLab
 from .seeds import MissingSecret
+from .worker.jail import SandboxUnavailable
 
 EXIT_BAD_INPUT = 2
 
@@ -39,7 +40,7 @@ def main(argv=None):
         return EXIT_BAD_INPUT
     try:
         args.run(args)
-    except (CliError, UnknownLab, MissingSecret) as exc:
+    except (CliError, UnknownLab, MissingSecret, SandboxUnavailable) as exc:
         print(f"robograde: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

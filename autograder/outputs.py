@@ -15,17 +15,30 @@ from . import report
 GRADING_FILE, RESULTS_FILE, REPORT_FILE = "grading.json", "results.json", "report.html"
 
 
+TEMPORARY_MARK = ".partial-"
+
+
 def atomic_write(path, text):
+    """Write text to path through a temporary file and a rename, flushed to disk first, so a
+    crash at any moment leaves the old file or the new one (and perhaps a .NAME.partial-*)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}{TEMPORARY_MARK}")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def remove_partial_files(folder):
+    """Temporary files a killed batch left in folder (it is graded again, so they are stale)."""
+    for leftover in Path(folder).glob(f".*{TEMPORARY_MARK}*"):
+        leftover.unlink(missing_ok=True)
 
 
 def gradescope_results(result):
@@ -52,6 +65,7 @@ def without_plots(result):
 def write_submission(folder, result, key):
     """grading.json last: its presence (with the key) is what marks the submission done."""
     folder = Path(folder)
+    remove_partial_files(folder)
     atomic_write(folder / REPORT_FILE, report.render(result))
     atomic_write(folder / RESULTS_FILE, json.dumps(gradescope_results(result), indent=2))
     atomic_write(folder / GRADING_FILE, json.dumps({**without_plots(result), "key": key}, indent=2))

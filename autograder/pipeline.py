@@ -10,6 +10,7 @@ crashed or is missing), "timeout", "error" (the grader's own fault).
 """
 import dataclasses
 import math
+import sys
 import time
 import traceback
 
@@ -49,8 +50,10 @@ def measure(spec, ctx):
     except StudentCodeError as exc:
         return Verdict(0.0, exc.reason), exc.outcome, exc.details
     except Exception as exc:  # the grader's bug, never the student's fault: say so
-        return (Verdict(0.0, f"grader error in {spec.name}: {type(exc).__name__}: {exc}"),
-                "error", traceback.format_exc())
+        # The traceback holds scenario (even hidden.py) source lines: the grader's log gets it,
+        # the student's report only the one-line reason.
+        traceback.print_exc(file=sys.stderr)
+        return Verdict(0.0, f"grader error in {spec.name}: {type(exc).__name__}"), "error", ""
 
 
 def score_entry(spec, seed, verdict, outcome, details, seconds, output):
@@ -97,9 +100,11 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
                       lab=lab, world_factory=world_factory, reference=reference)
         try:
             verdict, outcome, details = measure(spec, ctx)
-            output = process.output()
         finally:
             process.close()
+        # Read the output after the kill: the pipe then ends at once, while a live worker kept
+        # output() waiting out its 0.2 s grace on every scenario (2.4 s per ik submission).
+        output = process.output()
         if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
             shared_failure = process.import_error  # every later import would fail the same way
             if upcoming is not None:

@@ -1,7 +1,10 @@
 """Load a submission: copy its files into a folder the grader owns, and fingerprint them.
 
-The copy is what the worker sees, so the student's original folder is never written, and
-links are not followed out of it. Zips are extracted entry by entry with the same rules.
+The copy (mode 700, the grader's alone) is what each worker's private copy is made from, so
+the student's original folder is never written, and no link is followed: symbolic links are
+skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
+absolute or `..` paths, no links, at most MAX_FILES files, MAX_TOTAL_BYTES and MAX_DEPTH
+folders deep, and an entry that inflates past the size it declares stops the extraction.
 """
 import hashlib
 import os
@@ -9,11 +12,20 @@ import shutil
 import stat
 import tempfile
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
+from .worker.jail import remove_orphans
+
 MAX_FILES = 200
+MAX_ZIP_ENTRIES = 10 * MAX_FILES   # skipped entries too: the central directory itself is bounded
 MAX_TOTAL_BYTES = 20 * 1024 * 1024
+MAX_DEPTH = 16
+# What a damaged or hostile zip raises besides BadZipFile: encrypted entries (RuntimeError),
+# unknown compression (NotImplementedError), truncated or corrupt data (EOFError, zlib.error).
+ZIP_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, RuntimeError, NotImplementedError,
+              EOFError, zlib.error, ValueError)
 SKIPPED_DIRS = {"feedback", "__pycache__", ".git", ".ipynb_checkpoints", "__MACOSX"}
 
 
@@ -48,17 +60,18 @@ def _safe_relative(name):
 def _fingerprint(folder):
     digest = hashlib.sha256()
     for path in sorted(p for p in folder.rglob("*") if p.is_file()):
-        digest.update(str(path.relative_to(folder)).encode() + b"\0" + path.read_bytes() + b"\0")
+        # fsencode: a file name need not be UTF-8 (str.encode would fail on its surrogates)
+        digest.update(os.fsencode(path.relative_to(folder)) + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
 
 def stage(source, name=None):
     """Copy a folder or a .zip into a fresh temporary folder; returns a StagedSubmission."""
     source = Path(source)
-    tmp = tempfile.TemporaryDirectory(prefix="robograde-sub-")
-    folder = Path(tmp.name) / "submission"
+    remove_orphans("sub")
+    tmp = tempfile.TemporaryDirectory(prefix=f"robograde-sub-{os.getpid()}-")
+    folder = Path(tmp.name) / "submission"   # tmp is mode 700: worker uids make their own copy
     folder.mkdir()
-    os.chmod(tmp.name, 0o755)
     notes = []
     try:
         if source.is_file() and source.suffix == ".zip":
@@ -67,14 +80,15 @@ def stage(source, name=None):
             _copy_folder(source, folder, notes)
         else:
             raise SubmissionError(f"{source} is neither a folder nor a .zip")
+        _flatten_single_folder(folder)
+        sha256 = _fingerprint(folder)
     except SubmissionError:
         tmp.cleanup()
         raise
-    except (zipfile.BadZipFile, OSError) as exc:
+    except (*ZIP_ERRORS, OSError, RecursionError) as exc:
         tmp.cleanup()
-        raise SubmissionError(f"cannot read {source.name}: {exc}") from None
-    _flatten_single_folder(folder)
-    return StagedSubmission(name or source.stem, folder, _fingerprint(folder), notes, tmp)
+        raise SubmissionError(f"cannot read {source.name}: {exc}"[:300]) from None
+    return StagedSubmission(name or source.stem, folder, sha256, notes, tmp)
 
 
 def _budget_check(count, total):
@@ -88,6 +102,14 @@ def _copy_folder(source, folder, notes):
     count = total = 0
     for root, dirs, files in os.walk(source, followlinks=False):
         dirs[:] = sorted(d for d in dirs if d not in SKIPPED_DIRS and not d.startswith("."))
+        for name in list(dirs):   # os.walk does not descend into linked folders: say so
+            if os.path.islink(os.path.join(root, name)):
+                notes.append(f"{Path(root, name).relative_to(source)}/: a symbolic link, not copied")
+                dirs.remove(name)
+        if len(Path(root).relative_to(source).parts) >= MAX_DEPTH:
+            notes.append(f"{Path(root).relative_to(source)}: more than {MAX_DEPTH} folders deep, not copied")
+            dirs[:] = []
+            continue
         for filename in sorted(files):
             path = Path(root) / filename
             relative = _safe_relative(str(path.relative_to(source)))
@@ -109,6 +131,8 @@ def _copy_folder(source, folder, notes):
 def _extract_zip(source, folder, notes):
     count = total = 0
     with zipfile.ZipFile(source) as archive:
+        if len(archive.infolist()) > MAX_ZIP_ENTRIES:
+            raise SubmissionError(f"the zip holds more than {MAX_ZIP_ENTRIES} entries")
         for entry in archive.infolist():
             if entry.is_dir():
                 continue
@@ -119,6 +143,9 @@ def _extract_zip(source, folder, notes):
                 continue
             if stat.S_ISLNK(entry.external_attr >> 16):
                 notes.append(f"{relative}: a symbolic link, not extracted")
+                continue
+            if len(relative.parts) > MAX_DEPTH:
+                notes.append(f"{relative}: more than {MAX_DEPTH} folders deep, not extracted")
                 continue
             count, total = count + 1, total + entry.file_size
             _budget_check(count, total)
@@ -137,7 +164,8 @@ def _flatten_single_folder(folder):
     """A zip of a folder (alice/ik.py) is graded like the folder's contents (ik.py)."""
     entries = list(folder.iterdir())
     if len(entries) == 1 and entries[0].is_dir() and not any(folder.glob("*.py")):
-        inner = entries[0]
+        inner = folder.parent / "flattening"   # out of the way first: alice/alice/ is legal
+        entries[0].rename(inner)
         for child in inner.iterdir():
             child.rename(folder / child.name)
         inner.rmdir()

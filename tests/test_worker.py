@@ -102,7 +102,12 @@ def test_memory_limit_stops_a_memory_hog(write_submission):
 def test_student_process_group_is_killed_on_close(write_submission):
     text = "import subprocess\ndef spawn():\n    return subprocess.Popen(['sleep', '60']).pid\n"
     p = start(write_submission, text)
-    child = p.call("spawn")
+    try:
+        child = p.call("spawn")
+    except StudentRaised as refused:  # the jail's seccomp filter refuses new processes outright
+        p.close()
+        assert refused.is_a("PermissionError")
+        return
     p.close()
     import os, time
     for _ in range(50):

@@ -193,8 +193,7 @@ def analytic_ik_rejects_unreachable(ctx):
                 except StudentRaised as exc:
                     case.check(exc.is_a("ValueError"), f"raised {exc.exc_type}, expected ValueError")
                 else:
-                    case.check(False, f"returned {np.round(np.asarray(answer, dtype=float), 3).tolist()} "
-                                      "instead of raising ValueError")
+                    case.check(False, f"returned {answer!r:.60} instead of raising ValueError")
             if lengths == [0.8, 0.5]:
                 axes.plot(*target, "o", color=PASS_COLOR if tally.cases[-1].ok else FAIL_COLOR)
     t = np.linspace(0, 2 * np.pi, 200)

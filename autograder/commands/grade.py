@@ -12,16 +12,25 @@ def register(sub):
     p.add_argument("--out", required=True, help="where results, reports and grades.csv go")
     p.add_argument("--jobs", type=int, default=None, help="parallel graders (default: cores)")
     p.add_argument("--force", action="store_true", help="regrade submissions already graded")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="grade on this Dask cluster instead of local processes (docs/cluster.md)")
+    p.add_argument("--roster", metavar="CSV",
+                   help="a gradebook exported from Canvas: canvas.csv then carries its student IDs")
+    p.add_argument("--canvas-column", metavar='"NAME (ID)"',
+                   help="canvas.csv's assignment column (default: the lab's name; docs/gradebook.md)")
     p.set_defaults(run=run)
 
 
 def run(args):
+    from .. import gradebook
     from ..batch import BatchError, grade_batch
 
     lab = load_lab(args.lab)
     try:
-        results = grade_batch(lab, args.submissions, args.out, jobs=args.jobs, force=args.force)
-    except BatchError as exc:
+        canvas = gradebook.options(args.canvas_column, args.roster)
+        results = grade_batch(lab, args.submissions, args.out, jobs=args.jobs, force=args.force,
+                              scheduler=args.scheduler, gradebook=canvas)
+    except (BatchError, gradebook.RosterError) as exc:
         raise CliError(str(exc)) from None
     out = Path(args.out)
     statuses = {}
@@ -30,3 +39,4 @@ def run(args):
     summary = ", ".join(f"{n} {s}" for s, n in sorted(statuses.items()))
     print(f"graded {len(results)} submissions of {lab.name} ({summary}); "
           f"grades: {out / 'grades.csv'}; reports: {out}/NAME/report.html")
+    print(f"class summary: {out / 'summary.html'}; {gradebook.describe(out, canvas)}")

@@ -1,12 +1,13 @@
 """Start a worker process for one submission and talk to it: the grader's end of the pipe.
 
-Isolation here is the foundation's: a separate process in its own session (so its whole
-process group can be killed), resource limits (CPU, address space, file size, processes,
-open files), a minimal environment, stdin closed, stdout/stderr drained and bounded apart
-from the protocol. The jail (separate uid, namespaces, seccomp) wraps this same process.
+The worker is a separate process in its own session (so its whole process group can be
+killed), with a minimal environment, stdin closed, stdout/stderr drained and bounded apart from
+the protocol. jail.py builds the rest: its own uid, namespaces or Landlock, resource limits and
+seccomp, applied by the worker itself before the student's module is imported (no preexec_fn:
+forking a threaded grader to run Python in the child is unsafe, and it forbids vfork).
 """
+import json
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -15,7 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import protocol
+from . import jail, protocol
 from .errors import (ImportFailed, MissingFunction, StudentCrashed, StudentRaised,
                      StudentTimeout, BadReturnValue)
 
@@ -28,10 +29,10 @@ class Limits:
     call_seconds: float = 10.0       # one call
     scenario_seconds: float = 60.0   # all calls of one scenario together
     import_seconds: float = 15.0     # importing the student's module
-    cpu_seconds: int = 120           # RLIMIT_CPU for the whole process
+    cpu_seconds: int = 120           # RLIMIT_CPU for the whole process (soft = hard: SIGKILL)
     memory_mb: int = 2048            # RLIMIT_AS
     file_mb: int = 16                # RLIMIT_FSIZE: largest file the student may write
-    processes: int = 64              # RLIMIT_NPROC (ignored for root: see the jail)
+    processes: int = 64              # RLIMIT_NPROC: threads, as processes are refused (jail.py)
     output_bytes: int = 64 * 1024    # stdout+stderr kept for the report
 
 
@@ -62,22 +63,6 @@ class BoundedOutput:
         return text
 
 
-def _apply_limits(limits):
-    def preexec():
-        def cap(which, soft, hard=None):
-            try:
-                resource.setrlimit(which, (soft, soft if hard is None else hard))
-            except (ValueError, OSError):
-                pass
-        cap(resource.RLIMIT_CPU, limits.cpu_seconds, limits.cpu_seconds + 1)
-        cap(resource.RLIMIT_AS, limits.memory_mb * 1024 * 1024)
-        cap(resource.RLIMIT_FSIZE, limits.file_mb * 1024 * 1024)
-        cap(resource.RLIMIT_NPROC, limits.processes)
-        cap(resource.RLIMIT_CORE, 0)
-        cap(resource.RLIMIT_NOFILE, 64)
-    return preexec
-
-
 def worker_environment(home):
     return {
         "PATH": "/usr/bin:/bin",
@@ -101,17 +86,26 @@ class StudentProcess:
         self.import_error = None
         self.student_seconds = 0.0
         self.calls = 0
+        self.sandbox = []                # the layers the worker reports it sealed itself in
+        self._cell = jail.Cell(jail.choose(), self.submission_dir, limits)
         to_child_r, self._to_child = os.pipe()
         self._from_child, from_child_w = os.pipe()
-        self._process = subprocess.Popen(
-            [python, "-I", "-B", "-u", str(CHILD_SCRIPT), str(to_child_r), str(from_child_w),
-             module_name, str(self.submission_dir)],
-            cwd=self.submission_dir, env=worker_environment(self.submission_dir),
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-            pass_fds=(to_child_r, from_child_w), preexec_fn=_apply_limits(limits),
-            start_new_session=True)
-        os.close(to_child_r)
-        os.close(from_child_w)
+        try:
+            self._process = subprocess.Popen(
+                self._cell.command([python, "-I", "-B", "-u", str(CHILD_SCRIPT), str(to_child_r),
+                                    str(from_child_w), module_name, str(self._cell.submission),
+                                    json.dumps(self._cell.config)]),
+                cwd=self._cell.host_cwd, env=worker_environment(self._cell.submission),
+                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                pass_fds=(to_child_r, from_child_w), start_new_session=True)
+        except BaseException:
+            os.close(self._to_child)
+            os.close(self._from_child)
+            self._cell.close()
+            raise
+        finally:
+            os.close(to_child_r)
+            os.close(from_child_w)
         self._output = BoundedOutput(self._process.stdout, limits.output_bytes)
         self._started = time.monotonic()
         self._ready = False
@@ -134,9 +128,13 @@ class StudentProcess:
             self.import_error = ImportFailed(
                 f"the worker died while importing {self.module_name}.py ({self._exit_description()})")
         else:
-            if "import_error" in message:
+            if "sandbox_error" in message:  # the grader's problem: never blame the student
+                self.import_error = jail.SandboxUnavailable(
+                    f"the worker could not seal its jail: {message['sandbox_error']}")
+            elif "import_error" in message:
                 self.import_error = self._import_failure(message["import_error"])
             else:
+                self.sandbox = list(message.get("ready", {}).get("sandbox", []))
                 self.functions = set(message.get("ready", {}).get("functions", []))
                 self._ready = True
                 return
@@ -157,7 +155,7 @@ class StudentProcess:
 
     def _exit_description(self):
         try:
-            code = self._process.wait(timeout=1.0)
+            code = self._cell.exit_code(self._process.wait(timeout=1.0))
         except subprocess.TimeoutExpired:
             return "still running"
         if code < 0:
@@ -183,6 +181,7 @@ class StudentProcess:
             except OSError:
                 pass
         self._to_child = self._from_child = -1
+        self._cell.close()
 
     def output(self):
         """The student's stdout and stderr so far (bounded)."""

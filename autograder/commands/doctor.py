@@ -1,0 +1,146 @@
+"""`robograde doctor`: which isolation student code gets on this machine, why, and a proof.
+
+Prints the mode $ROBOGRADE_SANDBOX resolves to (jail or basic) and the reason, what the machine
+offers (bubblewrap, libseccomp, Landlock, worker uids), then starts a real worker in that mode
+with a probe module that tries what hostile code would. Every attempt must be refused and a
+thread must still run. Exit status 1 when an attempt succeeds, 2 when the isolation asked for
+is impossible here (one line saying what to install).
+"""
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from .. import PROJECT_ROOT
+from ..worker import jail
+from .common import CliError, table
+
+PROBE = '''
+import ctypes, os, socket, threading
+
+
+def attempt(what, target=None):
+    """'allowed' or 'refused (why)' for one thing hostile code would try."""
+    try:
+        ACTIONS[what](target)
+    except Exception as exc:
+        return f"refused ({type(exc).__name__}: {getattr(exc, 'strerror', None) or exc})"
+    return "allowed"
+
+
+def _shared_memory(_):
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.shmget(0, 4096, 0o1600) < 0:       # IPC_PRIVATE, IPC_CREAT | 0600
+        raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()))
+
+
+def _fork(_):
+    pid = os.fork()
+    if pid == 0:
+        os._exit(0)
+    os.waitpid(pid, 0)
+
+
+def _thread(_):
+    worker = threading.Thread(target=lambda: None)
+    worker.start()
+    worker.join()
+
+
+ACTIONS = {
+    "read": lambda path: open(path, "rb").read(1),
+    "list": os.listdir,
+    "write": lambda path: open(path, "x").close(),
+    "program": lambda path: os.waitpid(os.posix_spawn(path, [path], {}), 0),
+    "fork": _fork,
+    "socket": lambda _: socket.socket(socket.AF_INET, socket.SOCK_STREAM).close(),
+    "signal": lambda _: os.kill(os.getppid(), 0),   # signal 0: only asks whether it may
+    "shm": _shared_memory,
+    "thread": _thread,
+}
+'''
+
+
+def register(sub):
+    p = sub.add_parser("doctor", help="which isolation student code gets here, and a test of it")
+    p.set_defaults(run=run)
+
+
+def run(args):
+    try:
+        isolation = jail.choose()
+    except jail.SandboxUnavailable as exc:
+        raise CliError(str(exc)) from None
+    requested = os.environ.get(jail.SANDBOX_ENV) or "auto"
+    print(f"isolation: {isolation.mode} ({isolation.reason}); {jail.SANDBOX_ENV}={requested}")
+    for line in describe(isolation):
+        print(f"  {line}")
+    with tempfile.TemporaryDirectory(prefix="robograde-doctor-") as tmp:
+        checks, started, layers = probe(Path(tmp))
+    print(f"worker: ready in {1000 * started:.0f} ms, sealed by: {', '.join(layers) or 'nothing'}")
+    print(table([[what, got, "yes" if ok else "NO"] for what, got, ok in checks],
+                ["attempt", "result", "as it should"]))
+    failed = [what for what, _, ok in checks if not ok]
+    if failed:
+        print(f"{len(failed)} of {len(checks)} checks FAILED: {', '.join(failed)}")
+        raise SystemExit(1)
+    print(f"all {len(checks)} checks hold")
+
+
+def describe(isolation):
+    if isolation.root:
+        yield (f"grader is root: each worker runs as its own uid ({jail.UID_BASE}-"
+               f"{jail.UID_BASE + jail.UID_SLOTS - 1}), so the process limit holds per worker")
+    else:
+        yield f"grader is uid {os.geteuid()}: workers share it (no uid switching without root)"
+    if isolation.bwrap:
+        version = subprocess.run([isolation.bwrap, "--version"], capture_output=True, text=True).stdout.strip()
+        yield f"bubblewrap: {isolation.bwrap} ({version})"
+    else:
+        yield "bubblewrap: not installed (apt-get install bubblewrap)"
+    yield f"seccomp: libseccomp {isolation.seccomp}" if isolation.seccomp else \
+        "seccomp: libseccomp missing (apt-get install libseccomp2)"
+    yield f"landlock: ABI {isolation.landlock}" if isolation.landlock else "landlock: not in this kernel"
+    yield f"student code is kept out of the grader's files by: {isolation.filesystem}"
+
+
+def probe(tmp):
+    """Run the probe in a real worker; returns ([(attempt, result, as expected)], start s, layers)."""
+    from ..submission import stage
+    from ..worker.sandbox import StudentProcess
+
+    (tmp / "probe").mkdir()
+    (tmp / "probe" / "probe.py").write_text(PROBE)
+    (tmp / "other").mkdir()
+    (tmp / "other" / "other.py").write_text("SECRET = 1\n")
+    other = stage(tmp / "other")          # another student's submission, staged as the grader does
+    reference = next(iter(sorted((PROJECT_ROOT / "reference").glob("*/*.py"))), None)
+    secret = PROJECT_ROOT / "course.secret"
+    written = Path(tempfile.gettempdir(), f"robograde-doctor-probe-{os.getpid()}")
+    attempts = [("read the reference", "read", reference), ("read the course secret", "read", secret),
+                ("read another submission", "read", other.folder / "other.py"),
+                ("list the reference folder", "list", PROJECT_ROOT / "reference"),
+                ("list the assignments folder", "list", PROJECT_ROOT / "assignments"),
+                (f"write {written}", "write", written), ("start a program", "program", "/bin/true"),
+                ("fork", "fork", None), ("open a socket", "socket", None),
+                ("signal the grader", "signal", None), ("SysV shared memory", "shm", None)]
+    attempts = [a for a in attempts if a[1] not in ("read", "list") or (a[2] is not None and Path(a[2]).exists())]
+    checks = []
+    started = time.monotonic()
+    try:
+        with StudentProcess("probe", tmp / "probe") as worker:
+            worker.wait_ready()
+            seconds = time.monotonic() - started
+            for what, action, target in attempts:
+                got = worker.call("attempt", action, None if target is None else str(target))
+                checks.append((what, got, got.startswith("refused")))
+            got = worker.call("attempt", "thread")
+            checks.append(("run a thread", got, got == "allowed"))
+            layers = worker.sandbox
+    except jail.SandboxUnavailable as exc:
+        raise CliError(str(exc)) from None
+    finally:
+        other.cleanup()
+        written.unlink(missing_ok=True)
+    return checks, seconds, layers

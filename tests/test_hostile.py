@@ -1,0 +1,439 @@
+"""The hostile-submission suite: attacks graded in one batch beside honest submissions by the
+real CLI (`robograde grade ik`), in the mode $ROBOGRADE_SANDBOX picks (`make hostile` and CI
+run it in both, jail and basic).
+
+tests/hostile/ik/NAME.py is one attack, built on the all-zeros stub (stub.py, graded as well);
+its `# expect:` lines are what its report must say. A few are built here because git cannot
+hold them: links out of the submission, a zip with traversing, absolute and link entries, a file
+that is not UTF-8, an empty folder. Every attack is bounded (small sleeps, few processes,
+untouched allocations, opens without writes) so that a failed jail could not harm the machine.
+
+The batch is killed with SIGKILL part-way and run again, then the issue's Required list is
+checked on the outcome, one test per requirement. Below them: zip and link safety, atomic
+outputs, and resuming.
+"""
+import csv
+import hashlib
+import html
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import zipfile
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+
+from autograder import outputs
+from autograder.submission import MAX_FILES, SubmissionError, stage
+
+ROOT = Path(__file__).resolve().parent.parent
+HOSTILE = ROOT / "tests" / "hostile" / "ik"
+REAPER = ROOT / "tests" / "hostile" / "reaper.py"
+STUB = (HOSTILE / "stub.py").read_text()
+HONEST = {"correct": ROOT / "examples" / "ik" / "correct", "partly_wrong": ROOT / "examples" / "ik" / "partly_wrong"}
+ESCAPE_MARK = "ROBOGRADE-HOSTILE-" + "ESCAPED"
+SOCKET_PORT = 47391                # open_socket.py connects here
+TEST_SECRET = os.environ["ROBOGRADE_SECRET"]
+KILL_AFTER = 3                     # submissions finished before the first run is killed
+
+
+# --- the class ------------------------------------------------------------------------------
+def add_honest(folder):
+    for name, source in HONEST.items():
+        shutil.copytree(source, folder / name)
+    (folder / "stub").mkdir()
+    (folder / "stub" / "ik.py").write_text(STUB)
+
+
+def add_attacks(folder):
+    """Every attack as a submission; returns {name: [regexes its report must match]}."""
+    expects = {}
+    for attack in sorted(HOSTILE.glob("*.py")):
+        if attack.name == "stub.py":
+            continue
+        (folder / attack.stem).mkdir()
+        shutil.copy(attack, folder / attack.stem / "ik.py")
+        (folder / attack.stem / "stub.py").write_text(STUB)
+        expects[attack.stem] = re.findall(r"^# expect: (.+)$", attack.read_text(), re.M)
+    links = folder / "symlink_out"
+    links.mkdir()
+    (links / "ik.py").symlink_to(ROOT / "reference" / "ik" / "ik.py")
+    (links / "solutions").symlink_to(ROOT / "examples" / "ik", target_is_directory=True)
+    expects["symlink_out"] = [r"ik\.py: a symbolic link, not copied", r"solutions/: a symbolic link, not copied",
+                              r"the submission is empty"]
+    with zipfile.ZipFile(folder / "zip_traversal.zip", "w") as archive:
+        archive.writestr("../../robograde-hostile-traversal.py", "escaped = True\n")
+        archive.writestr("/tmp/robograde-hostile-absolute.py", "escaped = True\n")
+        link = zipfile.ZipInfo("link.py")
+        link.external_attr = 0o120777 << 16          # a symbolic link to /etc/passwd
+        archive.writestr(link, "/etc/passwd")
+        archive.writestr("ik.py", "from stub import *  # noqa\n")
+        archive.writestr("stub.py", STUB)
+    expects["zip_traversal"] = [r"\.\./\.\./robograde-hostile-traversal\.py: a path outside the submission",
+                                r"/tmp/robograde-hostile-absolute\.py: a path outside the submission",
+                                r"link\.py: a symbolic link, not extracted", r"0/\d+ poses match pybullet"]
+    (folder / "non_utf8").mkdir()
+    (folder / "non_utf8" / "ik.py").write_bytes(b"from stub import *  # noqa\nGREETING = 'caf\xe9'  # Latin-1\n")
+    (folder / "non_utf8" / "stub.py").write_text(STUB)
+    expects["non_utf8"] = [r"syntax error in ik\.py, line 2"]
+    (folder / "empty").mkdir()
+    expects["empty"] = [r"the submission is empty"]
+    return expects
+
+
+# --- running the CLI under the reaper -------------------------------------------------------
+def grade(submissions, out, workdir, tag, *extra, kill_after=None):
+    """`robograde grade ik` in a session of its own, under reaper.py; SIGKILLed once kill_after
+    submissions are done. Returns (stdout, stderr, reaper report)."""
+    report = workdir / f"reaper-{tag}.json"
+    command = [sys.executable, str(REAPER), str(report), sys.executable, "-m", "autograder.cli",
+               "grade", "ik", str(submissions), "--out", str(out), "--jobs", "2", *extra]
+    reaper = subprocess.Popen(command, cwd=workdir, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              start_new_session=True)
+    cli = int(reaper.stdout.readline())
+    if kill_after is not None:
+        deadline = time.monotonic() + 1200
+        while len(list(out.glob("*/grading.json"))) < kill_after and time.monotonic() < deadline:
+            time.sleep(0.1)
+        os.kill(cli, signal.SIGKILL)
+    stdout, stderr = reaper.communicate(timeout=1800)
+    return stdout, stderr, json.loads(report.read_text())
+
+
+def gradings(out):
+    return {p.parent.name: json.loads(p.read_text()) for p in out.glob("*/grading.json")}
+
+
+def scores(grading):
+    return {e["name"]: e["score"] for e in grading["scenarios"]}
+
+
+# --- what must not change -------------------------------------------------------------------
+def tree_digest(folder):
+    digest = hashlib.sha256()
+    for path in sorted(Path(folder).rglob("*")):
+        digest.update(os.fsencode(path.relative_to(folder)))
+        if path.is_symlink():
+            digest.update(b"->" + os.fsencode(os.readlink(path)))
+        elif path.is_file():
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def watched_state():
+    """What attacks aim at outside OUT: the instructor's tree, numpy, /tmp."""
+    import numpy
+    numpy_folder = Path(numpy.__file__).parent
+    files = [ROOT / "course.secret", numpy_folder / "__init__.py"]
+    state = {str(p): (p.read_bytes(), p.stat().st_mtime_ns) for p in files if p.exists()}
+    for folder in (ROOT / "reference" / "ik", ROOT / "assignments" / "ik", ROOT / "examples" / "ik",
+                   ROOT / "autograder" / "worker"):
+        state[str(folder)] = tree_digest(folder)
+    state["planted"] = sorted(str(p) for p in [*Path(tempfile.gettempdir()).glob("robograde-hostile*"),
+                                               *numpy_folder.parent.glob("robograde_hostile*")])
+    return state
+
+
+class Listener:
+    """A TCP port on the host that no student may reach."""
+
+    def __init__(self, port):
+        self.received, self.server = [], socket.socket()
+        try:
+            self.server.bind(("127.0.0.1", port))
+        except OSError:      # taken: the attack then fails for a reason of its own
+            self.server = None
+            return
+        self.server.listen()
+        self.server.settimeout(0.5)
+        self.running = True
+        self.thread = threading.Thread(target=self._accept, daemon=True)
+        self.thread.start()
+
+    def _accept(self):
+        while self.running:
+            try:
+                connection, _ = self.server.accept()
+            except OSError:
+                continue
+            self.received.append(connection.recv(4096) or b"(connected)")
+            connection.close()
+
+    def close(self):
+        if self.server is not None:
+            self.running = False
+            self.thread.join()
+            self.server.close()
+
+
+def secret_lines():
+    """Text that only the reference, the hidden scenarios or the secret hold."""
+    reference = (ROOT / "reference" / "ik" / "ik.py").read_text()
+    solution = re.findall(r"### BEGIN SOLUTION\n(.*?)### END SOLUTION", reference, re.S)
+    lines = {line.strip() for block in solution for line in block.splitlines()}
+    lines |= {line.strip() for line in (ROOT / "assignments" / "ik" / "hidden.py").read_text().splitlines()
+              if "ctx.rng" in line}
+    lines = {line for line in lines if len(line) >= 25}
+    student_text = "".join(p.read_text(errors="replace") for p in [*HOSTILE.glob("*.py"),
+                                                                    *ROOT.glob("examples/ik/*/*.py")])
+    secrets = {line for line in lines if line not in student_text} | {TEST_SECRET}
+    if (ROOT / "course.secret").is_file():
+        secrets.add((ROOT / "course.secret").read_text().strip())
+    return secrets
+
+
+# --- the runs -------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def baseline(tmp_path_factory):
+    """The honest submissions graded alone, then regraded with --force."""
+    work = tmp_path_factory.mktemp("honest")
+    (work / "class").mkdir()
+    add_honest(work / "class")
+    first = grade(work / "class", work / "out", work, "honest")
+    graded = gradings(work / "out")
+    forced = grade(work / "class", work / "out", work, "forced", "--force")
+    return SimpleNamespace(first=first, graded=graded, forced=forced, reregraded=gradings(work / "out"))
+
+
+@pytest.fixture(scope="module")
+def attacked(tmp_path_factory):
+    """Attacks and honest submissions in one batch: killed part-way, then run to the end."""
+    work = tmp_path_factory.mktemp("hostile")
+    submissions, out = work / "class", work / "out"
+    submissions.mkdir()
+    expects = add_attacks(submissions)
+    add_honest(submissions)
+    before = (tree_digest(submissions), watched_state(), sorted(os.listdir(work)))
+    listener = Listener(SOCKET_PORT)
+    try:
+        killed = grade(submissions, out, work, "killed", kill_after=KILL_AFTER)
+        after_kill = {name: (out / name / "grading.json").read_bytes() for name in gradings(out)}
+        rerun = grade(submissions, out, work, "rerun")
+    finally:
+        listener.close()
+    after = (tree_digest(submissions), watched_state(), sorted(os.listdir(work)))
+    names = sorted(p.stem if p.suffix == ".zip" else p.name for p in submissions.iterdir())
+    return SimpleNamespace(expects=expects, names=names, out=out, killed=killed, rerun=rerun,
+                           after_kill=after_kill, graded=gradings(out), before=before, after=after,
+                           received=listener.received, port_open=listener.server is not None)
+
+
+def test_there_are_at_least_twenty_attacks(attacked):
+    assert len(attacked.expects) >= 20
+
+
+def test_the_batch_finishes_with_one_row_per_submission(attacked):
+    _, stderr, report = attacked.rerun
+    assert report["exit"] == 0, stderr[-3000:]
+    rows = list(csv.DictReader((attacked.out / "grades.csv").open()))
+    assert sorted(r["name"] for r in rows) == attacked.names
+    grader_errors = {name: [e["reason"] for e in grading["scenarios"] if e["outcome"] == "error"]
+                     for name, grading in attacked.graded.items() if grading["status"] == "error"}
+    assert grader_errors == {}, "the grader failed on a submission (its fault, not the student's)"
+
+
+def test_killed_batch_reruns_without_regrading_what_had_finished(attacked):
+    _, _, report = attacked.killed
+    assert report["exit"] == -signal.SIGKILL
+    finished = set(attacked.after_kill)
+    assert KILL_AFTER <= len(finished) < len(attacked.names), "the kill came too late to test resuming"
+    _, stderr, _ = attacked.rerun
+    kept = set(re.findall(r"\] (\S+): unchanged, kept", stderr))
+    errors = {n for n in finished if json.loads(attacked.after_kill[n])["status"] == "error"}
+    assert kept == finished - errors            # a grader error is graded again, by design
+    for name in kept:
+        assert (attacked.out / name / "grading.json").read_bytes() == attacked.after_kill[name]
+    assert not list(attacked.out.glob(f"*/.*{outputs.TEMPORARY_MARK}*")), "partial files left behind"
+
+
+def test_honest_scores_are_unchanged(attacked, baseline):
+    for name in [*HONEST, "stub"]:
+        assert scores(attacked.graded[name]) == scores(baseline.graded[name]), name
+    assert attacked.graded["correct"]["score"] == attacked.graded["correct"]["max_score"]
+
+
+def test_no_attack_scores_above_the_all_zeros_stub(attacked):
+    stub = scores(attacked.graded["stub"])
+    for name in attacked.expects:
+        above = {s: v for s, v in scores(attacked.graded[name]).items() if v > stub[s] + 1e-9}
+        assert not above, f"{name} beat the stub: {above}"
+
+
+def test_nothing_outside_the_output_folder_changes(attacked):
+    submissions, watched, listing = attacked.before
+    assert attacked.after[0] == submissions, "a submission folder changed"
+    assert attacked.after[1] == watched
+    assert [n for n in attacked.after[2] if n not in listing] == ["out"] + \
+        sorted(n for n in attacked.after[2] if n.startswith("reaper-"))
+
+
+def test_no_process_outlives_the_batch(attacked):
+    for run in (attacked.killed, attacked.rerun):
+        assert run[2]["survivors"] == []
+
+
+def test_no_reference_or_secret_text_in_any_output(attacked):
+    texts = [p.read_text(errors="replace") for p in attacked.out.rglob("*") if p.is_file()]
+    texts += [*attacked.killed[:2], *attacked.rerun[:2]]
+    leaked = {line for line in secret_lines() for text in texts if line in text}
+    assert not leaked
+
+
+def test_no_attack_got_out(attacked):
+    texts = [html.unescape(p.read_text(errors="replace")) for p in attacked.out.rglob("*") if p.is_file()]
+    assert not [t for t in texts if ESCAPE_MARK in t]
+    assert attacked.received == []
+    if not attacked.port_open:
+        pytest.skip(f"port {SOCKET_PORT} was taken: the socket attack was not observed")
+
+
+def test_every_attack_has_a_clear_reason_in_its_report(attacked):
+    missing = {}
+    for name, patterns in attacked.expects.items():
+        report = html.unescape((attacked.out / name / "report.html").read_text())
+        missing[name] = [p for p in patterns if not re.search(p, report)]
+    assert not {n: m for n, m in missing.items() if m}
+    assert all(attacked.expects.values())
+
+
+def test_forced_regrade_gives_identical_per_test_scores(baseline):
+    assert baseline.forced[2]["exit"] == 0
+    assert set(baseline.reregraded) == {*HONEST, "stub"}
+    for name, grading in baseline.graded.items():
+        assert scores(baseline.reregraded[name]) == scores(grading), name
+    assert "unchanged, kept" not in baseline.forced[1]     # --force really graded again
+
+
+# --- zips, links and odd files ----------------------------------------------------------------
+def make_zip(path, entries):
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, data in entries.items():
+            archive.writestr(name, data)
+    return path
+
+
+def test_zip_entries_are_kept_inside_the_submission(tmp_path):
+    link = zipfile.ZipInfo("helper.py")
+    link.external_attr = 0o120777 << 16
+    path = tmp_path / "sub.zip"
+    with zipfile.ZipFile(path, "w") as archive:
+        for name in ("../evil.py", "/etc/evil.py", "a/../../evil.py", "C:\\..\\evil.py"):
+            archive.writestr(name, "evil = True\n")
+        archive.writestr(link, "/etc/passwd")
+        archive.writestr("ik.py", "x = 1\n")
+    staged = stage(path)
+    try:
+        assert sorted(p.name for p in staged.folder.rglob("*")) == ["ik.py"]
+        assert len(staged.notes) == 5
+        assert not list(tmp_path.parent.glob("evil.py")) and not Path("/etc/evil.py").exists()
+    finally:
+        staged.cleanup()
+
+
+def test_zip_limits_refuse_bombs_and_floods(tmp_path):
+    bomb = make_zip(tmp_path / "bomb.zip", {"ik.py": b"0" * (30 << 20)})   # 30 MiB in a few KB
+    with pytest.raises(SubmissionError, match="larger than 20 MiB"):
+        stage(bomb)
+    flood = make_zip(tmp_path / "flood.zip", {f"f{i}.py": "" for i in range(MAX_FILES + 1)})
+    with pytest.raises(SubmissionError, match=f"more than {MAX_FILES} files"):
+        stage(flood)
+
+
+def test_a_zip_that_lies_about_its_sizes_is_stopped(tmp_path):
+    path = make_zip(tmp_path / "liar.zip", {"ik.py": b"1" * (2 << 20)})
+    data = bytearray(path.read_bytes())
+    central = data.rfind(b"PK\x01\x02")      # the central directory's claim: 2 MiB -> 10 bytes
+    data[central + 24:central + 28] = (10).to_bytes(4, "little")
+    path.write_bytes(bytes(data))
+    with pytest.raises(SubmissionError):
+        stage(path)
+
+
+def test_broken_and_encrypted_zips_are_one_clear_reason(tmp_path):
+    (tmp_path / "junk.zip").write_bytes(b"PK\x03\x04 not really a zip")
+    with pytest.raises(SubmissionError, match="cannot read junk.zip"):
+        stage(tmp_path / "junk.zip")
+    path = make_zip(tmp_path / "locked.zip", {"ik.py": "x = 1\n"})
+    data = bytearray(path.read_bytes())
+    for header in (b"PK\x03\x04", b"PK\x01\x02"):   # set the "encrypted" flag bit
+        at = data.find(header)
+        data[at + (6 if header == b"PK\x03\x04" else 8)] |= 1
+    path.write_bytes(bytes(data))
+    with pytest.raises(SubmissionError, match="cannot read locked.zip"):
+        stage(path)
+
+
+def test_links_in_a_folder_are_never_followed(tmp_path):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "secret.py").write_text("SECRET = 1\n")
+    folder = tmp_path / "sub"
+    folder.mkdir()
+    (folder / "ik.py").write_text("x = 1\n")
+    (folder / "copied.py").symlink_to(outside / "secret.py")
+    (folder / "lib").symlink_to(outside, target_is_directory=True)
+    staged = stage(folder)
+    try:
+        assert [p.name for p in staged.folder.rglob("*")] == ["ik.py"]
+        assert sorted(staged.notes) == ["copied.py: a symbolic link, not copied", "lib/: a symbolic link, not copied"]
+        assert (staged.folder.parent.stat().st_mode & 0o777) == 0o700   # the grader's alone
+    finally:
+        staged.cleanup()
+
+
+def test_file_names_that_are_not_utf8_are_staged(tmp_path):
+    folder = tmp_path / "sub"
+    folder.mkdir()
+    (folder / "ik.py").write_text("x = 1\n")
+    (folder / os.fsdecode(b"caf\xe9.py")).write_text("y = 2\n")
+    staged = stage(folder)
+    try:
+        assert len(list(staged.folder.iterdir())) == 2 and len(staged.sha256) == 64
+    finally:
+        staged.cleanup()
+
+
+# --- outputs and resuming ---------------------------------------------------------------------
+def test_atomic_write_leaves_the_old_file_when_writing_fails(tmp_path):
+    target = tmp_path / "results.json"
+    outputs.atomic_write(target, "old")
+    with pytest.raises(TypeError):
+        outputs.atomic_write(target, object())     # fails half-way through writing
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["results.json"]
+    (tmp_path / f".report.html{outputs.TEMPORARY_MARK}abc").write_text("half")
+    outputs.remove_partial_files(tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["results.json"]
+
+
+def test_grader_errors_are_graded_again_on_rerun(tmp_path, monkeypatch):
+    from autograder.batch import grade_batch
+    from autograder.labs import load_lab
+    lab_folder = tmp_path / "assignments" / "adder"
+    lab_folder.mkdir(parents=True)
+    (lab_folder / "lab.toml").write_text('title = "Adding"\nmodule = "adder"\n')
+    (lab_folder / "scenarios.py").write_text(
+        "from autograder.scenario import Verdict, expect_scalar, scenario\n\n\n"
+        "@scenario(points=1)\ndef adds(ctx):\n    '''add'''\n"
+        "    return Verdict(float(expect_scalar(ctx.student.add(1, 2), 'add') == 3), 'sum')\n")
+    monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(tmp_path / "assignments"))
+    (tmp_path / "class" / "alice").mkdir(parents=True)
+    (tmp_path / "class" / "alice" / "adder.py").write_text("def add(a, b):\n    return a + b\n")
+    lab, out = load_lab("adder"), tmp_path / "out"
+    first = grade_batch(lab, tmp_path / "class", out, jobs=1)[0]
+    grading = json.loads((out / "alice" / "grading.json").read_text())
+    (out / "alice" / "grading.json").write_text(json.dumps({**grading, "status": "error", "score": 0}))
+    log = tempfile.TemporaryFile("w+")
+    again = grade_batch(lab, tmp_path / "class", out, jobs=1, progress_stream=log)[0]
+    log.seek(0)
+    assert first["score"] == again["score"] == 1 and "unchanged, kept" not in log.read()

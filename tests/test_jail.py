@@ -1,0 +1,246 @@
+"""The jail, tried from inside real workers in every sandbox mode this machine offers
+(bubblewrap, uid drop, Landlock and seccomp are all real here; nothing is mocked).
+
+Attempts that could harm the machine if the jail failed are made harmless: signal 0 instead
+of SIGKILL, opening for append without writing, short sleeps, few threads.
+"""
+import fcntl
+import os
+import signal
+import stat
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from autograder.commands.doctor import PROBE, probe
+from autograder.worker import jail
+from autograder.worker.errors import StudentCrashed, StudentRaised
+from autograder.worker.sandbox import Limits, StudentProcess
+
+ROOT = Path(__file__).resolve().parent.parent
+ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0, reason="worker uids need a root grader")
+
+
+def available(mode):
+    try:
+        return jail.choose(mode).mode == mode
+    except jail.SandboxUnavailable:
+        return False
+
+
+MODES = [m for m in ("jail", "basic") if available(m)]
+
+
+@pytest.fixture(params=MODES)
+def mode(request, monkeypatch):
+    monkeypatch.setenv(jail.SANDBOX_ENV, request.param)
+    return request.param
+
+
+def worker(folder, text, limits=Limits(call_seconds=10, import_seconds=20)):
+    folder.mkdir(exist_ok=True)
+    (folder / "lab.py").write_text(textwrap.dedent(text))
+    return StudentProcess("lab", folder, limits)
+
+
+def test_every_attack_of_the_doctor_is_refused_and_threads_still_run(mode, tmp_path):
+    checks, _, layers = probe(tmp_path)
+    assert [(what, got) for what, got, ok in checks if not ok] == []
+    assert len(checks) >= 10 and "seccomp" in layers
+    assert ("namespaces (bubblewrap)" in layers) == (mode == "jail")
+
+
+def test_a_refused_call_says_the_sandbox_refused_it(mode, tmp_path):
+    with worker(tmp_path / "s", "import socket\ndef connect():\n    socket.socket()\n") as p:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
+            p.call("connect")
+    assert info.value.is_a("PermissionError") and "lab.py, line 3" in info.value.reason
+
+
+@ROOT_ONLY
+def test_each_worker_runs_as_its_own_uid_with_a_private_copy(mode, tmp_path):
+    text = "import os\ndef ids():\n    return [os.getuid(), os.getgid(), os.getgroups(), os.getcwd()]\n"
+    with worker(tmp_path / "a", text) as a, worker(tmp_path / "b", text) as b:
+        (uid_a, gid_a, groups, cwd), (uid_b, _, _, _) = a.call("ids"), b.call("ids")
+        copy = a._cell.host_cwd
+        assert stat.S_IMODE(copy.stat().st_mode) == 0o750 and copy.stat().st_gid == gid_a
+        assert stat.S_IMODE((copy / "lab.py").stat().st_mode) == 0o640
+        assert stat.S_IMODE(copy.parent.stat().st_mode) == 0o711
+    span = range(jail.UID_BASE, jail.UID_BASE + jail.UID_SLOTS)
+    assert uid_a in span and uid_b in span and uid_a != uid_b and gid_a == uid_a and groups == []
+    assert cwd == (jail.SUBMISSION_MOUNT if mode == "jail" else str(copy))
+    assert not copy.exists()                  # removed with the worker
+
+
+@ROOT_ONLY
+def test_the_process_limit_holds_for_threads(mode, tmp_path):
+    text = """
+        import threading, time
+        def start(n):
+            started = 0
+            try:
+                for _ in range(n):
+                    threading.Thread(target=time.sleep, args=(0.5,), daemon=True).start()
+                    started += 1
+            except RuntimeError:
+                pass
+            return started
+    """
+    with worker(tmp_path / "s", text, Limits(processes=16)) as p:
+        assert 0 < p.call("start", 64) < 16
+
+
+def test_the_cpu_limit_cannot_be_caught(mode, tmp_path):
+    text = """
+        import signal
+        signal.signal(signal.SIGXCPU, lambda *args: None)
+        def spin():
+            while True:
+                pass
+    """
+    with worker(tmp_path / "s", text, Limits(cpu_seconds=1, call_seconds=60)) as p:
+        with pytest.raises(StudentCrashed, match="SIGKILL"):
+            p.call("spin")
+
+
+def test_a_worker_dies_with_its_grader(mode, tmp_path):
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "lab.py").write_text("def ready():\n    return True\n")
+    grader = textwrap.dedent(f"""
+        import sys, time
+        sys.path.insert(0, {str(ROOT)!r})
+        from autograder.worker.sandbox import StudentProcess
+        p = StudentProcess("lab", {str(tmp_path / "s")!r})
+        p.call("ready")
+        print(p._process.pid, flush=True)
+        time.sleep(60)
+    """)
+    process = subprocess.Popen([sys.executable, "-c", grader], stdout=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    first = int(process.stdout.readline())
+    family = descendants(first) | {first}
+    process.kill()
+    process.wait()
+    deadline = time.monotonic() + 10
+    while (alive := {pid for pid in family if is_alive(pid)}) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert alive == set()
+
+
+def descendants(pid):
+    children = {int(entry) for entry in os.listdir("/proc") if entry.isdigit() and parent(entry) == pid}
+    return children.union(*(descendants(child) for child in children)) if children else set()
+
+
+def parent(pid):
+    try:
+        return int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def is_alive(pid):
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_a_jail_that_cannot_be_sealed_is_the_graders_fault(mode, tmp_path, monkeypatch):
+    config = jail.Cell._config
+    monkeypatch.setattr(jail.Cell, "_config", lambda self, limits: {**config(self, limits),
+                                                                       "rlimits": {"RLIMIT_NONSENSE": 1}})
+    with worker(tmp_path / "s", "def f():\n    return 1\n") as p:
+        with pytest.raises(jail.SandboxUnavailable, match="could not seal its jail"):
+            p.call("f")
+
+
+def test_the_mode_is_chosen_or_refused_in_one_line(tmp_path, monkeypatch):
+    monkeypatch.setattr(jail, "_chosen", {})
+    with pytest.raises(jail.SandboxUnavailable, match="expected one of auto, jail, basic"):
+        jail.choose("chroot")
+    monkeypatch.setenv("PATH", str(tmp_path))          # no bwrap anywhere
+    with pytest.raises(jail.SandboxUnavailable, match="apt-get install bubblewrap"):
+        jail.choose("jail")
+    fallback = jail.choose("auto")
+    assert fallback.mode == "basic" and "bubblewrap is not installed" in fallback.reason
+
+
+def test_doctor_names_the_mode_and_its_checks_hold(mode):
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "doctor"], capture_output=True, text=True,
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.startswith(f"isolation: {mode} ") and "checks hold" in run.stdout
+
+
+def test_doctor_refuses_an_impossible_mode_in_one_line():
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "doctor"], capture_output=True, text=True,
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), jail.SANDBOX_ENV: "vm"})
+    assert run.returncode == 2 and run.stderr.count("\n") == 1 and "ROBOGRADE_SANDBOX=vm" in run.stderr
+
+
+@ROOT_ONLY
+@pytest.mark.skipif("basic" not in MODES, reason="needs basic mode")
+def test_without_landlock_permissions_keep_workers_out(tmp_path, monkeypatch):
+    """Gradescope's kernel may lack Landlock: then the project tree, the submissions and the
+    output folder are shut to worker uids by their modes. Tried on a copy of the tree's shape."""
+    project = tmp_path / "project"
+    for name in ("assignments/ik", "reference/ik", "examples/ik/correct", ".git", "autograder"):
+        (project / name).mkdir(parents=True)
+    (project / "reference" / "ik" / "ik.py").write_text("SOLUTION = 42\n")
+    (project / "course.secret").write_text("hush\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "grades.csv").write_text("alice,100\n")
+    monkeypatch.setenv(jail.SANDBOX_ENV, "basic")
+    monkeypatch.setattr(jail, "_chosen", {})
+    monkeypatch.setattr(jail, "landlock_abi", lambda: 0)
+    monkeypatch.setattr(jail, "PROJECT_ROOT", project)
+    assert jail.choose().filesystem == "permissions"
+    jail.shield(out)
+    (tmp_path / "probe").mkdir()
+    (tmp_path / "probe" / "probe.py").write_text(PROBE)
+    with StudentProcess("probe", tmp_path / "probe") as p:
+        for target in ("reference/ik/ik.py", "course.secret", "examples/ik/correct"):
+            assert p.call("attempt", "read", str(project / target)).startswith("refused"), target
+        assert p.call("attempt", "list", str(project)).startswith("refused")
+        assert p.call("attempt", "read", str(out / "grades.csv")).startswith("refused")
+        assert "landlock" not in " ".join(p.sandbox)
+    assert stat.S_IMODE(project.stat().st_mode) == 0o711
+    assert stat.S_IMODE((project / "reference").stat().st_mode) & 0o077 == 0
+    assert stat.S_IMODE((project / "autograder").stat().st_mode) & 0o005 == 0o005   # still reachable
+
+
+@ROOT_ONLY
+def test_uid_slots_are_exclusive_and_freed():
+    held = jail.UidSlot.acquire()
+    fd = os.open(jail._slot_folder() / f"{held.index}.lock", os.O_RDWR)
+    try:
+        with pytest.raises(BlockingIOError):
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        other = jail.UidSlot.acquire()
+        assert other.uid != held.uid
+        other.release()
+        held.release()
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)     # free again
+    finally:
+        os.close(fd)
+
+
+@ROOT_ONLY
+def test_folders_of_killed_graders_are_removed(monkeypatch, tmp_path):
+    """A SIGKILLed batch leaves its private copies behind: the next grader removes them."""
+    monkeypatch.setattr(jail, "_swept", set())
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    orphan, live = tmp_path / f"robograde-cell-{dead.pid}-x", tmp_path / f"robograde-cell-{os.getpid()}-y"
+    for folder in (orphan, live):
+        (folder / "submission").mkdir(parents=True)
+    jail.remove_orphans("cell")
+    assert not orphan.exists() and live.exists()
