@@ -1,4 +1,5 @@
-"""`robograde release LAB [--check]`: regenerate the student template and verify it."""
+"""`robograde release LAB [--check] [--bundle ZIP]`: regenerate the student template, verify
+it, and optionally pack the students' bundle (template, handout, public scenarios, checker)."""
 from .. import PROJECT_ROOT
 from ..labs import load_lab
 from .common import CliError
@@ -8,6 +9,7 @@ def register(sub):
     p = sub.add_parser("release", help="instructors: regenerate the student template and verify it")
     p.add_argument("lab")
     p.add_argument("--check", action="store_true", help="only check that the template is up to date")
+    p.add_argument("--bundle", metavar="ZIP", help="also write the students' zip (e.g. dist/LAB.zip)")
     p.set_defaults(run=run)
 
 
@@ -31,3 +33,21 @@ def run(args):
           f"solution lines in template: {len(check.leaks)}")
     if not check.ok:
         raise CliError("release check failed: " + "; ".join(check.problems))
+    if args.bundle:
+        write_student_bundle(lab, args.bundle)
+
+
+def write_student_bundle(lab, out):
+    from ..platforms.bundle import BundleError, write_bundle
+    from ..seeds import MissingSecret, course_secret
+
+    try:
+        secret = course_secret()
+    except MissingSecret:   # nothing to leak then
+        secret = None
+    try:
+        count = write_bundle(lab, out, secret=secret)
+    except BundleError as exc:
+        raise CliError(str(exc)) from None
+    print(f"bundle: {out} ({count} files: template, handout, public scenarios, checker; "
+          "audited: no reference, no hidden scenarios, no secret)")

@@ -1,0 +1,123 @@
+"""Checks of rrt(): a returned path is judged on its own merits (start, goal, step size, every
+edge collision free by exact geometry and in pybullet), whatever tree produced it."""
+import numpy as np
+
+from autograder.scenario import BadReturnValue, StudentRaised, Tally, expect_array
+
+from . import figures, geometry, problems
+from .answers import END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, wrapped
+from .collision_checks import GRADER_STEP, bullet_clearance
+
+PENETRATION_TOLERANCE = 0.005  # m: what an edge checked every `resolution` = 0.02 rad can miss
+BULLET_STEP = 0.01            # rad between configurations pybullet checks along a path
+ATTEMPTS = 3                  # rrt() calls with different seeds before "no path" counts
+
+
+def judge_path(ctx, problem, path):
+    """(ok, reason, bad edge indices, metrics) for a non-empty path of the problem."""
+    metrics = {"configurations": len(path)}
+    if not wrapped(path):
+        return False, "the path holds angles that are not wrapped to (-pi, pi]", [], metrics
+    start_gap = float(geometry.torus_distance(path[0], problem.start))
+    goal_gap = float(geometry.torus_distance(path[-1], problem.goal))
+    if start_gap > END_TOLERANCE:
+        return False, f"the path starts at {fmt(path[0])}, {start_gap:.3f} rad from the start", [], metrics
+    if goal_gap > END_TOLERANCE:
+        return (False, f"the path ends at {fmt(path[-1])}, {goal_gap:.3f} rad from the goal (does the goal "
+                       "join the tree?)", [], metrics)
+    steps = geometry.torus_distance(path[:-1], path[1:]) if len(path) > 1 else np.zeros(0)
+    metrics["longest step (rad)"] = float(steps.max()) if len(steps) else 0.0
+    long_steps = np.flatnonzero(steps > problem.step_size + TURN_TOLERANCE)
+    if len(long_steps):
+        k = int(long_steps[0])
+        return (False, f"step {k} is {steps[k]:.3f} rad, more than step_size {problem.step_size:g} "
+                       f"({len(long_steps)} such steps)", list(long_steps), metrics)
+    edge_low = [float(geometry.clearance(geometry.edge_configurations(a, b, GRADER_STEP), problem.lengths,
+                                         problem.circles).min()) for a, b in zip(path[:-1], path[1:])]
+    metrics["smallest clearance (m)"] = min(edge_low, default=float(geometry.clearance(path[0], problem.lengths,
+                                                                                        problem.circles)))
+    bad = [k for k, low in enumerate(edge_low) if low < -PENETRATION_TOLERANCE]
+    if bad:
+        return (False, f"edge {bad[0]} ({fmt(path[bad[0]])} -> {fmt(path[bad[0] + 1])}) passes "
+                       f"{-edge_low[bad[0]]:.3f} m deep through a circle ({len(bad)} such edges)", bad, metrics)
+    bullet = bullet_clearance(ctx, (problem.lengths, problem.circles),
+                              geometry.path_configurations(path, BULLET_STEP))
+    metrics["pybullet smallest clearance (m)"] = float(bullet.min())
+    if bullet.min() < -PENETRATION_TOLERANCE:
+        return False, f"in pybullet the arm enters a cylinder by {-bullet.min():.3f} m", [], metrics
+    return True, "", [], metrics
+
+
+def run_planner(ctx, problem, seed):
+    path = ctx.student.rrt(as_input(problem.start, seed), as_input(problem.goal, seed + 1),
+                           as_input(problem.circles, seed), as_input(problem.lengths, seed + 2),
+                           rng_seed=int(seed), **problem.kwargs())
+    try:
+        array = np.asarray(path, dtype=float)
+    except (TypeError, ValueError):
+        raise BadReturnValue(f"rrt returned {type(path).__name__}, expected a (k, 2) array") from None
+    if array.size == 0:
+        return np.empty((0, 2))
+    return expect_array(array, (None, 2), "rrt")
+
+
+def attempt(ctx, problem, attempts=ATTEMPTS):
+    """Up to `attempts` rrt() calls with different seeds until a path comes back; that path
+    must be valid (an RRT may miss a hard problem once; three misses in a row count).
+    Returns (ok, reason, path, bad edge indices, metrics)."""
+    tried, path = [], np.empty((0, 2))
+    for seed in ctx.rng.integers(0, 2 ** 31, attempts):
+        tried.append(int(seed))
+        path = run_planner(ctx, problem, int(seed))
+        if len(path):
+            ok, why, bad, metrics = judge_path(ctx, problem, path)
+            return ok, f"{why} (rng_seed {tried[-1]})", path, bad, metrics
+    return (False, f"no path found in {attempts} tries (rng_seed {', '.join(map(str, tried))}), though the "
+                   "grader's grid search finds one", path, [], {})
+
+
+def check_planning(ctx, cases, title):
+    tally = Tally()
+    figure, axes = figures.grid_of_axes(len(cases), rows=2, title=title)
+    metrics = {}
+    for index, problem in enumerate(cases):
+        path, bad = np.empty((0, 2)), []
+        with tally.case(problem.label) as case:
+            ok, why, path, bad, found = attempt(ctx, problem)
+            case.check(ok, why)
+            metrics.update({f"{problem.label}: {k}": v for k, v in found.items()})
+        figures.draw_problem(axes[0, index], axes[1, index], problem, path, tally.cases[-1].ok, bad)
+    figures.path_legend(axes[0, 0])
+    return tally.verdict("paths valid: start to goal, steps within step_size, collision free (exact and "
+                         "pybullet)", metrics=metrics, figures=[figure])
+
+
+def round_the_back_problems():
+    return [problems.round_the_back(), problems.round_the_back(0.6, (0.8, 0.6), 1.0, (0.3, -1.0))]
+
+
+def check_failures(ctx, cases, control):
+    """Problems without a path: rrt() must return an empty path, not a made-up one. Credit
+    only when rrt() does find the path of a solvable control problem: returning nothing at all
+    proves nothing."""
+    tally = Tally()
+    figure, axes = figures.grid_of_axes(len(cases), rows=2, title="No path exists: rrt() should return "
+                                                                  "an empty array")
+    for index, problem in enumerate(cases):
+        path = np.empty((0, 2))
+        with tally.case(problem.label) as case:
+            path = run_planner(ctx, problem, int(ctx.rng.integers(0, 2 ** 31)))
+            if len(path):
+                ok, why, _, _ = judge_path(ctx, problem, path)
+                case.check(False, f"returned a path of {len(path)} configurations" + (f": {why}" if why else ""))
+        figures.draw_problem(axes[0, index], axes[1, index], problem, path, tally.cases[-1].ok)
+    verdict = tally.verdict("problems without a path answered with an empty path", figures=[figure])
+    try:
+        ok, why = attempt(ctx, control)[:2]
+    except (StudentRaised, BadReturnValue) as exc:
+        ok, why = False, exc.reason
+    if not ok:
+        verdict.score = 0.0
+        verdict.reason = (f"rrt() finds no valid path on the solvable problem '{control.label}' ({why}), "
+                          "so its empty answers prove nothing")
+    return verdict

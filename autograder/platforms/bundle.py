@@ -1,0 +1,190 @@
+"""The student's release bundle of a lab (`robograde release LAB --bundle dist/LAB.zip`).
+
+    LAB/README.md          how to install the checker and run `robograde check`
+    LAB/handout.md         assignments/LAB/README.md
+    LAB/LAB/LAB.py         the template: the student's work folder, what they submit
+    LAB/robograde/         the engine (pyproject.toml, autograder/, sim/) and the lab's public
+                           side: lab.toml, its handout, scenarios.py and the helpers it imports
+
+Left out, and checked to be absent after writing (audit): the reference, hidden.py and every
+helper only it imports, the course secret, examples and test submissions (which hold working
+solutions). The engine is not secret: security never rests on hiding the grader.
+"""
+import ast
+from pathlib import Path
+
+from .. import PROJECT_ROOT
+from ..release import BEGIN, END, MIN_LEAK_CHARS
+from .archive import write_zip
+
+ENGINE_PACKAGES = ("autograder", "sim")
+ENGINE_FILES = ("pyproject.toml",)
+SKIPPED = {"__pycache__", "feedback"}
+PROJECT = "robograde"
+
+
+class BundleError(Exception):
+    """The bundle would leak something, or cannot be written."""
+
+
+def _tree(folder, suffixes=(".py",)):
+    for path in sorted(folder.rglob("*")):
+        if path.is_file() and path.suffix in suffixes and not SKIPPED & set(path.relative_to(folder).parts):
+            yield path
+
+
+def engine_files():
+    """(path inside the project, file) for everything `robograde` needs to run."""
+    files = [(name, PROJECT_ROOT / name) for name in ENGINE_FILES]
+    for package in ENGINE_PACKAGES:
+        files += [(str(p.relative_to(PROJECT_ROOT)), p) for p in _tree(PROJECT_ROOT / package)]
+    return files
+
+
+def _relative_imports(path):
+    """Sibling module names a lab file imports (from .x import ..., from . import x)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            if node.module:
+                names.add(node.module.split(".")[0])
+            else:
+                names.update(alias.name for alias in node.names)
+    return names
+
+
+def public_modules(lab):
+    """scenarios.py and every sibling module it imports, transitively."""
+    found, todo = set(), ["scenarios"]
+    while todo:
+        name = todo.pop()
+        path = lab.folder / f"{name}.py"
+        if name in found or not path.is_file():
+            continue
+        found.add(name)
+        todo += sorted(_relative_imports(path))
+    return found
+
+
+def lab_files(lab, include_hidden):
+    """(path inside the project, file) of the lab's folder: all of it for the grader, the
+    public side only for students."""
+    prefix = f"assignments/{lab.name}"
+    if include_hidden:
+        return [(f"{prefix}/{p.relative_to(lab.folder)}", p)
+                for p in _tree(lab.folder, suffixes=(".py", ".toml", ".md", ".json", ".csv", ".txt"))]
+    keep = [lab.folder / "lab.toml", lab.folder / "README.md"]
+    keep += [lab.folder / f"{name}.py" for name in sorted(public_modules(lab))]
+    return [(f"{prefix}/{p.name}", p) for p in keep if p.is_file()]
+
+
+def student_readme(lab):
+    m, n = lab.module, lab.name
+    return f"""# Lab `{n}`: {lab.title}
+
+Your work goes into **`{n}/{m}.py`**: it is the template, with a `# YOUR CODE HERE` wherever
+code is missing. The handout is [handout.md](handout.md). Submit the `{n}/` folder ({m}.py and
+any helper `.py` files of yours beside it).
+
+## Install the checker (once)
+
+You need Python 3.11 or newer. In this folder:
+
+    python3 -m venv .venv
+    .venv/bin/pip install -e robograde          # Windows: .venv\\Scripts\\pip install -e robograde
+
+(`-e` keeps the checker here, where it finds this lab.) It installs numpy, pybullet and
+matplotlib.
+
+## Check your work
+
+    .venv/bin/robograde check {n} {n}            # or, in the {n}/ folder with the venv active: robograde check {n}
+
+prints a table (scenario, score, reason) and writes `{n}/feedback/{n}/report.html`, with a plot per
+scenario. These are the public scenarios of the grader, run on your code exactly as your TA's
+grading runs them; the grading adds hidden scenarios, the same checks on random cases of your
+own. Your code runs in a separate, restricted process: use the standard library and numpy.
+"""
+
+
+def bundle_entries(lab):
+    """{name in the zip: bytes}."""
+    top = lab.name
+    entries = {f"{top}/README.md": student_readme(lab).encode(),
+               f"{top}/handout.md": (lab.folder / "README.md").read_bytes(),
+               f"{top}/{PROJECT}/README.md": f"The checker of lab {lab.name}: see ../README.md.\n".encode()}
+    for path in sorted(lab.template_dir.glob("*.py")):
+        entries[f"{top}/{top}/{path.name}"] = path.read_bytes()
+    for relative, path in engine_files() + lab_files(lab, include_hidden=False):
+        entries[f"{top}/{PROJECT}/{relative}"] = path.read_bytes()
+    return entries
+
+
+MIN_SECRET_CHARS = 16   # a shorter secret (a test's "dev") matches ordinary words
+RUN = 3                 # consecutive solution lines that make a copy, not a coincidence
+
+
+def _meaningful(lines):
+    return [line.strip() for line in lines
+            if len(line.strip()) >= MIN_LEAK_CHARS and not line.strip().startswith("#")]
+
+
+def solution_runs(reference_source, length=RUN):
+    """Every run of `length` consecutive meaningful lines inside one solution region."""
+    runs, region, inside = set(), [], False
+    for line in reference_source.splitlines():
+        if line.strip().startswith(BEGIN):
+            inside, region = True, []
+        elif line.strip().startswith(END):
+            inside = False
+            kept = _meaningful(region)
+            runs |= {tuple(kept[i:i + length]) for i in range(len(kept) - length + 1)}
+        elif inside:
+            region.append(line)
+    return runs
+
+
+def copied_runs(reference_source, text, length=RUN):
+    """The reference's solution runs that appear, line after line, in text."""
+    kept = _meaningful(text.splitlines())
+    found = {tuple(kept[i:i + length]) for i in range(len(kept) - length + 1)}
+    return solution_runs(reference_source, length) & found
+
+
+def audit(entries, lab, secret=None):
+    """Problems that make a bundle unfit for students (empty when it is fine).
+
+    Reference code: no file may hold RUN consecutive lines of a solution region (single lines
+    recur by coincidence: `l1, l2 = lengths`, the handout's pseudo-code)."""
+    problems = []
+    if any(Path(n).name == "hidden.py" for n in entries):
+        problems.append("it holds hidden.py")
+    hidden_only = {p.name for p in lab.folder.glob("*.py")} - {f"{m}.py" for m in public_modules(lab)}
+    for name in entries:
+        if f"/assignments/{lab.name}/" in name and Path(name).name in hidden_only:
+            problems.append(f"it holds {name}, which the public scenarios do not use")
+    texts = {n: data.decode("utf-8", errors="replace") for n, data in entries.items()}
+    for reference in sorted(lab.reference_file.parent.glob("*.py")):
+        source = reference.read_text()
+        for name, text in texts.items():
+            copied = copied_runs(source, text)
+            if copied:
+                problems.append(f"{name} holds solution code of {reference.name}: {sorted(copied)[0][0]!r} ...")
+    if secret and len(secret) >= MIN_SECRET_CHARS:
+        problems += [f"{name} holds the course secret" for name, text in texts.items() if secret in text]
+    return problems
+
+
+def write_bundle(lab, out, secret=None):
+    """Write the student zip, after auditing it; returns the number of files."""
+    if not lab.template_dir.is_dir():
+        raise BundleError(f"no template in {lab.template_dir} (run: robograde release {lab.name})")
+    entries = bundle_entries(lab)
+    problems = audit(entries, lab, secret)
+    if problems:
+        raise BundleError("bundle not written: " + "; ".join(problems))
+    try:
+        write_zip(out, {name: (data, 0o644) for name, data in entries.items()})
+    except OSError as exc:
+        raise BundleError(f"cannot write {out}: {exc.strerror or exc}") from None
+    return len(entries)

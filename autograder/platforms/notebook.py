@@ -1,0 +1,131 @@
+"""The kernel's side of a robograde notebook: grade the functions the notebook defined.
+
+A check cell calls `checks.run("SCENARIO")`. The notebook's code is rebuilt as a module from
+what the kernel actually ran (IPython's input history, `In`), written to a temporary LAB.py and
+graded by the ordinary pipeline: the student's functions run in the sandboxed worker, never in
+the kernel, and the scenario is exactly the one `robograde check` and `robograde grade` run.
+
+The module keeps what a .py file of the lab would hold: imports, functions, classes and
+UPPER_CASE constants, each in its latest version (re-running a cell replaces a definition, as
+it does in the kernel). Other top-level code (experiments, prints, plots) is left out, so a
+scratch cell that calls rrt(...) does not run again at import.
+
+The cell's value is the points earned: nbgrader reads a number as partial credit, so a check
+cell scores in nbgrader what the scenario scores everywhere else.
+"""
+import ast
+import base64
+import contextlib
+import io
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+ENGINE_PACKAGE = "autograder"
+
+
+def _bound_key(node):
+    """What a top-level statement defines (its key in the module), or None to leave it out."""
+    if isinstance(node, ast.Import):
+        if any(alias.name.split(".")[0] == ENGINE_PACKAGE for alias in node.names):
+            return None
+        return ("import", ast.unparse(node))
+    if isinstance(node, ast.ImportFrom):
+        if (node.module or "").split(".")[0] == ENGINE_PACKAGE:
+            return None
+        return ("import", ast.unparse(node))
+    if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+        return ("def", node.name)
+    targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+    names = [t.id for t in targets if isinstance(t, ast.Name)]
+    if names and len(names) == len(targets) and all(n.isupper() for n in names):
+        return ("constant", tuple(names))
+    return None
+
+
+def _statement_text(code, lines, node):
+    first = min([node.lineno] + [d.lineno for d in getattr(node, "decorator_list", [])])
+    if first == node.end_lineno and node.lineno == first:
+        return ast.get_source_segment(code, node)   # exact, even beside another statement
+    return "\n".join(lines[first - 1:node.end_lineno])
+
+
+def notebook_module(history):
+    """The module text of a notebook from the code cells the kernel ran, in order.
+
+    >>> print(notebook_module(["import math", "def f(x):\\n    return 1", "f(2)", "def f(x):\\n    return 2"]))
+    import math
+    <BLANKLINE>
+    <BLANKLINE>
+    def f(x):
+        return 2
+    <BLANKLINE>
+    """
+    definitions = {}   # key -> text: the first run fixes the position, the latest the text
+    for code in history:
+        try:
+            tree = ast.parse(code)
+        except SyntaxError:      # the kernel rejected it too: its earlier definitions stand
+            continue
+        lines = code.splitlines()
+        for node in tree.body:
+            key = _bound_key(node)
+            if key is not None:
+                definitions[key] = _statement_text(code, lines, node)
+    imports = [text for (kind, _), text in definitions.items() if kind == "import"]
+    others = [text for (kind, _), text in definitions.items() if kind != "import"]
+    return "\n".join(imports) + "\n\n\n" + "\n\n\n".join(others) + "\n"
+
+
+def submission_name(environ=os.environ, cwd=None):
+    """The name that seeds hidden scenarios: nbgrader's student id while `nbgrader autograde`
+    runs the notebook (it runs in autograded/STUDENT/LAB/), else "notebook"."""
+    if environ.get("NBGRADER_EXECUTION") == "autograde":
+        return Path(cwd or os.getcwd()).resolve().parent.name
+    return "notebook"
+
+
+def _display_plots(entry):
+    from IPython.display import Image, display
+    for uri in entry["plots"]:
+        kind, data = uri.split(",", 1)
+        display(Image(data=base64.b64decode(data), format="gif" if "image/gif" in kind else "png"))
+
+
+class NotebookChecks:
+    """checks = NotebookChecks("ik"); checks.run("forward_kinematics_matches_pybullet")."""
+
+    def __init__(self, lab_name):
+        from ..labs import load_lab
+        self.lab = load_lab(lab_name)
+        self.scenarios = {s.name: s for s in self.lab.scenarios(include_hidden=True)}
+
+    def module_source(self):
+        from IPython import get_ipython
+        shell = get_ipython()
+        return notebook_module(shell.user_ns.get("In", []) if shell is not None else [])
+
+    def grade(self, scenario_name):
+        """The scenario's result entry (plain data, as in results.json) for this notebook's code."""
+        from ..pipeline import grade_submission
+        spec = self.scenarios[scenario_name]
+        with tempfile.TemporaryDirectory(prefix="robograde-notebook-") as folder:
+            (Path(folder) / f"{self.lab.module}.py").write_text(self.module_source())
+            # nbgrader scores a cell that wrote to stderr as zero: the grader's own warnings
+            # (plots, libraries) must not cost the student points.
+            with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
+                warnings.simplefilter("ignore")
+                result = grade_submission(self.lab, folder, name=submission_name(),
+                                          include_hidden=spec.hidden, only={scenario_name})
+        return result["scenarios"][0]
+
+    def run(self, scenario_name):
+        """Grade one scenario, print its line and the student's output, show its plots, and
+        return the points earned (the cell's value: nbgrader's partial credit)."""
+        entry = self.grade(scenario_name)
+        print(f"{entry['title']}\n{entry['score']:g}/{entry['points']:g}: {entry['reason']}")
+        if entry["student_output"].strip():
+            print("\nwhat your code printed:\n" + entry["student_output"])
+        _display_plots(entry)
+        return entry["score"]

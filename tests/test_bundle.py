@@ -1,0 +1,121 @@
+"""The student bundle (`robograde release LAB --bundle`): what students get holds the template,
+the handout and the public scenarios, runs `robograde check` on its own, and holds no reference
+code, no hidden scenario and no course secret."""
+import os
+import subprocess
+import sys
+import zipfile
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+
+from autograder.commands.release import write_student_bundle
+from autograder.commands.common import CliError
+from autograder.labs import Lab, load_lab
+from autograder.platforms.bundle import audit, bundle_entries, write_bundle
+
+ROOT = Path(__file__).resolve().parent.parent
+LAB = "rrt"     # a lab with helper modules beside scenarios.py
+SECRET = "0123456789abcdef" * 4
+
+
+@pytest.fixture(scope="module")
+def bundle(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("bundle")
+    write_bundle(load_lab(LAB), folder / f"{LAB}.zip", secret=SECRET)
+    with zipfile.ZipFile(folder / f"{LAB}.zip") as archive:
+        archive.extractall(folder / "unzipped")
+        names = archive.namelist()
+    return folder / "unzipped" / LAB, names
+
+
+def test_bundle_holds_template_handout_public_scenarios_and_checker(bundle):
+    top, names = bundle
+    lab = load_lab(LAB)
+    assert (top / LAB / f"{LAB}.py").read_text() == (lab.template_dir / f"{LAB}.py").read_text()
+    assert (top / "handout.md").read_text() == (lab.folder / "README.md").read_text()
+    readme = (top / "README.md").read_text()
+    assert "pip install -e robograde" in readme and f"robograde check {LAB}" in readme
+    for helper in ("scenarios.py", "geometry.py", "problems.py", "figures.py", "bullet_scene.py", "lab.toml"):
+        assert (top / "robograde" / "assignments" / LAB / helper).is_file()
+    assert (top / "robograde" / "autograder" / "worker" / "child.py").is_file()
+
+
+def solution_windows(source, size=3):
+    """Every `size` consecutive lines inside the solution regions, stripped, as one string."""
+    windows, region = set(), None
+    for line in source.splitlines():
+        if "### BEGIN SOLUTION" in line:
+            region = []
+        elif "### END SOLUTION" in line:
+            region = [l for l in region if len(l) >= 12 and not l.startswith("#")]
+            windows |= {"\n".join(region[i:i + size]) for i in range(len(region) - size + 1)}
+            region = None
+        elif region is not None:
+            region.append(line.strip())
+    return windows
+
+
+def test_bundle_holds_no_reference_no_hidden_scenario_no_secret(bundle):
+    top, names = bundle
+    lab = load_lab(LAB)
+    assert not [n for n in names if n.endswith("hidden.py") or "/reference/" in n or "/examples/" in n
+                or "/tests/" in n or n.endswith("course.secret")]
+    windows = solution_windows(lab.reference_file.read_text())
+    hidden_defs = {f"def {s.name}(" for s in lab.hidden_scenarios}
+    assert windows and hidden_defs
+    for path in top.rglob("*"):
+        if path.is_file():
+            text = path.read_text(errors="replace")
+            flat = "\n".join(l.strip() for l in text.splitlines() if len(l.strip()) >= 12 and not l.strip().startswith("#"))
+            assert not [w for w in windows if w in flat], path
+            assert not [d for d in hidden_defs if d in text], path
+            assert SECRET not in text, path
+
+
+def test_bundle_checks_on_its_own_without_reference_or_secret(bundle, tmp_path):
+    top, _ = bundle
+    env = {k: v for k, v in os.environ.items() if k not in ("ROBOGRADE_SECRET", "ROBOGRADE_ASSIGNMENTS")}
+    env["PYTHONPATH"] = str(top / "robograde")     # the bundle's checker, as `pip install -e robograde` gives
+    labs = subprocess.run([sys.executable, "-m", "autograder.cli", "labs"], cwd=top, env=env,
+                          capture_output=True, text=True, timeout=120)
+    row = [line for line in labs.stdout.splitlines() if line.startswith(LAB)][0].split()
+    assert row[-2:] == [str(len(load_lab(LAB).public_scenarios)), "0"]       # public only, no hidden
+    check = subprocess.run([sys.executable, "-m", "autograder.cli", "check", LAB], cwd=top / LAB, env=env,
+                           capture_output=True, text=True, timeout=600)
+    assert check.returncode == 0, check.stderr
+    assert f"total: 0/{load_lab(LAB).points(include_hidden=False):g}" in check.stdout
+    assert (top / LAB / "feedback" / LAB / "report.html").is_file()
+
+
+def test_audit_refuses_reference_code_hidden_scenarios_and_the_secret():
+    lab = load_lab(LAB)
+    entries = bundle_entries(lab)
+    assert audit(entries, lab, SECRET) == []
+    leaky = {**entries, f"{LAB}/{LAB}/{LAB}.py": lab.reference_file.read_bytes(),
+             f"{LAB}/robograde/assignments/{LAB}/hidden.py": (lab.folder / "hidden.py").read_bytes(),
+             f"{LAB}/notes.txt": f"secret: {SECRET}".encode()}
+    problems = " | ".join(audit(leaky, lab, SECRET))
+    assert "solution code" in problems and "hidden.py" in problems and "course secret" in problems
+
+
+def test_a_leaking_bundle_is_not_written(tmp_path):
+    lab = load_lab(LAB)
+    unstripped = tmp_path / "template"
+    unstripped.mkdir()
+    (unstripped / f"{LAB}.py").write_text(lab.reference_file.read_text())   # a template someone forgot to strip
+
+    class Forgetful(Lab):
+        template_dir = property(lambda self: unstripped)
+
+    forgetful = Forgetful(**{f.name: getattr(lab, f.name) for f in fields(Lab)})
+    with pytest.raises(CliError, match="bundle not written: .*solution code"):
+        write_student_bundle(forgetful, tmp_path / "out.zip")
+    assert not (tmp_path / "out.zip").exists()
+
+
+def test_unwritable_bundle_is_one_clear_error(tmp_path):
+    (tmp_path / "file").write_text("not a folder")
+    with pytest.raises(CliError, match="cannot write"):
+        write_student_bundle(load_lab(LAB), tmp_path / "file" / "out.zip")
