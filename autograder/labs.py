@@ -87,6 +87,11 @@ def _lab_package(lab):
         root.__path__ = []
         sys.modules[PACKAGE_PREFIX] = root
     name = f"{PACKAGE_PREFIX}.{lab.name}"
+    cached = sys.modules.get(name)
+    if cached is not None and list(cached.__path__) != [str(lab.folder)]:
+        # Same lab name, another folder (another assignments root): forget the old modules.
+        for module in [m for m in sys.modules if m == name or m.startswith(name + ".")]:
+            del sys.modules[module]
     if name not in sys.modules:
         package = types.ModuleType(name)
         package.__path__ = [str(lab.folder)]

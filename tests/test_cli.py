@@ -226,3 +226,16 @@ def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):
                       "--out", tmp_path / "other.html")
     assert hidden["reason"] not in other.stdout
     assert robograde("replay", "adder", folder / "alice", "nope").returncode == 2
+
+
+def test_a_lab_of_the_same_name_in_another_folder_is_loaded_afresh(tmp_path, monkeypatch):
+    from autograder.labs import load_lab
+    for version, points in (("one", 3), ("two", 5)):
+        root = tmp_path / version
+        (root / "same").mkdir(parents=True)
+        (root / "same" / "lab.toml").write_text('title = "Same"\nmodule = "same"\n')
+        (root / "same" / "scenarios.py").write_text(
+            f"from autograder.scenario import Verdict, scenario\n\n\n@scenario(points={points})\n"
+            "def only(ctx):\n    '''only'''\n    return Verdict(1.0, 'ok')\n")
+        monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(root))
+        assert load_lab("same").points() == points

@@ -223,6 +223,8 @@ class Cell:
             self.submission = SUBMISSION_MOUNT if isolation.mode == "jail" else self.host_cwd
             if isolation.filesystem == "permissions":
                 shield_project(PROJECT_ROOT)
+            if self.slot is not None and isolation.mode != "jail":
+                make_traversable([*_interpreter_dirs(), WORKER_DIR])
         except BaseException:
             self.close()
             raise
@@ -299,6 +301,24 @@ def _interpreter_dirs():
         if path.is_dir() and path not in dirs and path != Path("/"):
             dirs.append(path)
     return dirs
+
+
+_traversable = set()
+
+
+def make_traversable(paths):
+    """Outside the jail, a worker uid walks the real filesystem down to the venv and the worker
+    package: give each ancestor folder the search bit for others where it lacks it (never read
+    or list). A checkout under a mkdtemp folder (mode 700) would otherwise leave every worker
+    unable to import numpy."""
+    for path in map(Path, paths):
+        for folder in Path(path).resolve().parents:
+            if folder in _traversable:
+                continue
+            mode = stat.S_IMODE(folder.stat().st_mode)
+            if not mode & stat.S_IXOTH:
+                os.chmod(folder, mode | stat.S_IXOTH)
+            _traversable.add(folder)
 
 
 def private_copy(source, gid):
