@@ -33,26 +33,30 @@ from . import plots
 from .batch import grade_batch
 from .labs import all_lab_names, load_lab
 from .pipeline import grade_submission
-from .worker.sandbox import StudentProcess
+from .worker.sandbox import StudentProcess, start_forkserver
 
 
 def worker_costs(rounds=2000):
-    """(start-up to ready in ms, round trip of a 6-float call in us)."""
+    """(ms from nothing to a ready worker: forkserver and all, ms to fork one more worker from a
+    running forkserver to ready, us per round trip of a 6-float call)."""
+    def ready_ms(server=None):
+        started = time.perf_counter()
+        with StudentProcess("bench", folder, forkserver=server) as process:
+            process.wait_ready()
+            return 1000 * (time.perf_counter() - started)
+
     with tempfile.TemporaryDirectory() as folder:
         Path(folder, "bench.py").write_text("def f(*a):\n    return a[:2]\n")
-        starts = []
-        for _ in range(5):
-            started = time.perf_counter()
-            with StudentProcess("bench", folder) as process:
-                process.wait_ready()
-                starts.append(time.perf_counter() - started)
-        with StudentProcess("bench", folder) as process:
-            process.call("f", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
-            started = time.perf_counter()
-            for _ in range(rounds):
+        cold = statistics.median(ready_ms() for _ in range(5))
+        with start_forkserver(folder) as server:
+            forked = statistics.median(ready_ms(server) for _ in range(20))
+            with StudentProcess("bench", folder, forkserver=server) as process:
                 process.call("f", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
-            per_call = (time.perf_counter() - started) / rounds
-    return 1000 * statistics.median(starts), 1e6 * per_call
+                started = time.perf_counter()
+                for _ in range(rounds):
+                    process.call("f", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+                per_call = (time.perf_counter() - started) / rounds
+    return cold, forked, 1e6 * per_call
 
 
 def sample_submission(lab):
@@ -197,7 +201,7 @@ def nbgrader_anchor(students):
 def measure(labs, copies):
     loads = [os.getloadavg()[0]]
     anchor = nbgrader_anchor(copies)
-    start_ms, call_us = worker_costs()
+    start_ms, fork_ms, call_us = worker_costs()
     rows = []
     for name in labs:
         lab = load_lab(name)
@@ -210,7 +214,7 @@ def measure(labs, copies):
                      "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures,
                      "worker_cpu": workers})
     loads.append(os.getloadavg()[0])
-    return {"rows": rows, "anchor": anchor, "start_ms": start_ms, "call_us": call_us,
+    return {"rows": rows, "anchor": anchor, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
             "loads": loads, "copies": copies, "cores": os.cpu_count()}
 
 
@@ -262,7 +266,8 @@ def markdown(m):
         "",
         "| worker cost | value |",
         "|---|---|",
-        f"| start to ready (interpreter + numpy + student import) | {m['start_ms']:.0f} ms |",
+        f"| a forkserver started and its first worker ready (interpreter, numpy, student import) | {m['start_ms']:.0f} ms |",
+        f"| each further worker of a submission: forked, sealed, student module imported | {m['fork_ms']:.1f} ms |",
         f"| call round trip, 6 floats in, 2 out (JSON frames): the per-call overhead | {m['call_us']:.0f} us |",
         "",
     ])

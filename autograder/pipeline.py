@@ -20,7 +20,7 @@ from . import plots, seeds
 from .scenario import Context, Student, Verdict
 from .submission import StagedSubmission, missing_module_reason, stage
 from .worker.errors import ImportFailed, StudentCodeError, StudentTimeout
-from .worker.sandbox import StudentProcess
+from .worker.sandbox import StudentProcess, start_forkserver
 
 SUBMISSION_STATUSES = ("success", "failed", "timeout", "error")
 
@@ -31,11 +31,27 @@ def scenario_seed(lab, spec, submission_name, secret):
     return seeds.public_seed(lab.name, spec.name)
 
 
-def start_worker(lab, spec, staged):
-    limits = lab.limits
-    if spec.student_seconds:
-        limits = dataclasses.replace(limits, scenario_seconds=spec.student_seconds)
-    return StudentProcess(lab.module, staged.folder, limits)
+class Workers:
+    """Fresh workers for one submission, forked from one forkserver (started on first use,
+    restarted if it dies): about 10 ms a worker instead of an interpreter and numpy each."""
+
+    def __init__(self, lab, staged):
+        self.lab, self.staged, self._server = lab, staged, None
+
+    def start(self, spec):
+        limits = self.lab.limits
+        if spec.student_seconds:    # the grader's clock only: the server's rlimits stay the lab's
+            limits = dataclasses.replace(limits, scenario_seconds=spec.student_seconds)
+        if self._server is None or self._server.error is not None:
+            if self._server is not None:
+                self._server.close()
+            self._server = start_forkserver(self.staged.folder, self.lab.limits)
+        return StudentProcess(self.lab.module, self.staged.folder, limits, forkserver=self._server)
+
+    def close(self):
+        if self._server is not None:
+            self._server.close()
+            self._server = None
 
 
 def measure(spec, ctx):
@@ -82,10 +98,18 @@ def _plain_metrics(metrics):
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None):
     """Each scenario gets a fresh worker (module state lasts one scenario); the next one is
     started while the current one runs, so its import overlaps the grader's simulation."""
+    workers = Workers(lab, staged)
+    try:
+        return _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override, workers)
+    finally:
+        workers.close()
+
+
+def _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override, workers):
     entries = []
     missing = missing_module_reason(staged.folder, lab.module)
     shared_failure = ImportFailed(missing) if missing else None
-    upcoming = None if shared_failure else start_worker(lab, specs[0], staged) if specs else None
+    upcoming = None if shared_failure else workers.start(specs[0]) if specs else None
     for index, spec in enumerate(specs):
         seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, staged.name, secret)
         started = time.monotonic()
@@ -95,7 +119,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
             continue
         process, upcoming = upcoming, None
         if index + 1 < len(specs):
-            upcoming = start_worker(lab, specs[index + 1], staged)
+            upcoming = workers.start(specs[index + 1])
         ctx = Context(student=Student(process), rng=np.random.default_rng(seed), seed=seed,
                       lab=lab, world_factory=world_factory, reference=reference)
         try:

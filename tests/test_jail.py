@@ -67,7 +67,7 @@ def test_each_worker_runs_as_its_own_uid_with_a_private_copy(mode, tmp_path):
     text = "import os\ndef ids():\n    return [os.getuid(), os.getgid(), os.getgroups(), os.getcwd()]\n"
     with worker(tmp_path / "a", text) as a, worker(tmp_path / "b", text) as b:
         (uid_a, gid_a, groups, cwd), (uid_b, _, _, _) = a.call("ids"), b.call("ids")
-        copy = a._cell.host_cwd
+        copy = a.server.cell.host_cwd
         assert stat.S_IMODE(copy.stat().st_mode) == 0o750 and copy.stat().st_gid == gid_a
         assert stat.S_IMODE((copy / "lab.py").stat().st_mode) == 0o640
         assert stat.S_IMODE(copy.parent.stat().st_mode) == 0o711
@@ -117,7 +117,7 @@ def test_a_worker_dies_with_its_grader(mode, tmp_path):
         from autograder.worker.sandbox import StudentProcess
         p = StudentProcess("lab", {str(tmp_path / "s")!r})
         p.call("ready")
-        print(p._process.pid, flush=True)
+        print(p.server.pid, flush=True)
         time.sleep(60)
     """)
     process = subprocess.Popen([sys.executable, "-c", grader], stdout=subprocess.PIPE, text=True,

@@ -38,7 +38,7 @@ def test_timeout_kills_the_worker(write_submission):
     with start(write_submission, "def spin():\n    while True:\n        pass\n") as p:
         with pytest.raises(StudentTimeout, match="did not return within 1 s"):
             p.call("spin")
-        assert p._process.poll() is not None
+        assert p.exit_code() is not None
 
 
 def test_scenario_budget_is_shared_by_all_calls(write_submission):

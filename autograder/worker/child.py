@@ -1,6 +1,8 @@
 """The worker: imports one student module and answers calls on it, in its own process.
 
-Run as: python -I child.py IN_FD OUT_FD MODULE SUBMISSION_DIR [JAIL_CONFIG_JSON]
+Run as: python -I child.py --forkserver CONTROL_FD SUBMISSION_DIR JAIL_CONFIG_JSON
+(forkserver.py says how it is asked for workers): it imports numpy once, then forks one
+worker per request, which is given three pipes and speaks this protocol on two of them:
 
 Messages in:  {"call": name, "args": [...], "kwargs": {...}}
 Messages out: {"ready": {"functions": [...], "sandbox": [...]}} once, then per call {"result": value}
@@ -11,11 +13,15 @@ the protocol uses two other fds so that nothing the student prints can corrupt i
 
 Order matters: jail.enter() (uid, rlimits, parent death) before anything else, numpy imported
 while files can still be opened freely, jail.seal() (Landlock, seccomp), then the student's module.
+A forkserver does the first two once; each worker it forks does the rest.
 """
 import importlib.util
 import json
 import os
+import signal
+import socket
 import sys
+import time
 import traceback
 
 WORKER_DIR = os.path.dirname(os.path.abspath(__file__))
@@ -110,22 +116,94 @@ def serve(in_fd, out_fd, module_name, submission_dir):
                 "message": f"{name}() returned {exc}", "traceback": ""}})
 
 
-def main(in_fd, out_fd, module_name, submission_dir, config):
+# -- the forkserver (protocol: forkserver.py) ---------------------------------------------------
+def forkserver(control_fd, submission_dir, config):
+    control = socket.socket(fileno=control_fd)
     try:
-        jail.enter(config)
-        try:  # pre-import: the student's import is then timed without numpy's start-up
-            import numpy  # noqa: F401
-        except ImportError:  # pragma: no cover
-            pass
-        SEALED.extend(jail.seal(config))
-    except Exception as exc:  # fail closed: no student code runs in a half-built jail
-        protocol.write_frame(out_fd, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
+        jail.enter(config, cpu=False)   # the CPU limit is each worker's own (set after the fork)
+        import numpy  # noqa: F401
+    except Exception as exc:
+        control.send(json.dumps({"sandbox_error": f"{type(exc).__name__}: {exc}"}).encode())
         return
-    serve(in_fd, out_fd, module_name, submission_dir)
+    server, ended = os.getpid(), {}
+    while True:
+        try:
+            data, fds, _, _ = socket.recv_fds(control, 65536, 3)
+        except OSError:
+            return
+        if not data:
+            return                       # the grader closed the channel: we and our workers go
+        request = json.loads(data)
+        reply = {"id": request.get("id")}
+        if "fork" in request and len(fds) == 3:
+            pid = os.fork()
+            if pid == 0:
+                control.close()
+                forked_worker(*fds, request["fork"], submission_dir, config, server)
+            ended.pop(pid, None)
+            reply["pid"] = pid
+        elif "kill" in request:
+            try:
+                os.kill(request["kill"], signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            reply["code"] = reap(request["kill"], ended, 5.0)
+        elif "status" in request:
+            reply["code"] = reap(request["status"], ended, float(request.get("wait", 0)))
+        for fd in fds:
+            os.close(fd)
+        control.send(json.dumps(reply).encode())
+
+
+def reap(pid, ended, wait):
+    """pid's exit code once it has ended (negative: its signal), else None after `wait` s."""
+    deadline = time.monotonic() + wait
+    while pid not in ended:
+        try:
+            done, status = os.waitpid(pid, os.WNOHANG)
+        except ChildProcessError:
+            return None
+        if done:
+            ended[pid] = os.waitstatus_to_exitcode(status)
+        elif time.monotonic() >= deadline:
+            return None
+        else:
+            time.sleep(0.005)
+    return ended[pid]
+
+
+def forked_worker(in_fd, out_fd, output_fd, module_name, submission_dir, config, server):
+    """A fresh worker, forked: the student's output goes to its own pipe, then seal and serve."""
+    try:
+        try:
+            os.dup2(output_fd, 1)
+            os.dup2(output_fd, 2)
+            os.close(output_fd)
+            jail.enter_forked(config, server)
+            reseed()
+            SEALED.extend(jail.seal(config))
+        except Exception as exc:  # fail closed: no student code runs in a half-built jail
+            protocol.write_frame(out_fd, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
+            return
+        serve(in_fd, out_fd, module_name, submission_dir)
+    finally:
+        try:
+            sys.stdout.flush()
+        except BaseException:
+            pass
+        os._exit(0)  # never back into the server's loop; skip the student's atexit hooks
+
+
+def reseed():
+    """Fresh entropy for the random modules the server imported: a worker started from scratch
+    would draw its own, and two scenarios must not share a student's unseeded random stream."""
+    if "random" in sys.modules:
+        sys.modules["random"].seed()
+    if "numpy.random" in sys.modules:
+        sys.modules["numpy.random"].seed()
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], os.path.abspath(sys.argv[4]),
-         json.loads(sys.argv[5]) if len(sys.argv) > 5 else {})
-    sys.stdout.flush()
-    os._exit(0)  # skip the student's atexit hooks: they run on the student's time only
+    if sys.argv[1:2] == ["--forkserver"]:
+        forkserver(int(sys.argv[2]), os.path.abspath(sys.argv[3]), json.loads(sys.argv[4]))
+    os._exit(0)

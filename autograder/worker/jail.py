@@ -11,10 +11,11 @@ basic. `robograde doctor` shows the choice and why, and tries it.
          project tree, the submissions and the output folder are made unreadable to the worker
          uids instead (shield()).
 
-Both modes, before the student's module is imported (enter() and seal(), run by child.py):
-  - a grader running as root gives each concurrent worker its own uid, UID_BASE + slot (one lock
-    file per slot), so RLIMIT_NPROC, which the kernel counts per uid, holds, and workers cannot
-    signal each other or read each other's private copy of the submission;
+Both modes, before the student's module is imported (enter() and seal(), run by child.py; a
+submission's forkserver enters once, each worker it forks seals itself):
+  - a grader running as root gives each submission being graded its own uid, UID_BASE + slot
+    (one lock file per slot), so RLIMIT_NPROC, which the kernel counts per uid, holds, and
+    workers cannot signal each other or read each other's private copy of the submission;
   - rlimits with the CPU soft limit equal to the hard one (a lower soft limit sends SIGXCPU,
     which student code can catch), death with the grader (PR_SET_PDEATHSIG), no new privileges;
   - a seccomp filter (libseccomp through ctypes) refusing exec, fork (threads are allowed: some
@@ -423,8 +424,9 @@ def die_with_parent(parent_pid):
 # ================================ the worker's half ========================================
 # Runs inside the worker: enter() first (as the grader started it), seal() once numpy is loaded.
 
-def enter(config):
-    """Become the worker's uid, die with the grader, cap resources."""
+def enter(config, cpu=True):
+    """Become the worker's uid, die with the grader, cap resources (a forkserver leaves the CPU
+    limit to each worker it forks: enter_forked)."""
     _prctl(PR_SET_NO_NEW_PRIVS, 1)
     if config.get("uid") is not None:
         os.setgroups([])
@@ -434,7 +436,19 @@ def enter(config):
     if config.get("parent") and os.getppid() != config["parent"]:
         os._exit(1)                             # the grader died before we could notice
     for name, value in config.get("rlimits", {}).items():
-        resource.setrlimit(getattr(resource, name), (value, value))
+        if cpu or name != "RLIMIT_CPU":
+            resource.setrlimit(getattr(resource, name), (value, value))
+
+
+def enter_forked(config, server_pid):
+    """In a worker forked by the forkserver: die with it (fork clears the death signal), and
+    the CPU limit, counted from the fork."""
+    _prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != server_pid:
+        os._exit(1)
+    value = config.get("rlimits", {}).get("RLIMIT_CPU")
+    if value is not None:
+        resource.setrlimit(resource.RLIMIT_CPU, (value, value))
 
 
 def seal(config):

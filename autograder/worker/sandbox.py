@@ -6,10 +6,8 @@ the protocol. jail.py builds the rest: its own uid, namespaces or Landlock, reso
 seccomp, applied by the worker itself before the student's module is imported (no preexec_fn:
 forking a threaded grader to run Python in the child is unsafe, and it forbids vfork).
 """
-import json
 import os
 import signal
-import subprocess
 import sys
 import threading
 import time
@@ -17,10 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import jail, protocol
+from .forkserver import Forkserver, ForkserverDied
 from .errors import (ImportFailed, MissingFunction, StudentCrashed, StudentRaised,
                      StudentTimeout, BadReturnValue)
 
-CHILD_SCRIPT = Path(__file__).with_name("child.py")
 
 
 @dataclass(frozen=True)
@@ -75,10 +73,19 @@ def worker_environment(home):
     }
 
 
-class StudentProcess:
-    """One running worker: call(name, *args) -> decoded result, or a StudentCodeError."""
+def start_forkserver(submission_dir, limits=Limits(), python=sys.executable):
+    """The forkserver for one submission's workers, started with the workers' environment."""
+    return Forkserver(submission_dir, limits, python, environment=worker_environment)
 
-    def __init__(self, module_name, submission_dir, limits=Limits(), python=sys.executable):
+
+class StudentProcess:
+    """One running worker: call(name, *args) -> decoded result, or a StudentCodeError.
+
+    Forked by `forkserver` (one per submission: pipeline.run_scenarios), or by a forkserver of
+    its own, closed with it, when none is given."""
+
+    def __init__(self, module_name, submission_dir, limits=Limits(), python=sys.executable,
+                 forkserver=None):
         self.module_name = module_name
         self.submission_dir = Path(submission_dir)
         self.limits = limits
@@ -87,28 +94,25 @@ class StudentProcess:
         self.student_seconds = 0.0
         self.calls = 0
         self.sandbox = []                # the layers the worker reports it sealed itself in
-        self._cell = jail.Cell(jail.choose(), self.submission_dir, limits)
-        to_child_r, self._to_child = os.pipe()
-        self._from_child, from_child_w = os.pipe()
-        try:
-            self._process = subprocess.Popen(
-                self._cell.command([python, "-I", "-B", "-u", str(CHILD_SCRIPT), str(to_child_r),
-                                    str(from_child_w), module_name, str(self._cell.submission),
-                                    json.dumps(self._cell.config)]),
-                cwd=self._cell.host_cwd, env=worker_environment(self._cell.submission),
-                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                pass_fds=(to_child_r, from_child_w), start_new_session=True)
-        except BaseException:
-            os.close(self._to_child)
-            os.close(self._from_child)
-            self._cell.close()
-            raise
-        finally:
-            os.close(to_child_r)
-            os.close(from_child_w)
-        self._output = BoundedOutput(self._process.stdout, limits.output_bytes)
+        self._own_server = forkserver is None
+        self.server = forkserver or start_forkserver(submission_dir, limits, python)
         self._started = time.monotonic()
         self._ready = False
+        self._closed = False
+        try:
+            self._worker = self.server.spawn(module_name)
+        except ForkserverDied as exc:   # reported when the worker is first used
+            self._worker, self.import_error = None, self._server_failure(exc)
+            self._to_child = self._from_child = -1
+            self._output = None
+            return
+        self._to_child, self._from_child = self._worker.to_worker, self._worker.from_worker
+        self._output = BoundedOutput(os.fdopen(self._worker.output, "rb", buffering=0), limits.output_bytes)
+
+    def _server_failure(self, exc):
+        if self.server.sandbox_error:  # the grader's problem: never blame the student
+            return jail.SandboxUnavailable(f"the worker could not seal its jail: {exc}")
+        return StudentCrashed(f"the worker's forkserver died: {exc}")
 
     # -- lifecycle -------------------------------------------------------------------------
     def wait_ready(self):
@@ -125,8 +129,12 @@ class StudentProcess:
                 f"importing {self.module_name}.py took longer than {self.limits.import_seconds:g} s "
                 "(is there a loop or a long computation at module level?)")
         except (EOFError, protocol.ProtocolError):
-            self.import_error = ImportFailed(
-                f"the worker died while importing {self.module_name}.py ({self._exit_description()})")
+            detail = self._exit_description()
+            if self.server.sandbox_error:
+                self.import_error = self._server_failure(self.server.error)
+            else:
+                self.import_error = ImportFailed(
+                    f"the worker died while importing {self.module_name}.py ({detail})")
         else:
             if "sandbox_error" in message:  # the grader's problem: never blame the student
                 self.import_error = jail.SandboxUnavailable(
@@ -154,9 +162,8 @@ class StudentProcess:
             info.get("traceback", ""))
 
     def _exit_description(self):
-        try:
-            code = self._cell.exit_code(self._process.wait(timeout=1.0))
-        except subprocess.TimeoutExpired:
+        code = self._worker.exit_code(wait=1.0)
+        if code is None:
             return "still running"
         if code < 0:
             name = signal.Signals(-code).name if -code in signal.Signals._value2member_map_ else str(-code)
@@ -165,27 +172,29 @@ class StudentProcess:
             return f"signal {name}" + (f": {hints[name]}" if name in hints else "")
         return f"exit code {code}"
 
+    def exit_code(self):
+        """The worker's exit code (negative: the signal that ended it), None while it runs."""
+        return self._worker.exit_code() if self._worker else -signal.SIGKILL
+
     def close(self):
-        """Kill the worker's whole process group and collect it."""
-        try:
-            os.killpg(self._process.pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
-        try:
-            self._process.wait(timeout=5)
-        except subprocess.TimeoutExpired:  # pragma: no cover
-            pass
+        """Kill the worker (through its forkserver) and close the grader's ends of its pipes."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._worker is not None:
+            self._worker.kill()
         for fd in (self._to_child, self._from_child):
             try:
                 os.close(fd)
             except OSError:
                 pass
         self._to_child = self._from_child = -1
-        self._cell.close()
+        if self._own_server:
+            self.server.close()
 
     def output(self):
         """The student's stdout and stderr so far (bounded)."""
-        return self._output.text(timeout=0.2 if self._process.poll() is None else 1.0)
+        return self._output.text(timeout=1.0 if self._closed else 0.2) if self._output else ""
 
     # -- calls -------------------------------------------------------------------------------
     def has(self, name):

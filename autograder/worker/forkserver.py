@@ -1,0 +1,204 @@
+"""One jailed forkserver per submission: numpy imported once, a fresh worker forked per scenario.
+
+Starting a worker from scratch (bubblewrap, an interpreter, numpy) costs about 150 ms; forking
+a process that has already done all of that costs a few. The forkserver is our code, started
+like any worker (its own uid, namespaces or Landlock-ready, rlimits, death with the grader:
+jail.Cell and jail.enter), but never runs student code and is never sealed, because it must
+fork. Each forked worker seals itself (Landlock, seccomp) before it imports the student's
+module, exactly as a worker started from scratch does, so module state still lasts one
+scenario and nothing a scenario's worker does reaches the next one but through its own files,
+which it cannot write.
+
+The control channel is a SOCK_SEQPACKET socket pair, one JSON message per packet:
+    grader -> server  {"id": n, "fork": module}  with 3 fds: the worker's request pipe (read
+                                                 end), reply pipe (write end), output (write end)
+                      {"id": n, "kill": pid}     SIGKILL and reap it
+                      {"id": n, "status": pid, "wait": seconds}
+    server -> grader  {"id": n, "pid": pid} | {"id": n, "code": exit code or null}
+                      {"sandbox_error": text}    once, instead of serving, if enter() failed
+Worker pids are the server's (in the jail, its pid namespace's): only the server signals them.
+"""
+import json
+import os
+import select
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import jail
+
+CHILD_SCRIPT = Path(__file__).with_name("child.py")
+REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
+
+
+class ForkserverDied(RuntimeError):
+    """The forkserver is gone or stopped answering: its workers are gone with it."""
+
+
+class Forkserver:
+    """forkserver.spawn(module) -> Worker handle with the grader's ends of its three pipes.
+
+    One per submission and set of resource limits (rlimits are the server's, inherited);
+    close() kills the server and every worker it forked."""
+
+    def __init__(self, submission_dir, limits, python=sys.executable, environment=None):
+        self.cell = jail.Cell(jail.choose(), submission_dir, limits)
+        self._next_id, self._replies, self.error, self.sandbox_error = 0, {}, None, False
+        ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        self._socket = ours
+        try:
+            self._process = subprocess.Popen(
+                self.cell.command([python, "-I", "-B", "-u", str(CHILD_SCRIPT), "--forkserver",
+                                   str(theirs.fileno()), str(self.cell.submission),
+                                   json.dumps(self.cell.config)]),
+                cwd=self.cell.host_cwd, env=environment(self.cell.submission) if environment else None,
+                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                pass_fds=(theirs.fileno(),), start_new_session=True)
+        except BaseException:
+            ours.close()
+            self.cell.close()
+            raise
+        finally:
+            theirs.close()
+
+    @property
+    def pid(self):
+        """The server's process as the grader sees it (bubblewrap's, in the jail)."""
+        return self._process.pid
+
+    # -- requests -------------------------------------------------------------------------
+    def _send(self, message, fds=()):
+        if self.error is not None:
+            raise ForkserverDied(self.error)
+        self._next_id += 1
+        try:
+            socket.send_fds(self._socket, [json.dumps({"id": self._next_id, **message}).encode()], list(fds))
+        except OSError as exc:
+            self._fail(f"the forkserver is gone ({exc.strerror or exc})")
+        return self._next_id
+
+    def _reply(self, request_id, seconds=REPLY_SECONDS):
+        """The reply to request `request_id` (replies come in order; earlier ones are kept)."""
+        deadline = time.monotonic() + seconds
+        while request_id not in self._replies:
+            if self.error is not None:
+                raise ForkserverDied(self.error)
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([self._socket], [], [], left)[0]:
+                self._fail("the forkserver did not answer")
+            data = self._receive()
+            if not data:
+                self._fail(f"the forkserver died ({self._exit_description()})")
+            message = json.loads(data)
+            if "sandbox_error" in message:
+                self._fail(str(message["sandbox_error"]), sandbox=True)
+            self._replies[message.get("id")] = message
+        return self._replies.pop(request_id)
+
+    def _receive(self):
+        """One message, b"" at the end. A server that exits with our requests unread makes the
+        kernel report ECONNRESET once, ahead of what it sent before it went (its last words)."""
+        for _ in range(2):
+            try:
+                return self._socket.recv(65536, socket.MSG_DONTWAIT)
+            except (ConnectionResetError, BlockingIOError):
+                continue
+            except OSError:
+                break
+        return b""
+
+    def _fail(self, text, sandbox=False):
+        self.error = text
+        self.sandbox_error = sandbox
+        self.close()
+        raise ForkserverDied(text)
+
+    def _exit_description(self):
+        try:
+            code = self.cell.exit_code(self._process.wait(timeout=1.0))
+        except subprocess.TimeoutExpired:
+            return "still running"
+        return f"exit code {code}"
+
+    def spawn(self, module_name):
+        """Fork a worker for `module_name`: a Worker whose pid is known once resolved."""
+        to_worker_r, to_worker = os.pipe()
+        from_worker, from_worker_w = os.pipe()
+        output, output_w = os.pipe()
+        try:
+            request = self._send({"fork": module_name}, (to_worker_r, from_worker_w, output_w))
+        except BaseException:
+            for fd in (to_worker, from_worker, output):
+                os.close(fd)
+            raise
+        finally:
+            for fd in (to_worker_r, from_worker_w, output_w):
+                os.close(fd)
+        return Worker(self, request, to_worker, from_worker, output)
+
+    def kill(self, pid):
+        """SIGKILL a worker and reap it: its exit code (negative: the signal that ended it)."""
+        return self._reply(self._send({"kill": pid})).get("code")
+
+    def exit_code(self, pid, wait=0.0):
+        """The worker's exit code (negative: killed by that signal), None while it runs."""
+        return self._reply(self._send({"status": pid, "wait": wait}), REPLY_SECONDS + wait).get("code")
+
+    def close(self):
+        """Kill the server and, with it, every worker it forked (their pipes then end)."""
+        if self._process.poll() is None:
+            try:
+                os.killpg(self._process.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        try:
+            self._process.wait(timeout=5)
+        except subprocess.TimeoutExpired:  # pragma: no cover
+            pass
+        self._socket.close()
+        self.cell.close()
+        if self.error is None:
+            self.error = "the forkserver is closed"
+            self.sandbox_error = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class Worker:
+    """A forked worker as the grader holds it: its pipes, and its pid once the server said it."""
+
+    def __init__(self, server, request, to_worker, from_worker, output):
+        self.server, self._request = server, request
+        self.to_worker, self.from_worker, self.output = to_worker, from_worker, output
+        self._pid, self.code = None, None
+
+    def pid(self):
+        if self._pid is None:
+            self._pid = self.server._reply(self._request)["pid"]
+        return self._pid
+
+    def kill(self):
+        """SIGKILL the worker and reap it; if the server cannot, kill the server (and it)."""
+        if self.code is not None:
+            return
+        try:
+            self.code = self.server.kill(self.pid())
+        except ForkserverDied:
+            pass
+        if self.code is None:
+            self.code = -signal.SIGKILL
+
+    def exit_code(self, wait=0.0):
+        if self.code is None:
+            try:
+                self.code = self.server.exit_code(self.pid(), wait)
+            except ForkserverDied:
+                self.code = -signal.SIGKILL
+        return self.code
