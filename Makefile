@@ -6,7 +6,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 # The isolation tests and the hostile-submission suite: what `make hostile` runs in each mode.
-SANDBOX_TESTS := tests/test_jail.py tests/test_hostile.py tests/test_worker.py
+SANDBOX_TESTS := tests/test_jail.py tests/test_hostile.py tests/test_worker.py tests/test_forkserver.py
 
 .PHONY: install system-packages sandbox-tests hostile doctor test demo bench release clean browser
 

@@ -44,16 +44,22 @@ class Lab:
     limits: Limits = Limits()
 
     @property
+    def course_root(self):
+        """The tree the lab belongs to: assignments/, reference/, student_template/ and
+        examples/ side by side (the project itself, or the one $ROBOGRADE_ASSIGNMENTS is in)."""
+        return self.folder.parent.parent
+
+    @property
     def reference_file(self):
-        return PROJECT_ROOT / "reference" / self.name / f"{self.module}.py"
+        return self.course_root / "reference" / self.name / f"{self.module}.py"
 
     @property
     def template_dir(self):
-        return PROJECT_ROOT / "student_template" / self.name
+        return self.course_root / "student_template" / self.name
 
     @property
     def examples_dir(self):
-        return PROJECT_ROOT / "examples" / self.name
+        return self.course_root / "examples" / self.name
 
     @cached_property
     def public_scenarios(self):

@@ -96,8 +96,8 @@ def _plain_metrics(metrics):
 
 
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None):
-    """Each scenario gets a fresh worker (module state lasts one scenario); the next one is
-    started while the current one runs, so its import overlaps the grader's simulation."""
+    """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
+    scenario starts, once the previous one is gone (its threads cannot crowd the next fork)."""
     workers = Workers(lab, staged)
     try:
         return _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override, workers)
@@ -109,17 +109,14 @@ def _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_o
     entries = []
     missing = missing_module_reason(staged.folder, lab.module)
     shared_failure = ImportFailed(missing) if missing else None
-    upcoming = None if shared_failure else workers.start(specs[0]) if specs else None
-    for index, spec in enumerate(specs):
+    for spec in specs:
         seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, staged.name, secret)
         started = time.monotonic()
         if shared_failure is not None:
             entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
                                        shared_failure.outcome, shared_failure.details, 0.0, ""))
             continue
-        process, upcoming = upcoming, None
-        if index + 1 < len(specs):
-            upcoming = workers.start(specs[index + 1])
+        process = workers.start(spec)
         ctx = Context(student=Student(process), rng=np.random.default_rng(seed), seed=seed,
                       lab=lab, world_factory=world_factory, reference=reference)
         try:
@@ -131,9 +128,6 @@ def _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_o
         output = process.output()
         if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
             shared_failure = process.import_error  # every later import would fail the same way
-            if upcoming is not None:
-                upcoming.close()
-                upcoming = None
         entries.append(score_entry(spec, seed, verdict, outcome, details,
                                    time.monotonic() - started, output))
     return entries

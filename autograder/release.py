@@ -86,6 +86,10 @@ def verify_release(lab, grade):
         if template_path.is_file():
             leaks += leaked_lines(path.read_text(), template_path.read_text())
     problems = []
+    for which, result in (("reference", reference), ("template", template)):
+        errors = [e["name"] for e in result["scenarios"] if e["outcome"] == "error"]
+        if errors:   # a template at zero because the grader broke proves nothing
+            problems.append(f"grader errors grading the {which} in {', '.join(errors)}")
     if reference["score"] < reference["max_score"]:
         lost = [f"{e['name']} ({e['reason']})" for e in reference["scenarios"] if e["score"] < e["points"]]
         problems.append(f"the reference scores {reference['score']:g}/{reference['max_score']:g}: " + "; ".join(lost))

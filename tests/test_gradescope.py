@@ -105,7 +105,7 @@ def test_scripts_parse_and_the_engine_installs_outside_the_source(autograder_zip
     for module in ("autograder/worker/child.py", "autograder/platforms/gradescope.py", "sim/world.py"):
         assert (installed_engine / module).is_file()
     assert not (installed_engine / "assignments").exists()     # grading data stays in source/
-    probe = subprocess.run([sys.executable, "-c", "import autograder.worker.sandbox as s; print(s.CHILD_SCRIPT)"],
+    probe = subprocess.run([sys.executable, "-c", "import autograder.worker.forkserver as s; print(s.CHILD_SCRIPT)"],
                            env={**os.environ, "PYTHONPATH": str(installed_engine)}, cwd=tmp_path,
                            capture_output=True, text=True)
     assert probe.stdout.strip().startswith(str(installed_engine))   # the worker is not read from source/

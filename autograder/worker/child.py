@@ -136,12 +136,16 @@ def forkserver(control_fd, submission_dir, config):
         request = json.loads(data)
         reply = {"id": request.get("id")}
         if "fork" in request and len(fds) == 3:
-            pid = os.fork()
-            if pid == 0:
-                control.close()
-                forked_worker(*fds, request["fork"], submission_dir, config, server)
-            ended.pop(pid, None)
-            reply["pid"] = pid
+            try:
+                pid = os.fork()
+            except OSError as exc:          # e.g. the process limit: the server lives on
+                reply["error"] = f"fork: {exc.strerror or exc}"
+            else:
+                if pid == 0:
+                    control.close()
+                    forked_worker(*fds, request["fork"], submission_dir, config, server)
+                ended.pop(pid, None)
+                reply["pid"] = pid
         elif "kill" in request:
             try:
                 os.kill(request["kill"], signal.SIGKILL)

@@ -14,7 +14,8 @@ The control channel is a SOCK_SEQPACKET socket pair, one JSON message per packet
                                                  end), reply pipe (write end), output (write end)
                       {"id": n, "kill": pid}     SIGKILL and reap it
                       {"id": n, "status": pid, "wait": seconds}
-    server -> grader  {"id": n, "pid": pid} | {"id": n, "code": exit code or null}
+    server -> grader  {"id": n, "pid": pid} | {"id": n, "error": why fork failed}
+                      {"id": n, "code": exit code or null}
                       {"sandbox_error": text}    once, instead of serving, if enter() failed
 Worker pids are the server's (in the jail, its pid namespace's): only the server signals them.
 """
@@ -178,10 +179,16 @@ class Worker:
         self.server, self._request = server, request
         self.to_worker, self.from_worker, self.output = to_worker, from_worker, output
         self._pid, self.code = None, None
+        self.failure = None       # why the server could not fork it, if it could not
 
     def pid(self):
         if self._pid is None:
-            self._pid = self.server._reply(self._request)["pid"]
+            reply = self.server._reply(self._request)
+            if "pid" not in reply:     # fork() failed in the server (it lives on)
+                self.code = -signal.SIGKILL
+                self.failure = f"it could not fork a worker ({reply.get('error', 'no reason')})"
+                raise ForkserverDied(self.failure)
+            self._pid = reply["pid"]
         return self._pid
 
     def kill(self):

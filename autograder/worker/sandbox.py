@@ -109,10 +109,15 @@ class StudentProcess:
         self._to_child, self._from_child = self._worker.to_worker, self._worker.from_worker
         self._output = BoundedOutput(os.fdopen(self._worker.output, "rb", buffering=0), limits.output_bytes)
 
+    def _grader_failure(self):
+        """Why the worker is gone if that was not the student's doing, else None."""
+        return self._worker.failure or self.server.error
+
     def _server_failure(self, exc):
-        if self.server.sandbox_error:  # the grader's problem: never blame the student
+        """The forkserver failed: the grader's problem (a grader error), never the student's."""
+        if self.server.sandbox_error:
             return jail.SandboxUnavailable(f"the worker could not seal its jail: {exc}")
-        return StudentCrashed(f"the worker's forkserver died: {exc}")
+        return jail.SandboxUnavailable(f"the worker's forkserver failed: {exc}")
 
     # -- lifecycle -------------------------------------------------------------------------
     def wait_ready(self):
@@ -130,8 +135,8 @@ class StudentProcess:
                 "(is there a loop or a long computation at module level?)")
         except (EOFError, protocol.ProtocolError):
             detail = self._exit_description()
-            if self.server.sandbox_error:
-                self.import_error = self._server_failure(self.server.error)
+            if self._grader_failure():
+                self.import_error = self._server_failure(self._grader_failure())
             else:
                 self.import_error = ImportFailed(
                     f"the worker died while importing {self.module_name}.py ({detail})")
@@ -219,7 +224,10 @@ class StudentProcess:
             raise StudentTimeout(f"{name}() did not return within {timeout:.3g} s") from None
         except (EOFError, BrokenPipeError, OSError):
             detail = self._exit_description()
+            grader_failure = self._grader_failure()
             self.close()
+            if grader_failure:
+                raise self._server_failure(grader_failure) from None
             raise StudentCrashed(f"the worker died during {name}() ({detail})") from None
         except protocol.ProtocolError as exc:
             self.close()

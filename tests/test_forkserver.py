@@ -1,0 +1,104 @@
+"""The forkserver: one per submission, a fresh sealed worker forked per scenario."""
+import os
+import signal
+
+import pytest
+
+from autograder.worker import jail
+from autograder.worker.errors import StudentCrashed, StudentRaised
+from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
+
+COUNTER = """
+import os, random
+import numpy as np
+calls = 0
+def count():
+    global calls
+    calls += 1
+    return calls
+def draws():
+    return [random.random(), float(np.random.random())]
+def parent():
+    return os.getppid()
+def kill_parent():
+    os.kill(os.getppid(), 9)
+def die(code):
+    os._exit(code)
+def segfault():
+    import ctypes
+    ctypes.string_at(0)
+"""
+
+
+@pytest.fixture
+def server(write_submission):
+    folder = write_submission({"lab.py": COUNTER})
+    with start_forkserver(folder, Limits()) as server:
+        server.folder = folder
+        yield server
+
+
+def worker(server):
+    return StudentProcess("lab", server.folder, Limits(), forkserver=server)
+
+
+def test_module_state_lasts_one_worker(server):
+    with worker(server) as first:
+        assert [first.call("count") for _ in range(3)] == [1, 2, 3]
+    with worker(server) as second:
+        assert second.call("count") == 1
+
+
+def test_every_worker_draws_its_own_unseeded_random_numbers(server):
+    draws = []
+    for _ in range(3):
+        with worker(server) as w:
+            draws.append(tuple(w.call("draws")))
+    assert len(set(draws)) == 3
+
+
+def test_two_live_workers_are_two_processes_of_one_server(server):
+    with worker(server) as a, worker(server) as b:
+        assert a.call("count") == 1 and b.call("count") == 1
+        assert a._worker.pid() != b._worker.pid()
+        assert a.call("parent") == b.call("parent")
+
+
+def test_a_worker_cannot_kill_its_server(server):
+    with worker(server) as w:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
+            w.call("kill_parent")
+        assert info.value.is_a("PermissionError")
+    with worker(server) as after:
+        assert after.call("count") == 1
+
+
+@pytest.mark.parametrize("call, args, said", [("die", (3,), "exit code 3"),
+                                              ("segfault", (), "SIGSEGV")])
+def test_a_dying_worker_is_described_and_the_server_forks_on(server, call, args, said):
+    with worker(server) as w:
+        with pytest.raises(StudentCrashed, match=said):
+            w.call(call, *args)
+        assert w.exit_code() is not None
+    with worker(server) as after:
+        assert after.call("count") == 1
+
+
+def test_a_dead_server_is_the_graders_fault_and_the_pipeline_replaces_it(server):
+    os.killpg(server.pid, signal.SIGKILL)
+    w = worker(server)
+    with pytest.raises(jail.SandboxUnavailable, match="forkserver"):   # a grader error
+        w.call("count")
+    w.close()
+    assert server.error is not None      # pipeline.Workers starts a new server when it sees this
+
+
+def test_a_server_that_cannot_fork_says_so_and_lives_on(write_submission):
+    # The process limit counts the server itself: with room for one process, no fork succeeds.
+    folder = write_submission({"lab.py": COUNTER})
+    with start_forkserver(folder, Limits(processes=1)) as server:
+        w = StudentProcess("lab", folder, Limits(processes=1), forkserver=server)
+        with pytest.raises(jail.SandboxUnavailable, match="could not fork"):
+            w.call("count")
+        w.close()
+        assert server.error is None

@@ -1,0 +1,28 @@
+"""verify_release: the reference full, the template zero, for the right reasons."""
+from autograder.labs import load_lab
+from autograder.pipeline import failed_submission
+from autograder.release import verify_release
+
+
+def graded(lab, score_of, outcome="ok"):
+    result = failed_submission(lab, "check", "")
+    for entry in result["scenarios"]:
+        entry["score"], entry["outcome"] = score_of(entry), outcome
+    result["score"] = sum(e["score"] for e in result["scenarios"])
+    return result
+
+
+def test_a_template_at_zero_because_the_grader_broke_is_not_a_release():
+    lab = load_lab("ik")
+    full = graded(lab, lambda e: e["points"])
+    broken = graded(lab, lambda e: 0.0, outcome="error")
+    check = verify_release(lab, lambda folder: full if folder == lab.reference_file.parent else broken)
+    assert not check.ok and check.template_score == 0
+    assert any("grader errors grading the template" in p for p in check.problems)
+
+
+def test_reference_full_and_template_zero_pass():
+    lab = load_lab("ik")
+    full, zero = graded(lab, lambda e: e["points"]), graded(lab, lambda e: 0.0, outcome="failed")
+    check = verify_release(lab, lambda folder: full if folder == lab.reference_file.parent else zero)
+    assert check.ok, check.problems
