@@ -1,27 +1,139 @@
-"""Figures for reports: matplotlib's object API on the Agg canvas (no pyplot, no display)."""
+"""Figures for reports: matplotlib's object API on the Agg canvas (no pyplot, no display).
+
+Layout: fixed margins in inches instead of a layout engine. Constrained layout measured every
+tick label of every axes (and made savefig draw the figure twice): about half of the CPU a
+report's figures cost. fit_margins sets the subplot grid's margins and gaps from what the
+figure holds (titles, suptitle, which axes show labels), without drawing it; figure_png calls
+it just before saving, so axes added after new_figure returns get the same margins.
+figure_png also drops the minor ticks of log axes spanning two decades or more (a few per cent
+of a figure, and the labelled decades say enough)."""
 import base64
 import io
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from matplotlib.figure import Figure, SubplotParams
+from matplotlib.ticker import NullLocator
 
 PASS_COLOR, FAIL_COLOR, REFERENCE_COLOR = "#2e7d32", "#c62828", "#9e9e9e"
 
+# Inches. LEFT: y tick labels and the y label; BOTTOM: x tick labels and the x label.
+LEFT, RIGHT, BOTTOM, TOP = 0.7, 0.2, 0.55, 0.15
+_PARS = ("left", "right", "bottom", "top", "wspace", "hspace")
+
 
 def new_figure(width=6.4, height=4.2, **subplot_kw):
-    """A Figure and one Axes, styled alike across labs."""
-    figure = Figure(figsize=(width, height), dpi=100, layout="constrained")
+    """A Figure and one Axes, styled alike across labs, with fixed margins (see fit_margins)."""
+    figure = Figure(figsize=(width, height), dpi=100)
     FigureCanvasAgg(figure)
+    figure._margin_inches = {}
     axes = figure.add_subplot(1, 1, 1, **subplot_kw)
     axes.grid(True, alpha=0.3)
+    fit_margins(figure)
     return figure, axes
 
 
+def set_margins(figure, **inches):
+    """Override fit_margins' margins of a new_figure figure, in inches: left, right, bottom,
+    top (above the titles and suptitle), wspace, hspace (the gaps between subplots)."""
+    unknown = set(inches) - set(_PARS)
+    if unknown:
+        raise TypeError(f"unknown margins {sorted(unknown)}")
+    figure._margin_inches.update(inches)
+    fit_margins(figure)
+
+
+def _text_inches(text, lines=None):
+    """Height of a Text artist (0 when empty or hidden), from its font size: no drawing."""
+    if text is None or not text.get_visible() or not text.get_text():
+        return 0.0
+    lines = text.get_text().count("\n") + 1 if lines is None else lines
+    return text.get_fontsize() * (1.2 * lines - 0.1) / 72
+
+
+def _title_inches(axes):
+    titles = (axes.title, getattr(axes, "_left_title", None), getattr(axes, "_right_title", None))
+    heights = [_text_inches(t) for t in titles]
+    return max(heights) + 6 / 72 if max(heights) else 0.0   # axes.titlepad: 6 points
+
+
+def _x_labels_inches(axes):
+    """Room under an axes for its x tick labels and x label (0 when both are hidden)."""
+    label = _text_inches(axes.xaxis.label)
+    ticks = 0.3 if axes.xaxis.get_tick_params().get("labelbottom", True) else 0.08
+    return ticks + (label + 0.02 if label else 0.0)
+
+
+def _y_labels_inches(axes):
+    """Room left of an axes for its y tick labels and y label."""
+    label = _text_inches(axes.yaxis.label)
+    ticks = 0.45 if axes.yaxis.get_tick_params().get("labelleft", True) else 0.08
+    return ticks + (label + 0.02 if label else 0.0)
+
+
+def _subplot_pars(figure):
+    return tuple(getattr(figure.subplotpars, name) for name in _PARS)
+
+
+def fit_margins(figure):
+    """Margins and gaps of the figure's subplot grid in inches: left LEFT, right RIGHT, bottom
+    BOTTOM, top TOP plus the suptitle and the top row's titles; between columns the next
+    column's y labels, between rows the upper row's x labels and the lower row's titles.
+    Only for new_figure figures whose subplot parameters nobody else set (subplots_adjust
+    after new_figure wins); axes placed with add_axes keep their rectangles."""
+    overrides = getattr(figure, "_margin_inches", None)
+    if overrides is None or figure.get_layout_engine() is not None:
+        return
+    current = _subplot_pars(figure)
+    if current not in (getattr(figure, "_margins_fitted", None), _DEFAULT_PARS):
+        return
+    grid = [a for a in figure.axes if a.get_subplotspec() is not None and a.get_visible()]
+    if not grid:
+        return
+    rows, columns = grid[0].get_subplotspec().get_gridspec().get_geometry()
+    width, height = figure.get_size_inches()
+    spans = [(a, a.get_subplotspec().rowspan, a.get_subplotspec().colspan) for a in grid]
+    top_titles = max((_title_inches(a) for a, r, c in spans if r.start == 0), default=0.0)
+    suptitle = getattr(figure, "_suptitle", None)
+    top = top_titles
+    if suptitle is not None and _text_inches(suptitle):
+        top += (1 - suptitle.get_position()[1]) * height + _text_inches(suptitle) + 0.04
+    top = overrides["top"] + top if "top" in overrides else max(TOP, top + 0.03)
+    hspace = overrides.get("hspace", max([_x_labels_inches(a) for a, r, c in spans if r.stop < rows], default=0)
+                           + max([_title_inches(a) for a, r, c in spans if r.start > 0], default=0) + 0.12)
+    wspace = overrides.get("wspace", max([_y_labels_inches(a) for a, r, c in spans if c.start > 0], default=0)
+                           + 0.2)
+    left, right = overrides.get("left", LEFT), overrides.get("right", RIGHT)
+    bottom = overrides.get("bottom", BOTTOM)
+    cell_w = (width - left - right - (columns - 1) * wspace) / columns
+    cell_h = (height - bottom - top - (rows - 1) * hspace) / rows
+    if cell_w <= 0.2 or cell_h <= 0.2:   # a figure too small for the margins: leave it be
+        return
+    figure.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                           top=1 - top / height, wspace=wspace / cell_w, hspace=hspace / cell_h)
+    figure._margins_fitted = _subplot_pars(figure)
+
+
+def _drop_log_minor_ticks(figure):
+    """No minor ticks on log axes spanning two decades or more (their labelled decades say
+    enough): each minor tick is a Tick with its own lines and label to lay out and draw."""
+    for axes in figure.axes:
+        for axis in (axes.xaxis, axes.yaxis):
+            if axis.get_scale() == "log":
+                low, high = sorted(axis.get_view_interval())
+                if low > 0 and high / low >= 100:
+                    axis.set_minor_locator(NullLocator())
+
+
 def figure_png(figure):
-    """PNG bytes of a figure."""
+    """PNG bytes of a figure (new_figure's margins fitted to its final contents first)."""
+    fit_margins(figure)
+    _drop_log_minor_ticks(figure)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png")
     return buffer.getvalue()
+
+
+_DEFAULT_PARS = tuple(getattr(SubplotParams(), name) for name in _PARS)
 
 
 def png_data_uri(png_bytes):

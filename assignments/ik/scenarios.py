@@ -4,13 +4,15 @@ solution passes, not only the reference's.
 
 The check_* functions take explicit cases; hidden.py feeds them random ones.
 """
+from collections import OrderedDict
+
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
 from autograder.scenario import (StudentRaised, Tally, expect_scalar, expect_vector, scenario,
                                  wrap_angle)
 from sim.draw import draw_planar_arm, planar_arm_points
-from sim.planar_arm import PlanarArm
+from sim.planar_arm import shared_arm
 
 FK_TOLERANCE = 1e-6          # m; pybullet's float32 kinematics agree to ~1e-7 at these sizes
 ANALYTIC_TOLERANCE = 1e-6    # m
@@ -47,7 +49,7 @@ def as_input(values, kind):
 
 def pybullet_pose(ctx, lengths, q):
     """(tool position, joint points) of the simulated arm set to q."""
-    arm = PlanarArm(ctx.world, lengths)
+    arm = shared_arm(ctx.world, lengths)
     arm.set_joint_angles(q)
     return arm.end_effector(), arm.joint_positions()
 
@@ -200,7 +202,7 @@ def analytic_ik_rejects_unreachable(ctx):
     for r in (1.3, 0.3):
         axes.plot(r * np.cos(t), r * np.sin(t), "--", color="grey")
     axes.set_aspect("equal")
-    axes.set_title("Reach of the (0.8, 0.5) arm and the unreachable targets")
+    axes.set_title("Reach of the (0.8, 0.5) arm and the unreachable targets", fontsize=10)
     return tally.verdict("unreachable targets rejected with ValueError", figures=[figure])
 
 
@@ -309,7 +311,7 @@ def check_gradient_descent(ctx, problems, title):
     reach = max(np.sum(p[1]) for p in problems)
     t = np.linspace(0, 2 * np.pi, 200)
     axes.plot(reach * np.cos(t), reach * np.sin(t), ":", color="grey", label="reach")
-    axes.set_title(title)
+    axes.set_title(title, fontsize=10)
     _outcome_legend(axes, extra=[("reach", dict(linestyle=":", color="grey"))])
     return tally.verdict("answers verified in pybullet", figures=[figure],
                          metrics={"cases": len(problems), "worst gap (m)": worst})
@@ -354,6 +356,78 @@ def grader_descent(targets, lengths, q0, limits, adaptive, iterations=5000, clip
     return f, q
 
 
+def _screen(targets, lengths, q0, limits, count, must_leave, iterations=5000, free_iterations=2000):
+    """The three descents limited_problems screens with, run in one loop for the m candidate
+    rows of targets and q0: a fixed-step and an adaptive projected descent (up to `iterations`
+    each) and a fixed-step descent without clipping (up to `free_iterations`, for "leaves"),
+    with grader_descent's updates. Each iteration computes only the rows still running (a row
+    stops when f <= 1e-4 or at its cap), and the loop ends once the finished candidates give
+    `count` solvable ones, `must_leave` of them leaving (or no unfinished one could still
+    leave). Returns (solvable, leaves), (m,) bool: solvable only for candidates decided by then."""
+    m, n = q0.shape
+    low = np.concatenate([np.tile(limits[:, 0], (2 * m, 1)), np.full((m, n), -np.inf)])
+    high = np.concatenate([np.tile(limits[:, 1], (2 * m, 1)), np.full((m, n), np.inf)])
+    adaptive = np.repeat([False, True, False], m)
+    cap = np.repeat([iterations, iterations, free_iterations], m)
+    rows, goal = np.arange(3 * m), np.tile(targets, (3, 1))
+    step = np.full(3 * m, 0.1)
+
+    def evaluate(q):   # the tool's error and, for the gradient, l_k cos / sin of the link angles
+        theta = np.cumsum(q, axis=1)
+        c, s = lengths * np.cos(theta), lengths * np.sin(theta)
+        ex, ey = c.sum(axis=1) - goal[:, 0], s.sum(axis=1) - goal[:, 1]
+        return c, s, ex, ey, np.hypot(ex, ey)
+
+    q = np.clip(np.tile(q0, (3, 1)), low, high)
+    c, s, ex, ey, f = evaluate(q)
+    final_f, final_q, done = np.full(3 * m, np.inf), np.zeros((3 * m, n)), np.zeros(3 * m, bool)
+
+    def verdicts():
+        wrapped = wrap_angle(final_q[2 * m:])
+        leaves = np.any((wrapped < limits[:, 0] - 1e-6) | (wrapped > limits[:, 1] + 1e-6), axis=1)
+        solvable = done[:m] & done[m:2 * m] & done[2 * m:] & (final_f[:m] < 3e-4) & (final_f[m:2 * m] < 3e-4)
+        return solvable, leaves
+
+    iteration = 0
+    while True:
+        finished = (f <= 1e-4) | (iteration >= cap)
+        if finished.any():
+            final_f[rows[finished]], final_q[rows[finished]], done[rows[finished]] = f[finished], q[finished], True
+            keep = ~finished
+            rows, goal, low, high, adaptive, cap, step = (a[keep] for a in (rows, goal, low, high, adaptive, cap, step))
+            q, c, s, ex, ey, f = (a[keep] for a in (q, c, s, ex, ey, f))
+            solvable, leaves = verdicts()
+            pending = ~(done[:m] & done[m:2 * m] & done[2 * m:])
+            could_leave = pending & (~done[2 * m:] | leaves)   # might still add a leaving one
+            if not len(rows) or (solvable.sum() >= count and
+                                 ((solvable & leaves).sum() >= must_leave or not could_leave.any())):
+                return solvable, leaves
+        dx = -np.cumsum(s[:, ::-1], axis=1)[:, ::-1]   # dx/dq_k
+        dy = np.cumsum(c[:, ::-1], axis=1)[:, ::-1]    # dy/dq_k
+        gradient = (dx * ex[:, None] + dy * ey[:, None]) / np.maximum(f, 1e-12)[:, None]
+        candidate = np.clip(q - step[:, None] * gradient, low, high)
+        new = evaluate(candidate)
+        accept = ~adaptive | (new[4] < f)
+        if accept.all():
+            q, (c, s, ex, ey, f) = candidate, new
+        else:
+            q = np.where(accept[:, None], candidate, q)
+            c, s = np.where(accept[:, None], new[0], c), np.where(accept[:, None], new[1], s)
+            ex, ey, f = (np.where(accept, a, b) for a, b in zip(new[2:], (ex, ey, f)))
+        step = np.where(adaptive & accept, step * 1.2, np.where(adaptive, step * 0.5, step))
+        iteration += 1
+
+
+_SCREENED = OrderedDict()   # (rng state, inputs) -> (problems, rng state after); see limited_problems
+
+
+def _memo_key(rng, *inputs):
+    parts = [repr(rng.bit_generator.state)]
+    for value in inputs:
+        parts.append(repr(np.asarray(value).tolist()) if value is not None else "None")
+    return "|".join(parts)
+
+
 def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread=0.8,
                      must_leave_unclipped=0, candidates=40):
     """Targets made from joint angles inside the limits (a margin away from them), so they are
@@ -361,17 +435,32 @@ def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread
     without clipping would end outside them (those catch a missing clip). The start is `start`
     (clipped into the limits) or a random perturbation of the goal angles. Only problems that
     both a fixed-step and an adaptive descent of the grader's own solve are kept: many
-    methods must pass, not one."""
+    methods must pass, not one.
+
+    The screening depends only on the inputs and the generator's state: a public scenario
+    (same seed for every submission) screens once per grading process, later submissions
+    reuse its problems and the generator continues from the same state."""
+    key = _memo_key(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped, candidates)
+    if key in _SCREENED:
+        _SCREENED.move_to_end(key)
+        problems, state = _SCREENED[key]
+        rng.bit_generator.state = state
+        return [tuple(np.copy(v) if isinstance(v, np.ndarray) else v for v in p) for p in problems]
+    problems = _limited_problems(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped,
+                                 candidates)
+    _SCREENED[key] = (problems, rng.bit_generator.state)
+    while len(_SCREENED) > 16:   # least recently used first: hidden seeds are used once
+        _SCREENED.popitem(last=False)
+    return [tuple(np.copy(v) if isinstance(v, np.ndarray) else v for v in p) for p in problems]
+
+
+def _limited_problems(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped, candidates):
     span = limits[:, 1] - limits[:, 0]
     q_goal = rng.uniform(limits[:, 0] + margin * span, limits[:, 1] - margin * span, (candidates, len(lengths)))
     targets = _batch_fk(q_goal, lengths)
     guess = q_goal + rng.uniform(-spread, spread, q_goal.shape) if start is None else np.tile(start, (candidates, 1))
     q0 = np.clip(guess, limits[:, 0], limits[:, 1])
-    solvable = (grader_descent(targets, lengths, q0, limits, False)[0] < 3e-4) & \
-               (grader_descent(targets, lengths, q0, limits, True)[0] < 3e-4)
-    _, free_q = grader_descent(targets, lengths, q0, limits, False, iterations=2000, clip=False)
-    free_q = wrap_angle(free_q)
-    leaves = np.any((free_q < limits[:, 0] - 1e-6) | (free_q > limits[:, 1] + 1e-6), axis=1)
+    solvable, leaves = _screen(targets, lengths, q0, limits, count, must_leave_unclipped)
     leaving = [i for i in np.flatnonzero(solvable & leaves)][:must_leave_unclipped]
     others = [i for i in np.flatnonzero(solvable) if i not in leaving][:count - len(leaving)]
     return [(targets[i], lengths, q0[i], limits, 0.0) for i in leaving + others]
