@@ -141,6 +141,9 @@ class EPuck:
         self.motor_target = np.zeros(2)  # the motors' current target speed (ramped)
         self._at_target = False
         self.time = 0.0
+        # bound once: each attribute of a BulletClient is a new partial, and run() calls these
+        # every physics step
+        self._step_simulation, self._motor_control = b.stepSimulation, b.setJointMotorControlArray
         self.set_wheel_speeds(0.0, 0.0)
         self._drive_motors()
         for _ in range(10):            # settle onto the ground (a few micrometres of sag)
@@ -149,8 +152,8 @@ class EPuck:
     def pose(self):
         """True pose (x, y, theta) of the axle centre's ground point, theta in (-pi, pi]."""
         position, orientation = self.bullet.getBasePositionAndOrientation(self.body)
-        rotation = np.array(self.bullet.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-        theta = math.atan2(rotation[1, 0], rotation[0, 0])
+        rotation = self.bullet.getMatrixFromQuaternion(orientation)   # row-major 3 x 3
+        theta = math.atan2(rotation[3], rotation[0])
         return np.array([position[0], position[1], math.pi if theta == -math.pi else theta])
 
     def set_wheel_speeds(self, left, right):
@@ -163,28 +166,29 @@ class EPuck:
         if self._at_target:
             return
         step = MAX_WHEEL_ACCELERATION * PHYSICS_STEP
-        self.motor_target = self.motor_target + np.clip(self.applied - self.motor_target, -step, step)
-        self._at_target = bool(np.all(self.motor_target == self.applied))
-        self.bullet.setJointMotorControlArray(
-            self.body, [LEFT_WHEEL, RIGHT_WHEEL], self.bullet.VELOCITY_CONTROL,
-            targetVelocities=self.motor_target.tolist(), forces=[MOTOR_TORQUE, MOTOR_TORQUE])
+        # plain floats (the same float64 arithmetic as numpy's): this runs every physics step
+        target = [t + min(max(a - t, -step), step) for t, a in zip(self.motor_target.tolist(), self.applied.tolist())]
+        self.motor_target = np.array(target)
+        self._at_target = target == self.applied.tolist()
+        self._motor_control(self.body, [LEFT_WHEEL, RIGHT_WHEEL], self.bullet.VELOCITY_CONTROL,
+                            targetVelocities=target, forces=[MOTOR_TORQUE, MOTOR_TORQUE])
 
     def wheel_angles(self):
         """Encoder readings (left, right) in rad, quantised to ENCODER_RESOLUTION."""
         return quantise(self.true_wheel_angles())
 
     def true_wheel_angles(self):
-        return np.array([self.bullet.getJointState(self.body, j)[0] for j in (LEFT_WHEEL, RIGHT_WHEEL)])
+        return np.array([state[0] for state in self.bullet.getJointStates(self.body, (LEFT_WHEEL, RIGHT_WHEEL))])
 
     def wheel_velocities(self):
-        return np.array([self.bullet.getJointState(self.body, j)[1] for j in (LEFT_WHEEL, RIGHT_WHEEL)])
+        return np.array([state[1] for state in self.bullet.getJointStates(self.body, (LEFT_WHEEL, RIGHT_WHEEL))])
 
     def run(self, seconds=CONTROL_PERIOD):
         """Step the physics for `seconds` (rounded to whole PHYSICS_STEPs) at the current command."""
         steps = max(1, int(round(seconds / PHYSICS_STEP)))
         for _ in range(steps):
             self._drive_motors()
-            self.bullet.stepSimulation()
+            self._step_simulation()
         self.time += steps * PHYSICS_STEP
 
 

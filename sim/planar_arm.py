@@ -65,10 +65,10 @@ class PlanarArm:
             self.bullet.resetJointState(self.body, i, float(angle), 0.0)
 
     def joint_angles(self):
-        return np.array([self.bullet.getJointState(self.body, i)[0] for i in range(self.n)])
+        return np.array([state[0] for state in self.bullet.getJointStates(self.body, range(self.n))])
 
     def joint_velocities(self):
-        return np.array([self.bullet.getJointState(self.body, i)[1] for i in range(self.n)])
+        return np.array([state[1] for state in self.bullet.getJointStates(self.body, range(self.n))])
 
     def end_effector(self):
         """(x, y) of the tool link's frame, as pybullet computes it."""
@@ -105,6 +105,16 @@ class PlanarArm:
         linear, _ = self.bullet.calculateJacobian(self.body, self.tool_link, [0.0, 0.0, 0.0],
                                                   angles, zeros, zeros)
         return np.array(linear)[:2]
+
+
+def shared_arm(world, lengths):
+    """An arm of these lengths at the origin, loaded once per world reset: for checks that
+    only teleport the joints and read poses, so one body serves every case of a scenario."""
+    lengths = np.asarray(lengths, dtype=float)
+    key = ("planar_arm", tuple(lengths.tolist()))
+    if key not in world.loaded:
+        world.loaded[key] = PlanarArm(world, lengths)
+    return world.loaded[key]
 
 
 def clip_joint_speeds(qdot, speed_limit=JOINT_SPEED_LIMIT):

@@ -5,6 +5,7 @@ could then move the grader's bodies. Connecting once and calling resetSimulation
 memory that repeated connect/disconnect leaks; a fresh reset gives bit-identical runs.
 """
 import ctypes
+import functools
 import os
 import tempfile
 from contextlib import contextmanager
@@ -38,6 +39,17 @@ with _quiet_stdout():
     from pybullet_utils import bullet_client
 
 
+class _Client(bullet_client.BulletClient):
+    """A BulletClient that keeps the bound functions it makes: the stock one builds a new
+    functools.partial on every attribute access (tens of thousands per scenario)."""
+
+    def __getattr__(self, name):
+        attribute = super().__getattr__(name)
+        if isinstance(attribute, functools.partial) and name != "disconnect":
+            self.__dict__[name] = attribute
+        return attribute
+
+
 class World:
     """A pybullet client (every pybullet function, bound to this server) plus an asset folder.
 
@@ -48,15 +60,17 @@ class World:
 
     def __init__(self):
         with _quiet_stdout():
-            self.bullet = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+            self.bullet = _Client(connection_mode=pybullet.DIRECT)
         self._assets = tempfile.TemporaryDirectory(prefix="robograde-assets-")
         self.assets = Path(self._assets.name)
         self.time_step = DEFAULT_TIME_STEP
+        self.loaded = {}   # bodies a helper loaded since the last reset, by its own key
 
     def reset(self, time_step=DEFAULT_TIME_STEP, gravity=-9.81):
         """Empty the world: no bodies, gravity along -z, a fixed time step, stable pair order."""
         b = self.bullet
         b.resetSimulation()
+        self.loaded = {}
         b.setPhysicsEngineParameter(fixedTimeStep=time_step, deterministicOverlappingPairs=1)
         b.setGravity(0, 0, gravity)
         self.time_step = time_step
@@ -65,7 +79,8 @@ class World:
     def write_asset(self, name, text):
         """Write a generated model (URDF) into this world's asset folder and return its path."""
         path = self.assets / name
-        path.write_text(text)
+        if not (path.is_file() and path.read_text() == text):
+            path.write_text(text)
         return str(path)
 
     def step(self, n=1):

@@ -17,6 +17,7 @@ student's grid must agree exactly, since there the answer at the cell centre is 
 """
 import heapq
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -233,14 +234,56 @@ def neighbours(grid, cell, wrap):
             yield target, 1.0
 
 
+def _free_neighbours(occupied, rows, cols, cell, wrap):
+    """neighbours() on the grid as nested lists (occupied[i][j]): the same cells, order and
+    costs, without numpy scalar indexing (the grader's searches visit every free cell)."""
+    i, j = cell
+    for di, dj in STEPS:
+        a, b = i + di, j + dj
+        if wrap:
+            a, b = a % rows, b % cols
+        elif not (0 <= a < rows and 0 <= b < cols):
+            continue
+        if occupied[a][b]:
+            continue
+        if di and dj:
+            # the side cells are inside the grid whenever the diagonal target is
+            if occupied[a][j] or occupied[i][b]:
+                continue
+            yield (a, b), SQRT2
+        else:
+            yield (a, b), 1.0
+
+
+_SEARCHED = OrderedDict()   # (search, grid, ends, wrap) -> answer: see _remembered
+
+
+def _remembered(key, compute):
+    """A search's answer, computed once per grading process for the same grid and ends (public
+    scenarios search the same grids for every submission); the 32 most recent are kept."""
+    if key not in _SEARCHED:
+        _SEARCHED[key] = compute()
+        while len(_SEARCHED) > 32:
+            _SEARCHED.popitem(last=False)
+    _SEARCHED.move_to_end(key)
+    return _SEARCHED[key]
+
+
 def dijkstra(grid, start, goal, wrap=False):
     """(optimal cost, one optimal path) or (inf, []) with the contract's rules."""
     grid = np.asarray(grid, dtype=bool)
     start, goal = tuple(int(v) for v in start), tuple(int(v) for v in goal)
+    key = ("dijkstra", grid.shape, grid.tobytes(), start, goal, bool(wrap))
+    cost, path = _remembered(key, lambda: _dijkstra(grid, start, goal, wrap))
+    return cost, list(path)
+
+
+def _dijkstra(grid, start, goal, wrap):
     if grid[start] or grid[goal]:
         return math.inf, []
     best, parent, heap = {start: 0.0}, {start: None}, [(0.0, start)]
     done = set()
+    occupied, (rows, cols) = grid.tolist(), grid.shape
     while heap:
         g, cell = heapq.heappop(heap)
         if cell in done:
@@ -248,7 +291,7 @@ def dijkstra(grid, start, goal, wrap=False):
         done.add(cell)
         if cell == goal:
             break
-        for nxt, step in neighbours(grid, cell, wrap):
+        for nxt, step in _free_neighbours(occupied, rows, cols, cell, wrap):
             if g + step < best.get(nxt, math.inf) - 1e-12:
                 best[nxt], parent[nxt] = g + step, cell
                 heapq.heappush(heap, (g + step, nxt))
@@ -264,18 +307,25 @@ def dijkstra(grid, start, goal, wrap=False):
 def reachable(grid, start, wrap=False):
     """Boolean mask of the cells reachable from start (8-connected, corner rule)."""
     grid = np.asarray(grid, dtype=bool)
-    seen = np.zeros(grid.shape, dtype=bool)
     start = tuple(int(v) for v in start)
+    key = ("reachable", grid.shape, grid.tobytes(), start, bool(wrap))
+    return _remembered(key, lambda: _reachable(grid, start, wrap)).copy()
+
+
+def _reachable(grid, start, wrap):
+    seen = np.zeros(grid.shape, dtype=bool)
     if grid[start]:
         return seen
     seen[start] = True
     stack = [start]
+    occupied, (rows, cols) = grid.tolist(), grid.shape
+    marked = seen.tolist()
     while stack:
-        for nxt, _ in neighbours(grid, stack.pop(), wrap):
-            if not seen[nxt]:
-                seen[nxt] = True
-                stack.append(nxt)
-    return seen
+        for (a, b), _ in _free_neighbours(occupied, rows, cols, stack.pop(), wrap):
+            if not marked[a][b]:
+                marked[a][b] = True
+                stack.append((a, b))
+    return np.array(marked, dtype=bool).reshape(grid.shape)
 
 
 def as_cells(value, what="plan"):

@@ -111,6 +111,9 @@ def _settled(poses, goal):
     window = int(round(SETTLE_SECONDS / CONTROL_PERIOD))
     if len(poses) <= window or pose_error(poses[-1], goal)[0] >= POSITION_TOLERANCE:
         return False
+    oldest = poses[-window - 1]   # cheap first: the window's first pose must be inside too
+    if np.hypot(oldest[0] - goal[0], oldest[1] - goal[1]) >= POSITION_TOLERANCE:
+        return False
     recent = np.asarray(poses[-window - 1:])
     distance = np.hypot(recent[:, 0] - goal[0], recent[:, 1] - goal[1])
     heading = np.abs(wrap_angle(goal[2] - recent[:, 2]))

@@ -9,6 +9,7 @@ switching strategy. One run steers on the student's own odometry and is scored o
 The check_* functions take explicit cases; hidden.py feeds them random ones.
 """
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -149,25 +150,46 @@ SCRIPTS = {
 }
 
 
-def dead_reckoning(ctx, start, script):
-    """Drive the e-puck open-loop by `script`, feed the student's odometry_update the encoder
-    increments of every 32 ms period; return (true path, estimated path)."""
-    ctx.world.reset()
-    robot = EPuck(ctx.world, pose=start)
-    estimate = robot.pose()
-    true_path, estimates = [robot.pose()], [estimate]
+_SCRIPTED = OrderedDict()   # (start, script) -> (true poses, encoder increments): see scripted_drive
+
+
+def scripted_drive(world, start, script):
+    """The open-loop drive of `script` from `start` in a fresh world: (true poses, one per 32 ms
+    period and the start; (left, right) encoder increments of each period). It does not depend
+    on the submission, and a rebuilt world replays bit for bit, so each (start, script) is
+    simulated once per grading process (public runs: once for every submission)."""
+    key = repr((np.asarray(start, float).tolist(), script))
+    if key in _SCRIPTED:
+        _SCRIPTED.move_to_end(key)
+        return _SCRIPTED[key]
+    world.reset()
+    robot = EPuck(world, pose=start)
+    true_path, increments = [robot.pose()], []
     last = robot.wheel_angles()
     for seconds, left, right in script:
         robot.set_wheel_speeds(left, right)
         for _ in range(int(round(seconds / CONTROL_PERIOD))):
             robot.run(CONTROL_PERIOD)
             reading = robot.wheel_angles()
-            dl, dr = (float(v) for v in reading - last)
+            increments.append(tuple(float(v) for v in reading - last))
             last = reading
-            estimate = expect_vector(ctx.student.odometry_update(estimate.tolist(), dl, dr), 3, "odometry_update")
             true_path.append(robot.pose())
-            estimates.append(estimate)
-    return np.asarray(true_path), np.asarray(estimates)
+    _SCRIPTED[key] = (np.asarray(true_path), increments)
+    while len(_SCRIPTED) > 8:   # least recently used first: hidden starts are used once
+        _SCRIPTED.popitem(last=False)
+    return _SCRIPTED[key]
+
+
+def dead_reckoning(ctx, start, script):
+    """Drive the e-puck open-loop by `script`, feed the student's odometry_update the encoder
+    increments of every 32 ms period; return (true path, estimated path)."""
+    poses, increments = scripted_drive(ctx.world, start, script)
+    estimate = poses[0].copy()
+    estimates = [estimate]
+    for dl, dr in increments:
+        estimate = expect_vector(ctx.student.odometry_update(estimate.tolist(), dl, dr), 3, "odometry_update")
+        estimates.append(estimate)
+    return poses[:len(estimates)].copy(), np.asarray(estimates)
 
 
 def check_odometry(ctx, cases, runs):

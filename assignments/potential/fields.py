@@ -105,6 +105,86 @@ def descend(start, goal, obstacles, params, step_size=0.01, max_steps=5000, goal
     return np.array(path), "reached" if np.linalg.norm(p - g) <= goal_tolerance else "max_steps"
 
 
+def descend_many(starts, goal, obstacles, params, step_sizes, gains, max_steps=5000, goal_tolerance=0.02,
+                 window=60):
+    """descend for k descents at once (rows of starts; per row a step size and a gain, None for
+    exact steps): the same updates and endings, one vectorised step per iteration for the rows
+    still running. Returns [(path, status), ...] in row order."""
+    p = np.array(starts, dtype=float).reshape(-1, 2)
+    g = np.asarray(goal, dtype=float)
+    k = len(p)
+    history = np.empty((max_steps + 1, k, 2))
+    history[0] = p
+    length = np.zeros(k, dtype=int)        # index of each row's last point
+    status = [None] * k
+    # the running rows only: their ids, positions, step sizes, gains (nan: exact steps)
+    rows, size = np.arange(k), np.asarray(step_sizes, dtype=float)
+    gain = np.array([np.nan if v is None else v for v in gains], dtype=float)
+    exact = np.isnan(gain)
+    gain = np.where(exact, 0.0, gain)
+
+    def stop(mask, what):
+        nonlocal rows, p, size, gain, exact
+        for r in rows[mask]:
+            status[r] = what
+        keep = ~mask
+        rows, p, size, gain, exact = rows[keep], p[keep], size[keep], gain[keep], exact[keep]
+
+    for iteration in range(max_steps):
+        reached = np.hypot(p[:, 0] - g[0], p[:, 1] - g[1]) <= goal_tolerance
+        if reached.any():
+            stop(reached, "reached")
+        if not len(rows):
+            break
+        f = total(p, g, obstacles, params)
+        n = np.hypot(f[:, 0], f[:, 1])
+        if (n == 0).any():
+            zero = n == 0
+            f, n = f[~zero], n[~zero]
+            stop(zero, "stuck")
+            if not len(rows):
+                break
+        limit = size / n
+        step = f * np.where(exact, limit, np.minimum(gain, limit))[:, None]
+        p = p + step
+        history[iteration + 1, rows] = p
+        length[rows] = iteration + 1
+        ended = ~exact & (np.hypot(step[:, 0], step[:, 1]) < 1e-6)
+        if iteration + 2 > window:
+            travel = p - history[iteration + 1 - window, rows]
+            ended |= np.hypot(travel[:, 0], travel[:, 1]) < 3 * size
+        if ended.any():
+            stop(ended, "stuck")
+    if len(rows):
+        at_goal = np.hypot(p[:, 0] - g[0], p[:, 1] - g[1]) <= goal_tolerance
+        for r, there in zip(rows, at_goal):
+            status[r] = "reached" if there else "max_steps"
+    return [(history[:length[r] + 1, r].copy(), status[r]) for r in range(k)]
+
+
+def local_minima(points, goal, obstacles, params, iterations=4000):
+    """local_minimum for k points at once (rows), each row with its own step and stop."""
+    p = np.array(points, dtype=float).reshape(-1, 2)
+    step = np.full(len(p), 0.005)
+    u = potential(p, goal, obstacles, params)
+    running = np.ones(len(p), dtype=bool)
+    for _ in range(iterations):
+        rows = np.flatnonzero(running)
+        f = total(p[rows], goal, obstacles, params)
+        n = np.linalg.norm(f, axis=1)
+        done = (n < 1e-12) | (step[rows] < 1e-7)
+        running[rows[done]] = False
+        rows, f, n = rows[~done], f[~done], n[~done]
+        if not len(rows):
+            break
+        candidate = p[rows] + step[rows, None] * f / n[:, None]
+        uc = potential(candidate, goal, obstacles, params)
+        better = uc < u[rows]
+        p[rows[better]], u[rows[better]] = candidate[better], uc[better]
+        step[rows] = np.where(better, step[rows] * 1.2, step[rows] * 0.5)
+    return p
+
+
 def local_minimum(point, goal, obstacles, params, iterations=4000):
     """Polish a point into the nearby minimum of U with shrinking normalised steps."""
     p = np.asarray(point, dtype=float).copy()
@@ -190,11 +270,16 @@ NUDGES = ((0.0, 0.0), (0.005, -0.005))
 
 
 def all_descents(f, variants=DESCENT_VARIANTS, nudges=NUDGES):
+    """Every (nudge, variant) descent of descend, in that order, run together."""
+    starts, sizes, gains = [], [], []
     for nudge in nudges:
         start = np.asarray(f.start, dtype=float) + np.asarray(nudge)
         for variant in variants:
-            yield descend(start, f.goal, f.obstacles, f.params, step_size=variant["scale"] * f.step_size,
-                          max_steps=2000, goal_tolerance=f.goal_tolerance, gain=variant.get("gain"))
+            starts.append(start)
+            sizes.append(variant["scale"] * f.step_size)
+            gains.append(variant.get("gain"))
+    return descend_many(starts, f.goal, f.obstacles, f.params, sizes, gains, max_steps=2000,
+                        goal_tolerance=f.goal_tolerance)
 
 
 def reliably_reached(f, margin=0.03):
@@ -207,13 +292,14 @@ def reliably_reached(f, margin=0.03):
 
 def reliably_trapped(f, margin=0.03, settle=0.05):
     """Every descent gets stuck, away from the obstacles, near one and the same minimum."""
-    minima = []
-    for path, status in all_descents(f):
+    descents = all_descents(f)
+    for path, status in descents:
         if status != "stuck" or path_clearance(path, f.obstacles)[0] < margin:
             return False
-        minima.append(local_minimum(path[-1], f.goal, f.obstacles, f.params))
-        if np.linalg.norm(minima[-1] - path[-1]) > settle:
-            return False
+    ends = np.array([path[-1] for path, _ in descents])
+    minima = local_minima(ends, f.goal, f.obstacles, f.params)
+    if np.any(np.linalg.norm(minima - ends, axis=1) > settle):
+        return False
     return max(np.linalg.norm(m - minima[0]) for m in minima) < 0.01
 
 

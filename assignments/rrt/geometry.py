@@ -11,7 +11,7 @@
   most (l1 + l2) |dq1| + l2 |dq2| (no point of the arm is farther than l1 + l2 from the base),
   so a margin above that bound makes every chain of free cells a collision-free path.
 """
-from collections import deque
+from collections import OrderedDict, deque
 
 import numpy as np
 
@@ -61,12 +61,13 @@ def arm_points(q, lengths):
 
 def segment_clearance(a, b, circles):
     """(distance from each circle's centre to the segment a-b) - r: (..., k) for a, b (..., 2)."""
-    centres, radii = circles[:, :2], circles[:, 2]
-    ab = (b - a)[..., None, :]
-    ac = centres - a[..., None, :]
-    t = np.clip(np.sum(ac * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0.0, 1.0)
-    closest = a[..., None, :] + t[..., None] * ab
-    return np.linalg.norm(closest - centres, axis=-1) - radii
+    # x and y apart: the same sums as over a last axis of 2, without the (..., k, 2) temporaries
+    cx, cy, radii = circles[:, 0], circles[:, 1], circles[:, 2]
+    ax, ay = a[..., 0, None], a[..., 1, None]
+    abx, aby = b[..., 0, None] - ax, b[..., 1, None] - ay
+    t = np.clip(((cx - ax) * abx + (cy - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-300), 0.0, 1.0)
+    dx, dy = ax + t * abx - cx, ay + t * aby - cy
+    return np.sqrt(dx * dx + dy * dy) - radii
 
 
 def link_clearances(q, lengths, circles):
@@ -91,11 +92,24 @@ def cell_centres(n):
     return -np.pi + (np.arange(n) + 0.5) * TWO_PI / n
 
 
+_GRIDS = OrderedDict()   # (lengths, circles, n, margin) -> free grid: see free_grid
+
+
 def free_grid(lengths, circles, n, margin):
-    """(n, n) bool, row i = q1, column j = q2: True where the clearance is at least margin."""
-    c = cell_centres(n)
-    q = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1)
-    return clearance(q, lengths, circles) >= margin
+    """(n, n) bool, row i = q1, column j = q2: True where the clearance is at least margin.
+
+    A scene's grid is computed once per grading process (the 16 most recent are kept): public
+    scenes, their checks and their pictures ask for the same grids for every submission."""
+    key = (np.asarray(lengths, dtype=float).tobytes(), np.asarray(circles, dtype=float).tobytes(), int(n),
+           float(margin))
+    if key not in _GRIDS:
+        c = cell_centres(n)
+        q = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1)
+        _GRIDS[key] = clearance(q, lengths, circles) >= margin
+        while len(_GRIDS) > 16:
+            _GRIDS.popitem(last=False)
+    _GRIDS.move_to_end(key)
+    return _GRIDS[key].copy()
 
 
 def safe_margin(lengths, n, slack=0.02):
@@ -122,20 +136,21 @@ def _neighbours(cell, shape, wrap_around):
 
 def components(free, wrap_around=True):
     """Labels of the 4-connected components of the free cells (-1 for occupied), by BFS."""
-    labels = np.full(free.shape, -1, dtype=int)
+    # nested lists, not numpy scalar indexing: the search visits every free cell
+    cells, marks = np.asarray(free, dtype=bool).tolist(), np.full(free.shape, -1, dtype=int).tolist()
     label = 0
-    for seed in zip(*np.nonzero(free)):
-        if labels[seed] >= 0:
+    for i, j in zip(*np.nonzero(free)):
+        if marks[i][j] >= 0:
             continue
-        labels[seed] = label
-        queue = deque([seed])
+        marks[i][j] = label
+        queue = deque([(int(i), int(j))])
         while queue:
-            for cell in _neighbours(queue.popleft(), free.shape, wrap_around):
-                if free[cell] and labels[cell] < 0:
-                    labels[cell] = label
-                    queue.append(cell)
+            for a, b in _neighbours(queue.popleft(), free.shape, wrap_around):
+                if cells[a][b] and marks[a][b] < 0:
+                    marks[a][b] = label
+                    queue.append((a, b))
         label += 1
-    return labels
+    return np.array(marks, dtype=int).reshape(free.shape)
 
 
 def steps_between(free, q_a, q_b, wrap_around=True):
@@ -146,12 +161,13 @@ def steps_between(free, q_a, q_b, wrap_around=True):
         return None
     steps = {start: 0}
     queue = deque([start])
+    cells = np.asarray(free, dtype=bool).tolist()
     while queue:
         cell = queue.popleft()
         if cell == goal:
             return steps[cell]
         for other in _neighbours(cell, free.shape, wrap_around):
-            if free[other] and other not in steps:
+            if cells[other[0]][other[1]] and other not in steps:
                 steps[other] = steps[cell] + 1
                 queue.append(other)
     return None

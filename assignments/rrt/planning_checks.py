@@ -32,8 +32,13 @@ def judge_path(ctx, problem, path):
         k = int(long_steps[0])
         return (False, f"step {k} is {steps[k]:.3f} rad, more than step_size {problem.step_size:g} "
                        f"({len(long_steps)} such steps)", list(long_steps), metrics)
-    edge_low = [float(geometry.clearance(geometry.edge_configurations(a, b, GRADER_STEP), problem.lengths,
-                                         problem.circles).min()) for a, b in zip(path[:-1], path[1:])]
+    # every edge's configurations in one clearance call, then the minimum edge by edge
+    dense = [geometry.edge_configurations(a, b, GRADER_STEP) for a, b in zip(path[:-1], path[1:])]
+    edge_low = []
+    if dense:
+        low = geometry.clearance(np.concatenate(dense), problem.lengths, problem.circles)
+        starts = np.cumsum([0] + [len(d) for d in dense[:-1]])
+        edge_low = [float(v) for v in np.minimum.reduceat(low, starts)]
     metrics["smallest clearance (m)"] = min(edge_low, default=float(geometry.clearance(path[0], problem.lengths,
                                                                                         problem.circles)))
     bad = [k for k, low in enumerate(edge_low) if low < -PENETRATION_TOLERANCE]
