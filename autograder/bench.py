@@ -256,7 +256,7 @@ def markdown(m):
         "## Where one submission's CPU goes (seconds, 1 worker)",
         "",
         "Workers in the basic sandbox here: in the jail a worker's CPU time is not visible to the",
-        "grader (it is bubblewrap's grandchild); bubblewrap's own start adds about 6 ms per worker.",
+        "grader (it is bubblewrap's grandchild); bubblewrap's own start adds about 6 ms per submission.",
         "",
         "| lab | grading process | of which figures | student workers | total |",
         "|---|---|---|---|---|",
