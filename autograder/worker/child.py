@@ -121,19 +121,21 @@ def forkserver(control_fd, submission_dir, config):
     control = socket.socket(fileno=control_fd)
     try:
         jail.enter(config, cpu=False)   # the CPU limit is each worker's own (set after the fork)
-        import numpy  # noqa: F401
+        if sys.platform.startswith("linux"):
+            # Not on macOS: its Accelerate BLAS is not safe to use in a child forked after it
+            # was loaded. There each worker imports numpy itself (slower, still correct).
+            import numpy  # noqa: F401
     except Exception as exc:
-        control.send(json.dumps({"sandbox_error": f"{type(exc).__name__}: {exc}"}).encode())
+        protocol.send_message(control, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
         return
     server, ended = os.getpid(), {}
     while True:
         try:
-            data, fds, _, _ = socket.recv_fds(control, 65536, 3)
-        except OSError:
+            request, fds = protocol.receive_message(control, max_fds=3)
+        except (OSError, ValueError, protocol.ProtocolError):
             return
-        if not data:
+        if request is None:
             return                       # the grader closed the channel: we and our workers go
-        request = json.loads(data)
         reply = {"id": request.get("id")}
         if "fork" in request and len(fds) == 3:
             try:
@@ -156,7 +158,7 @@ def forkserver(control_fd, submission_dir, config):
             reply["code"] = reap(request["status"], ended, float(request.get("wait", 0)))
         for fd in fds:
             os.close(fd)
-        control.send(json.dumps(reply).encode())
+        protocol.send_message(control, reply)
 
 
 def reap(pid, ended, wait):

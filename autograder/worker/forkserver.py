@@ -9,7 +9,8 @@ module, exactly as a worker started from scratch does, so module state still las
 scenario and nothing a scenario's worker does reaches the next one but through its own files,
 which it cannot write.
 
-The control channel is a SOCK_SEQPACKET socket pair, one JSON message per packet:
+The control channel is a Unix stream socket pair carrying protocol.py's frames (stream, not
+SOCK_SEQPACKET, which macOS lacks); the fds of a request travel with its bytes:
     grader -> server  {"id": n, "fork": module}  with 3 fds: the worker's request pipe (read
                                                  end), reply pipe (write end), output (write end)
                       {"id": n, "kill": pid}     SIGKILL and reap it
@@ -29,7 +30,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import jail
+from . import jail, protocol
 
 CHILD_SCRIPT = Path(__file__).with_name("child.py")
 REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
@@ -48,7 +49,7 @@ class Forkserver:
     def __init__(self, submission_dir, limits, python=sys.executable, environment=None):
         self.cell = jail.Cell(jail.choose(), submission_dir, limits)
         self._next_id, self._replies, self.error, self.sandbox_error = 0, {}, None, False
-        ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._socket = ours
         try:
             self._process = subprocess.Popen(
@@ -76,7 +77,7 @@ class Forkserver:
             raise ForkserverDied(self.error)
         self._next_id += 1
         try:
-            socket.send_fds(self._socket, [json.dumps({"id": self._next_id, **message}).encode()], list(fds))
+            protocol.send_message(self._socket, {"id": self._next_id, **message}, fds)
         except OSError as exc:
             self._fail(f"the forkserver is gone ({exc.strerror or exc})")
         return self._next_id
@@ -90,26 +91,25 @@ class Forkserver:
             left = deadline - time.monotonic()
             if left <= 0 or not select.select([self._socket], [], [], left)[0]:
                 self._fail("the forkserver did not answer")
-            data = self._receive()
-            if not data:
+            message = self._receive()
+            if message is None:
                 self._fail(f"the forkserver died ({self._exit_description()})")
-            message = json.loads(data)
             if "sandbox_error" in message:
                 self._fail(str(message["sandbox_error"]), sandbox=True)
             self._replies[message.get("id")] = message
         return self._replies.pop(request_id)
 
     def _receive(self):
-        """One message, b"" at the end. A server that exits with our requests unread makes the
-        kernel report ECONNRESET once, ahead of what it sent before it went (its last words)."""
+        """The next message, None at the end. A server that exits with our requests unread
+        makes the kernel report ECONNRESET once, ahead of what it sent before it went."""
         for _ in range(2):
             try:
-                return self._socket.recv(65536, socket.MSG_DONTWAIT)
-            except (ConnectionResetError, BlockingIOError):
+                return protocol.receive_message(self._socket)[0]
+            except ConnectionResetError:
                 continue
-            except OSError:
+            except (OSError, ValueError, protocol.ProtocolError):
                 break
-        return b""
+        return None
 
     def _fail(self, text, sandbox=False):
         self.error = text

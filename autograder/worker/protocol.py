@@ -126,3 +126,38 @@ def read_frame(fd, deadline=None):
         return from_plain(json.loads(body))
     except (ValueError, RecursionError) as exc:
         raise ProtocolError(f"malformed frame: {exc}") from None
+
+
+# -- the forkserver's control socket: the same frames, with file descriptors attached ---------
+def send_message(sock, message, fds=()):
+    """One frame of a small JSON message on a Unix stream socket; fds travel with its bytes."""
+    import socket
+    data = json.dumps(message).encode()
+    socket.send_fds(sock, [HEADER.pack(len(data)) + data], list(fds))
+
+
+def receive_message(sock, max_fds=0):
+    """(message, fds) of the next frame, or (None, []) when the other side has closed."""
+    import socket
+    header, fds, _, _ = socket.recv_fds(sock, HEADER.size, max_fds) if max_fds else (sock.recv(HEADER.size), [], 0, 0)
+    header += _receive_exactly(sock, HEADER.size - len(header)) if header else b""
+    if len(header) < HEADER.size:
+        return None, fds
+    (size,) = HEADER.unpack(header)
+    if size > MAX_FRAME_BYTES:
+        raise ProtocolError(f"a {size}-byte control message")
+    body = _receive_exactly(sock, size)
+    if len(body) < size:
+        return None, fds
+    return json.loads(body), fds
+
+
+def _receive_exactly(sock, n):
+    data = b""
+    while len(data) < n:
+        chunk = sock.recv(n - len(data))
+        if not chunk:
+            break
+        data += chunk
+    return data
+
