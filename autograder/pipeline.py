@@ -53,6 +53,12 @@ class Workers:
             self._server.close()
             self._server = None
 
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
 
 def measure(spec, ctx):
     """Run the scenario function; every failure becomes a Verdict and an outcome."""
@@ -98,38 +104,31 @@ def _plain_metrics(metrics):
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
     scenario starts, once the previous one is gone (its threads cannot crowd the next fork)."""
-    workers = Workers(lab, staged)
-    try:
-        return _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override, workers)
-    finally:
-        workers.close()
-
-
-def _run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override, workers):
     entries = []
     missing = missing_module_reason(staged.folder, lab.module)
     shared_failure = ImportFailed(missing) if missing else None
-    for spec in specs:
-        seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, staged.name, secret)
-        started = time.monotonic()
-        if shared_failure is not None:
-            entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
-                                       shared_failure.outcome, shared_failure.details, 0.0, ""))
-            continue
-        process = workers.start(spec)
-        ctx = Context(student=Student(process), rng=np.random.default_rng(seed), seed=seed,
-                      lab=lab, world_factory=world_factory, reference=reference)
-        try:
-            verdict, outcome, details = measure(spec, ctx)
-        finally:
-            process.close()
-        # Read the output after the kill: the pipe then ends at once, while a live worker kept
-        # output() waiting out its 0.2 s grace on every scenario (2.4 s per ik submission).
-        output = process.output()
-        if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
-            shared_failure = process.import_error  # every later import would fail the same way
-        entries.append(score_entry(spec, seed, verdict, outcome, details,
-                                   time.monotonic() - started, output))
+    with Workers(lab, staged) as workers:
+        for spec in specs:
+            seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, staged.name, secret)
+            started = time.monotonic()
+            if shared_failure is not None:
+                entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
+                                           shared_failure.outcome, shared_failure.details, 0.0, ""))
+                continue
+            process = workers.start(spec)
+            ctx = Context(student=Student(process), rng=np.random.default_rng(seed), seed=seed,
+                          lab=lab, world_factory=world_factory, reference=reference)
+            try:
+                verdict, outcome, details = measure(spec, ctx)
+            finally:
+                process.close()
+            # Read the output after the kill: the pipe then ends at once, while a live worker kept
+            # output() waiting out its 0.2 s grace on every scenario (2.4 s per ik submission).
+            output = process.output()
+            if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
+                shared_failure = process.import_error  # every later import would fail the same way
+            entries.append(score_entry(spec, seed, verdict, outcome, details,
+                                       time.monotonic() - started, output))
     return entries
 
 

@@ -36,6 +36,20 @@ CHILD_SCRIPT = Path(__file__).with_name("child.py")
 REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
 
 
+def worker_environment(home):
+    """The whole environment of the server and its workers: nothing of the grader's (its
+    secret, its paths) is inherited."""
+    return {
+        "PATH": "/usr/bin:/bin",
+        "HOME": str(home),
+        "TMPDIR": str(home),
+        "LANG": "C.UTF-8",
+        "PYTHONHASHSEED": "0",
+        # One BLAS thread: a worker per core is the parallelism, and results stay deterministic.
+        "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+    }
+
+
 class ForkserverDied(RuntimeError):
     """The forkserver is gone or stopped answering: its workers are gone with it."""
 
@@ -46,7 +60,7 @@ class Forkserver:
     One per submission and set of resource limits (rlimits are the server's, inherited);
     close() kills the server and every worker it forked."""
 
-    def __init__(self, submission_dir, limits, python=sys.executable, environment=None):
+    def __init__(self, submission_dir, limits, python=sys.executable):
         self.cell = jail.Cell(jail.choose(), submission_dir, limits)
         self._next_id, self._replies, self.error, self.sandbox_error = 0, {}, None, False
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -56,7 +70,7 @@ class Forkserver:
                 self.cell.command([python, "-I", "-B", "-u", str(CHILD_SCRIPT), "--forkserver",
                                    str(theirs.fileno()), str(self.cell.submission),
                                    json.dumps(self.cell.config)]),
-                cwd=self.cell.host_cwd, env=environment(self.cell.submission) if environment else None,
+                cwd=self.cell.host_cwd, env=worker_environment(self.cell.submission),
                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                 pass_fds=(theirs.fileno(),), start_new_session=True)
         except BaseException:
@@ -192,7 +206,7 @@ class Worker:
         return self._pid
 
     def kill(self):
-        """SIGKILL the worker and reap it; if the server cannot, kill the server (and it)."""
+        """SIGKILL the worker and reap it (a server that is gone took it with it)."""
         if self.code is not None:
             return
         try:

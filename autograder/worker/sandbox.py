@@ -61,21 +61,9 @@ class BoundedOutput:
         return text
 
 
-def worker_environment(home):
-    return {
-        "PATH": "/usr/bin:/bin",
-        "HOME": str(home),
-        "TMPDIR": str(home),
-        "LANG": "C.UTF-8",
-        "PYTHONHASHSEED": "0",
-        # One BLAS thread: a worker per core is the parallelism, and results stay deterministic.
-        "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-    }
-
-
 def start_forkserver(submission_dir, limits=Limits(), python=sys.executable):
-    """The forkserver for one submission's workers, started with the workers' environment."""
-    return Forkserver(submission_dir, limits, python, environment=worker_environment)
+    """The forkserver for one submission's workers (Limits: the lab's resource limits)."""
+    return Forkserver(submission_dir, limits, python)
 
 
 class StudentProcess:
