@@ -20,6 +20,7 @@ The context gives the student's functions (ctx.student.NAME(...) runs in the san
 worker), a seeded numpy Generator (ctx.rng), a pybullet world reset for this scenario
 (ctx.world) and, in the instructor's tree only, the reference module (ctx.reference or None).
 """
+from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Optional
@@ -202,3 +203,24 @@ def wrap_angle(a):
     wrapped = np.mod(np.asarray(a, dtype=float) + np.pi, 2 * np.pi) - np.pi
     wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
+
+
+class Memo:
+    """Grader-side answers that depend only on their key, kept for the grading process: the
+    `size` most recently used. Public scenarios draw the same cases for every submission, so
+    their screening, searches and scripted simulations are computed once per process.
+
+    Example: `_GRIDS = Memo(16)`, then `grid = _GRIDS.get(key, lambda: expensive(...))`. The
+    key must name every input; callers that hand out arrays they may mutate return copies."""
+
+    def __init__(self, size):
+        self.size, self._answers = size, OrderedDict()
+
+    def get(self, key, compute):
+        if key not in self._answers:
+            self._answers[key] = compute()
+            while len(self._answers) > self.size:
+                self._answers.popitem(last=False)
+        self._answers.move_to_end(key)
+        return self._answers[key]
+

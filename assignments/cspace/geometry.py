@@ -17,9 +17,10 @@ student's grid must agree exactly, since there the answer at the cell centre is 
 """
 import heapq
 import math
-from collections import OrderedDict
 
 import numpy as np
+
+from autograder.scenario import Memo
 
 SQRT2 = math.sqrt(2.0)
 
@@ -255,18 +256,7 @@ def _free_neighbours(occupied, rows, cols, cell, wrap):
             yield (a, b), 1.0
 
 
-_SEARCHED = OrderedDict()   # (search, grid, ends, wrap) -> answer: see _remembered
-
-
-def _remembered(key, compute):
-    """A search's answer, computed once per grading process for the same grid and ends (public
-    scenarios search the same grids for every submission); the 32 most recent are kept."""
-    if key not in _SEARCHED:
-        _SEARCHED[key] = compute()
-        while len(_SEARCHED) > 32:
-            _SEARCHED.popitem(last=False)
-    _SEARCHED.move_to_end(key)
-    return _SEARCHED[key]
+_SEARCHED = Memo(32)   # (search, grid, ends, wrap) -> answer: public grids repeat per submission
 
 
 def dijkstra(grid, start, goal, wrap=False):
@@ -274,7 +264,7 @@ def dijkstra(grid, start, goal, wrap=False):
     grid = np.asarray(grid, dtype=bool)
     start, goal = tuple(int(v) for v in start), tuple(int(v) for v in goal)
     key = ("dijkstra", grid.shape, grid.tobytes(), start, goal, bool(wrap))
-    cost, path = _remembered(key, lambda: _dijkstra(grid, start, goal, wrap))
+    cost, path = _SEARCHED.get(key, lambda: _dijkstra(grid, start, goal, wrap))
     return cost, list(path)
 
 
@@ -309,7 +299,7 @@ def reachable(grid, start, wrap=False):
     grid = np.asarray(grid, dtype=bool)
     start = tuple(int(v) for v in start)
     key = ("reachable", grid.shape, grid.tobytes(), start, bool(wrap))
-    return _remembered(key, lambda: _reachable(grid, start, wrap)).copy()
+    return _SEARCHED.get(key, lambda: _reachable(grid, start, wrap)).copy()
 
 
 def _reachable(grid, start, wrap):

@@ -9,13 +9,12 @@ switching strategy. One run steers on the student's own odometry and is scored o
 The check_* functions take explicit cases; hidden.py feeds them random ones.
 """
 import math
-from collections import OrderedDict
 
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
 from autograder.scenario import Tally as BaseTally
-from autograder.scenario import expect_scalar, expect_vector, scenario, wrap_angle
+from autograder.scenario import Memo, expect_scalar, expect_vector, scenario, wrap_angle
 from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck
 
 from .driving import (COMMAND_SLACK, HEADING_TOLERANCE, POSITION_TOLERANCE, drive, ghost_path,
@@ -150,7 +149,7 @@ SCRIPTS = {
 }
 
 
-_SCRIPTED = OrderedDict()   # (start, script) -> (true poses, encoder increments): see scripted_drive
+_SCRIPTED = Memo(8)   # (start, script) -> (true poses, encoder increments): see scripted_drive
 
 
 def scripted_drive(world, start, script):
@@ -159,9 +158,10 @@ def scripted_drive(world, start, script):
     on the submission, and a rebuilt world replays bit for bit, so each (start, script) is
     simulated once per grading process (public runs: once for every submission)."""
     key = repr((np.asarray(start, float).tolist(), script))
-    if key in _SCRIPTED:
-        _SCRIPTED.move_to_end(key)
-        return _SCRIPTED[key]
+    return _SCRIPTED.get(key, lambda: _scripted_drive(world, start, script))
+
+
+def _scripted_drive(world, start, script):
     world.reset()
     robot = EPuck(world, pose=start)
     true_path, increments = [robot.pose()], []
@@ -174,10 +174,7 @@ def scripted_drive(world, start, script):
             increments.append(tuple(float(v) for v in reading - last))
             last = reading
             true_path.append(robot.pose())
-    _SCRIPTED[key] = (np.asarray(true_path), increments)
-    while len(_SCRIPTED) > 8:   # least recently used first: hidden starts are used once
-        _SCRIPTED.popitem(last=False)
-    return _SCRIPTED[key]
+    return np.asarray(true_path), increments
 
 
 def dead_reckoning(ctx, start, script):

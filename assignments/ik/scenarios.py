@@ -4,12 +4,10 @@ solution passes, not only the reference's.
 
 The check_* functions take explicit cases; hidden.py feeds them random ones.
 """
-from collections import OrderedDict
-
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
-from autograder.scenario import (StudentRaised, Tally, expect_scalar, expect_vector, scenario,
+from autograder.scenario import (Memo, StudentRaised, Tally, expect_scalar, expect_vector, scenario,
                                  wrap_angle)
 from sim.draw import draw_planar_arm, planar_arm_points
 from sim.planar_arm import shared_arm
@@ -322,45 +320,12 @@ def _batch_fk(q, lengths):
     return np.stack([(lengths * np.cos(theta)).sum(axis=1), (lengths * np.sin(theta)).sum(axis=1)], axis=1)
 
 
-def _batch_gradient(q, lengths, targets):
-    """Exact gradients of |FK(q) - t| for m problems at once: J^T (p - t) / |p - t|."""
-    theta = np.cumsum(q, axis=1)
-    dx = -np.cumsum((lengths * np.sin(theta))[:, ::-1], axis=1)[:, ::-1]   # dx/dq_k
-    dy = np.cumsum((lengths * np.cos(theta))[:, ::-1], axis=1)[:, ::-1]    # dy/dq_k
-    error = _batch_fk(q, lengths) - targets
-    norm = np.maximum(np.linalg.norm(error, axis=1, keepdims=True), 1e-12)
-    return (dx * error[:, :1] + dy * error[:, 1:]) / norm
-
-
-def grader_descent(targets, lengths, q0, limits, adaptive, iterations=5000, clip=True):
-    """The grader's own projected gradient descent on f(q) = |FK(q) - t|, for m problems at
-    once (rows of targets and q0). Returns (final distances (m,), final q (m, n)).
-
-    Used only to keep problems that plain descent from q0 can solve: with joint limits, some
-    starts lead into a local minimum against a limit, for any descent method."""
-    low, high = (limits[:, 0], limits[:, 1]) if clip else (-np.inf, np.inf)
-    q = np.clip(np.asarray(q0, dtype=float), low, high)
-    step = np.full((len(q), 1), 0.1)
-    f = np.linalg.norm(_batch_fk(q, lengths) - targets, axis=1)
-    for _ in range(iterations):
-        active = f > 1e-4
-        if not active.any():
-            break
-        candidate = np.clip(q - step * _batch_gradient(q, lengths, targets), low, high)
-        f_candidate = np.linalg.norm(_batch_fk(candidate, lengths) - targets, axis=1)
-        accept = active & ((f_candidate < f) if adaptive else True)
-        q = np.where(accept[:, None], candidate, q)
-        f = np.where(accept, f_candidate, f)
-        if adaptive:
-            step = np.where(accept[:, None], step * 1.2, np.where(active[:, None], step * 0.5, step))
-    return f, q
-
-
 def _screen(targets, lengths, q0, limits, count, must_leave, iterations=5000, free_iterations=2000):
     """The three descents limited_problems screens with, run in one loop for the m candidate
     rows of targets and q0: a fixed-step and an adaptive projected descent (up to `iterations`
-    each) and a fixed-step descent without clipping (up to `free_iterations`, for "leaves"),
-    with grader_descent's updates. Each iteration computes only the rows still running (a row
+    each) and a fixed-step descent without clipping (up to `free_iterations`, for "leaves").
+    Each step is q <- clip(q - s J^T (p - t) / |p - t|, limits), s starting at 0.1; the adaptive
+    descent accepts a step only if |p - t| falls, then s *= 1.2, else s *= 0.5. Each iteration computes only the rows still running (a row
     stops when f <= 1e-4 or at its cap), and the loop ends once the finished candidates give
     `count` solvable ones, `must_leave` of them leaving (or no unfinished one could still
     leave). Returns (solvable, leaves), (m,) bool: solvable only for candidates decided by then."""
@@ -418,7 +383,7 @@ def _screen(targets, lengths, q0, limits, count, must_leave, iterations=5000, fr
         iteration += 1
 
 
-_SCREENED = OrderedDict()   # (rng state, inputs) -> (problems, rng state after); see limited_problems
+_SCREENED = Memo(16)   # (rng state, inputs) -> (problems, rng state after): see limited_problems
 
 
 def _memo_key(rng, *inputs):
@@ -441,16 +406,14 @@ def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread
     (same seed for every submission) screens once per grading process, later submissions
     reuse its problems and the generator continues from the same state."""
     key = _memo_key(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped, candidates)
-    if key in _SCREENED:
-        _SCREENED.move_to_end(key)
-        problems, state = _SCREENED[key]
-        rng.bit_generator.state = state
-        return [tuple(np.copy(v) if isinstance(v, np.ndarray) else v for v in p) for p in problems]
-    problems = _limited_problems(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped,
-                                 candidates)
-    _SCREENED[key] = (problems, rng.bit_generator.state)
-    while len(_SCREENED) > 16:   # least recently used first: hidden seeds are used once
-        _SCREENED.popitem(last=False)
+
+    def screen():
+        found = _limited_problems(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped,
+                                  candidates)
+        return found, rng.bit_generator.state
+
+    problems, state = _SCREENED.get(key, screen)
+    rng.bit_generator.state = state     # on a hit, as if it had been screened again
     return [tuple(np.copy(v) if isinstance(v, np.ndarray) else v for v in p) for p in problems]
 
 

@@ -11,9 +11,11 @@
   most (l1 + l2) |dq1| + l2 |dq2| (no point of the arm is farther than l1 + l2 from the base),
   so a margin above that bound makes every chain of free cells a collision-free path.
 """
-from collections import OrderedDict, deque
+from collections import deque
 
 import numpy as np
+
+from autograder.scenario import Memo
 
 TWO_PI = 2 * np.pi
 
@@ -92,7 +94,7 @@ def cell_centres(n):
     return -np.pi + (np.arange(n) + 0.5) * TWO_PI / n
 
 
-_GRIDS = OrderedDict()   # (lengths, circles, n, margin) -> free grid: see free_grid
+_GRIDS = Memo(16)   # (lengths, circles, n, margin) -> free grid: see free_grid
 
 
 def free_grid(lengths, circles, n, margin):
@@ -102,14 +104,13 @@ def free_grid(lengths, circles, n, margin):
     scenes, their checks and their pictures ask for the same grids for every submission."""
     key = (np.asarray(lengths, dtype=float).tobytes(), np.asarray(circles, dtype=float).tobytes(), int(n),
            float(margin))
-    if key not in _GRIDS:
-        c = cell_centres(n)
-        q = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1)
-        _GRIDS[key] = clearance(q, lengths, circles) >= margin
-        while len(_GRIDS) > 16:
-            _GRIDS.popitem(last=False)
-    _GRIDS.move_to_end(key)
-    return _GRIDS[key].copy()
+    return _GRIDS.get(key, lambda: _free_grid(lengths, circles, n, margin)).copy()
+
+
+def _free_grid(lengths, circles, n, margin):
+    c = cell_centres(n)
+    q = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1)
+    return clearance(q, lengths, circles) >= margin
 
 
 def safe_margin(lengths, n, slack=0.02):
