@@ -25,21 +25,11 @@ def new_figure(width=6.4, height=4.2, **subplot_kw):
     """A Figure and one Axes, styled alike across labs, with fixed margins (see fit_margins)."""
     figure = Figure(figsize=(width, height), dpi=100)
     FigureCanvasAgg(figure)
-    figure._margin_inches = {}
+    figure._fits_margins = True      # fit_margins may lay it out
     axes = figure.add_subplot(1, 1, 1, **subplot_kw)
     axes.grid(True, alpha=0.3)
     fit_margins(figure)
     return figure, axes
-
-
-def set_margins(figure, **inches):
-    """Override fit_margins' margins of a new_figure figure, in inches: left, right, bottom,
-    top (above the titles and suptitle), wspace, hspace (the gaps between subplots)."""
-    unknown = set(inches) - set(_PARS)
-    if unknown:
-        raise TypeError(f"unknown margins {sorted(unknown)}")
-    figure._margin_inches.update(inches)
-    fit_margins(figure)
 
 
 def _text_inches(text, lines=None):
@@ -80,8 +70,7 @@ def fit_margins(figure):
     column's y labels, between rows the upper row's x labels and the lower row's titles.
     Only for new_figure figures whose subplot parameters nobody else set (subplots_adjust
     after new_figure wins); axes placed with add_axes keep their rectangles."""
-    overrides = getattr(figure, "_margin_inches", None)
-    if overrides is None or figure.get_layout_engine() is not None:
+    if not getattr(figure, "_fits_margins", False) or figure.get_layout_engine() is not None:
         return
     current = _subplot_pars(figure)
     if current not in (getattr(figure, "_margins_fitted", None), _DEFAULT_PARS):
@@ -97,13 +86,11 @@ def fit_margins(figure):
     top = top_titles
     if suptitle is not None and _text_inches(suptitle):
         top += (1 - suptitle.get_position()[1]) * height + _text_inches(suptitle) + 0.04
-    top = overrides["top"] + top if "top" in overrides else max(TOP, top + 0.03)
-    hspace = overrides.get("hspace", max([_x_labels_inches(a) for a, r, c in spans if r.stop < rows], default=0)
-                           + max([_title_inches(a) for a, r, c in spans if r.start > 0], default=0) + 0.12)
-    wspace = overrides.get("wspace", max([_y_labels_inches(a) for a, r, c in spans if c.start > 0], default=0)
-                           + 0.2)
-    left, right = overrides.get("left", LEFT), overrides.get("right", RIGHT)
-    bottom = overrides.get("bottom", BOTTOM)
+    top = max(TOP, top + 0.03)
+    hspace = (max([_x_labels_inches(a) for a, r, c in spans if r.stop < rows], default=0)
+              + max([_title_inches(a) for a, r, c in spans if r.start > 0], default=0) + 0.12)
+    wspace = max([_y_labels_inches(a) for a, r, c in spans if c.start > 0], default=0) + 0.2
+    left, right, bottom = LEFT, RIGHT, BOTTOM
     cell_w = (width - left - right - (columns - 1) * wspace) / columns
     cell_h = (height - bottom - top - (rows - 1) * hspace) / rows
     if cell_w <= 0.2 or cell_h <= 0.2:   # a figure too small for the margins: leave it be
