@@ -85,24 +85,8 @@ def descend(start, goal, obstacles, params, step_size=0.01, max_steps=5000, goal
     """(path, status) of plain gradient descent: steps of exactly step_size along F (gain None),
     or steps gain * F cut to step_size. Stuck: net travel over `window` steps below 3 step
     sizes (with a gain, also a step below 1e-6 m)."""
-    p = np.asarray(start, dtype=float).copy()
-    g = np.asarray(goal, dtype=float)
-    path = [p.copy()]
-    for _ in range(max_steps):
-        if np.linalg.norm(p - g) <= goal_tolerance:
-            return np.array(path), "reached"
-        f = total(p, g, obstacles, params)
-        n = np.linalg.norm(f)
-        if n == 0:
-            return np.array(path), "stuck"
-        step = f * (step_size / n if gain is None else min(gain, step_size / n))
-        p = p + step
-        path.append(p.copy())
-        if len(path) > window and np.linalg.norm(path[-1] - path[-1 - window]) < 3 * step_size:
-            return np.array(path), "stuck"
-        if gain is not None and np.linalg.norm(step) < 1e-6:
-            return np.array(path), "stuck"
-    return np.array(path), "reached" if np.linalg.norm(p - g) <= goal_tolerance else "max_steps"
+    return descend_many([start], goal, obstacles, params, [step_size], [gain], max_steps, goal_tolerance,
+                        window)[0]
 
 
 def descend_many(starts, goal, obstacles, params, step_sizes, gains, max_steps=5000, goal_tolerance=0.02,
@@ -186,23 +170,9 @@ def local_minima(points, goal, obstacles, params, iterations=4000):
 
 
 def local_minimum(point, goal, obstacles, params, iterations=4000):
-    """Polish a point into the nearby minimum of U with shrinking normalised steps."""
-    p = np.asarray(point, dtype=float).copy()
-    step = 0.005
-    u = potential(p, goal, obstacles, params)
-    for _ in range(iterations):
-        f = total(p, goal, obstacles, params)
-        n = np.linalg.norm(f)
-        if n < 1e-12 or step < 1e-7:
-            break
-        candidate = p + step * f / n
-        uc = potential(candidate, goal, obstacles, params)
-        if uc < u:
-            p, u = candidate, uc
-            step *= 1.2
-        else:
-            step *= 0.5
-    return p
+    """Polish a point into the nearby minimum of U with shrinking normalised steps: a step of
+    0.005 m along F, kept (and grown by 1.2) only if U falls, else halved, until it is 1e-7."""
+    return local_minima([point], goal, obstacles, params, iterations)[0]
 
 
 # --- checks on a student's path -------------------------------------------------------------
