@@ -5,20 +5,27 @@ tick label of every axes (and made savefig draw the figure twice): about half of
 report's figures cost. fit_margins sets the subplot grid's margins and gaps from what the
 figure holds (titles, suptitle, which axes show labels), without drawing it; figure_png calls
 it just before saving, so axes added after new_figure returns get the same margins.
-figure_png also drops the minor ticks of log axes spanning two decades or more (a few per cent
-of a figure, and the labelled decades say enough)."""
+Before saving, figure_png also makes the figure cheaper to draw without changing what it says
+(light_ticks): at most MAX_TICK_BINS intervals on an automatic linear axis, no minor ticks on
+log axes spanning two decades or more, log labels in plain text ("10⁻²") instead of mathtext,
+titles placed without measuring the y tick labels when nothing can collide with them, and a
+PNG of opaque RGB pixels at zlib level 3. Ticks, their labels and their gridlines were most of
+a figure's draw; together this is about a third of a report's figure time."""
 import base64
 import io
+import re
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure, SubplotParams
-from matplotlib.ticker import NullLocator
+from matplotlib.ticker import AutoLocator, LogFormatterSciNotation, NullLocator, ScalarFormatter
+from PIL import Image
 
 PASS_COLOR, FAIL_COLOR, REFERENCE_COLOR = "#2e7d32", "#c62828", "#9e9e9e"
 
 # Inches. LEFT: y tick labels and the y label; BOTTOM: x tick labels and the x label.
 LEFT, RIGHT, BOTTOM, TOP = 0.7, 0.2, 0.55, 0.15
 _PARS = ("left", "right", "bottom", "top", "wspace", "hspace")
+MAX_TICK_BINS = 6   # intervals on an automatic linear axis (matplotlib's own cap is 9)
 
 
 def new_figure(width=6.4, height=4.2, **subplot_kw):
@@ -100,23 +107,70 @@ def fit_margins(figure):
     figure._margins_fitted = _subplot_pars(figure)
 
 
-def _drop_log_minor_ticks(figure):
-    """No minor ticks on log axes spanning two decades or more (their labelled decades say
-    enough): each minor tick is a Tick with its own lines and label to lay out and draw."""
+_SUPERSCRIPT = str.maketrans("-−0123456789", "⁻⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+class PlainLogFormatter(LogFormatterSciNotation):
+    """LogFormatterSciNotation's labels as plain text: "10⁻²", "2×10⁻³". Mathtext parses every
+    label with pyparsing (a tenth of a figure with log axes); labels it cannot turn into plain
+    text stay mathtext.
+
+        >>> PlainLogFormatter()(0.01)
+        '10⁻²'
+    """
+
+    def __call__(self, x, pos=None):
+        label = super().__call__(x, pos)
+        match = re.fullmatch(r"\$\\mathdefault\{(?:(\d+(?:\.\d+)?)\\times)?10\^\{([-−]?\d+)\}\}\$", label)
+        if match is None:
+            return label
+        mantissa, exponent = match.groups()
+        return (f"{mantissa}×" if mantissa else "") + "10" + exponent.translate(_SUPERSCRIPT)
+
+
+def _title_can_stay(axes):
+    """True when nothing can rise into an axes' title: no x ticks or x label on top, no twin,
+    no offset text ("1e-5") over the y axis. Then the title need not be placed by measuring
+    every y tick label, which matplotlib does on every draw."""
+    if axes.xaxis.get_ticks_position() in ("top", "unknown") or axes.xaxis.get_label_position() == "top":
+        return False
+    if len(axes._twinned_axes.get_siblings(axes)) > 1 or axes.child_axes:
+        return False
+    formatter = axes.yaxis.get_major_formatter()
+    if isinstance(formatter, ScalarFormatter):
+        formatter.set_locs(axes.yaxis.get_majorticklocs())
+        if formatter.get_offset():
+            return False
+    return True
+
+
+def light_ticks(figure):
+    """Fewer, cheaper ticks and labels for the same picture (see the module docstring)."""
     for axes in figure.axes:
         for axis in (axes.xaxis, axes.yaxis):
             if axis.get_scale() == "log":
                 low, high = sorted(axis.get_view_interval())
                 if low > 0 and high / low >= 100:
                     axis.set_minor_locator(NullLocator())
+                if type(axis.get_major_formatter()) is LogFormatterSciNotation:
+                    axis.set_major_formatter(PlainLogFormatter())
+                if type(axis.get_minor_formatter()) is LogFormatterSciNotation:
+                    axis.set_minor_formatter(PlainLogFormatter(labelOnlyBase=False))
+            elif type(axis.get_major_locator()) is AutoLocator:
+                axis.get_major_locator().set_params(nbins=max(1, min(MAX_TICK_BINS, axis.get_tick_space())))
+        if axes._autotitlepos and _title_can_stay(axes):
+            axes._autotitlepos = False
 
 
 def figure_png(figure):
     """PNG bytes of a figure (new_figure's margins fitted to its final contents first)."""
     fit_margins(figure)
-    _drop_log_minor_ticks(figure)
+    light_ticks(figure)
+    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else FigureCanvasAgg(figure)
+    canvas.draw()
+    pixels = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
+    pixels.convert("RGB").save(buffer, format="png", compress_level=3)
     return buffer.getvalue()
 
 

@@ -1,0 +1,60 @@
+"""autograder.plots: the cheaper drawing must still say what the figure says."""
+import io
+
+import numpy as np
+from PIL import Image
+
+from autograder import plots
+from autograder.plots import MAX_TICK_BINS, PlainLogFormatter, figure_png, light_ticks, new_figure
+
+
+def test_figure_png_is_an_opaque_png_of_the_figure_size():
+    figure, axes = new_figure(5.0, 3.0)
+    axes.plot([0, 1], [0, 1], color=plots.FAIL_COLOR)
+    image = Image.open(io.BytesIO(figure_png(figure)))
+    assert image.format == "PNG" and image.size == (500, 300) and image.mode == "RGB"
+    pixels = np.asarray(image)
+    assert tuple(pixels[2, 2]) == (255, 255, 255)            # the white figure background
+    red = (pixels[..., 0] > 150) & (pixels[..., 1] < 90) & (pixels[..., 2] < 90)
+    assert red.sum() > 100                                   # the line was drawn
+
+
+def test_log_labels_are_plain_text_powers_of_ten():
+    formatter = PlainLogFormatter()
+    assert formatter(0.01) == "10⁻²" and formatter(1.0) == "10⁰" and formatter(1000.0) == "10³"
+    minor = PlainLogFormatter(labelOnlyBase=False)
+    assert minor(3e-4) == "3×10⁻⁴"
+
+
+def test_log_axes_get_plain_labels_and_lose_minor_ticks_over_two_decades():
+    figure, axes = new_figure()
+    axes.semilogy([0, 1, 2], [1e-3, 1e-1, 10.0])
+    light_ticks(figure)
+    assert isinstance(axes.yaxis.get_major_formatter(), PlainLogFormatter)
+    assert len(axes.yaxis.get_minorticklocs()) == 0
+    figure.canvas.draw()
+    labels = [t.get_text() for t in axes.get_yticklabels() if t.get_text()]
+    assert "10⁻²" in labels and not any("$" in label for label in labels)
+
+
+def test_automatic_linear_axes_get_at_most_max_tick_bins_intervals():
+    figure, axes = new_figure(12.0, 9.0)      # big enough for matplotlib's own nine
+    axes.plot(np.linspace(0, 17, 50), np.linspace(-3, 29, 50))
+    light_ticks(figure)
+    for axis in (axes.xaxis, axes.yaxis):
+        low, high = axis.get_view_interval()
+        shown = [t for t in axis.get_majorticklocs() if low - 1e-9 <= t <= high + 1e-9]
+        assert 3 <= len(shown) <= MAX_TICK_BINS + 1
+
+
+def test_a_title_keeps_moving_above_a_y_offset_text():
+    figure, axes = new_figure()
+    axes.set_title("a long title that spans the whole width of the axes it belongs to")
+    axes.plot([0, 1], [1e-6, 3e-6])            # ScalarFormatter's "1e-6" above the y axis
+    light_ticks(figure)
+    assert axes._autotitlepos                  # matplotlib still places the title
+    plain, plain_axes = new_figure()
+    plain_axes.set_title("title")
+    plain_axes.plot([0, 1], [0, 3])
+    light_ticks(plain)
+    assert not plain_axes._autotitlepos        # nothing can rise into it: fixed at the top
