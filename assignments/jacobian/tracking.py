@@ -275,6 +275,27 @@ def quiet_corner(axes, points, box=(0.42, 0.42)):
     return min(counts, key=counts.get)
 
 
+def _legend_entries(legend):
+    """What a legend says: each label with its handle's colour (a red 'yours' is news)."""
+    colours = [str(getattr(h, "get_color", lambda: None)()) for h in legend.legend_handles]
+    return {(t.get_text(), c) for t, c in zip(legend.get_texts(), colours)}
+
+
+def drop_repeated_legends(grid):
+    """Keep a panel's legend only where it says something its row's first legend does not:
+    the same five entries in every column repeat themselves, and each legend is a dozen texts
+    to lay out and draw."""
+    for row in grid:
+        first = next((a.get_legend() for a in row if a.get_legend() is not None), None)
+        if first is None:
+            continue
+        said = _legend_entries(first)
+        for axes in row:
+            legend = axes.get_legend()
+            if legend is not None and legend is not first and _legend_entries(legend) <= said:
+                legend.remove()
+
+
 def panel_figure(columns, heights, title, column_width=4.6, title_lines=1, panel_title_lines=2):
     """A figure of `columns` x len(heights) axes laid out in inches (heights top to bottom).
 
@@ -385,4 +406,5 @@ def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=Non
                               fontsize=7)
     for axes in figure.axes:
         axes.minorticks_off()   # log axes switch their minor ticks back on
+    drop_repeated_legends(grid)
     return figure

@@ -99,6 +99,13 @@ def tip_at(point, lengths):
     return np.array([np.arctan2(y, x) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2)), q2])
 
 
+def control_problem():
+    """Solvable, and answered by any working RRT in a few dozen iterations: one pillar blocks
+    the straight turn from start to goal, no seam needed. rrt_reports_no_path's proof that the
+    planner finds paths at all (an rrt() that always returns nothing must not score there)."""
+    return _problem(PILLARS_LENGTHS, PILLARS[:1], (1.5, 0.3), (-1.1, -0.4), "one pillar in the way", step_size=0.25)
+
+
 def failure_problems():
     """Problems with no answer: the goal in collision, the start in collision, the goal walled off."""
     inside_pillar = tip_at(PILLARS[0][:2], PILLARS_LENGTHS)

@@ -69,4 +69,4 @@ def rrt_goes_round_the_back(ctx):
 @scenario(points=6)
 def rrt_reports_no_path(ctx):
     """rrt() returns an empty path when start or goal is in collision or the goal is walled off"""
-    return check_failures(ctx, problems.failure_problems(), control=problems.public_problems()[0])
+    return check_failures(ctx, problems.failure_problems(), control=problems.control_problem())
