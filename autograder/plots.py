@@ -134,7 +134,8 @@ def _title_can_stay(axes):
     every y tick label, which matplotlib does on every draw."""
     if axes.xaxis.get_ticks_position() in ("top", "unknown") or axes.xaxis.get_label_position() == "top":
         return False
-    if len(axes._twinned_axes.get_siblings(axes)) > 1 or axes.child_axes:
+    twins = getattr(axes, "_twinned_axes", None)
+    if (twins is not None and len(twins.get_siblings(axes)) > 1) or axes.child_axes:
         return False
     formatter = axes.yaxis.get_major_formatter()
     if isinstance(formatter, ScalarFormatter):
@@ -158,7 +159,8 @@ def light_ticks(figure):
                     axis.set_minor_formatter(PlainLogFormatter(labelOnlyBase=False))
             elif type(axis.get_major_locator()) is AutoLocator:
                 axis.get_major_locator().set_params(nbins=max(1, min(MAX_TICK_BINS, axis.get_tick_space())))
-        if axes._autotitlepos and _title_can_stay(axes):
+        # matplotlib's private switch (set_title(y=...) clears it too); absent, nothing changes
+        if getattr(axes, "_autotitlepos", None) and _title_can_stay(axes):
             axes._autotitlepos = False
 
 
