@@ -16,7 +16,8 @@ from sim.draw import draw_planar_arm, planar_arm_points
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
 
 from .tracking import (Circle, Polyline, Run, Thresholds, control_law, drop_repeated_legends, fk, mm,
-                       panel_figure, run_loop, run_metrics, tracking_credit, tracking_figure, true_jacobian)
+                       panel_figure, quiet_corner, run_loop, run_metrics, tracking_credit, tracking_figure,
+                       true_jacobian)
 
 FK_TOLERANCE = 1e-6          # m: pybullet's link states are float32, ~3e-8 m from exact FK here
 JACOBIAN_TOLERANCE = 1e-6    # m/rad: calculateJacobian is double precision (agrees to 1e-9)
@@ -142,7 +143,7 @@ def check_jacobian(ctx, cases):
             ax.plot([], [], color=PASS_COLOR if ok else FAIL_COLOR, label="yours")
             ax.set_aspect("equal", adjustable="datalim")
             ax.set_title(f"{len(q)} links, q = {np.round(q, 2).tolist()}", fontsize=9)
-            ax.legend(loc="best", fontsize=7)
+            ax.legend(loc=quiet_corner(ax, np.vstack([points, ends])), fontsize=7)
         drop_repeated_legends(grid)
     return tally.verdict(f"Jacobians match pybullet's within {JACOBIAN_TOLERANCE:g}",
                          metrics={"cases": len(cases), "worst error": worst}, figures=[figure] if drawn else [])
@@ -224,7 +225,8 @@ def check_resolved_rate(ctx, cases):
         ax.plot([], [], color=PASS_COLOR if ok else FAIL_COLOR, label="J qdot (yours)")
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_title(label.replace(", K", ",\nK", 1), fontsize=8)
-        ax.legend(loc="best", fontsize=7)
+        tips = [p + scale * v, p + scale * np.clip(J @ answer, -1e3, 1e3), p_d]
+        ax.legend(loc=quiet_corner(ax, np.vstack([points] + tips)), fontsize=7)
     drop_repeated_legends(grid)
     return tally.verdict("rates match qdot = J^T (J J^T + lambda^2 I)^-1 (v_d + K (p_d - p))",
                          metrics={"cases": len(cases), "worst relative error": worst}, figures=[figure])

@@ -165,11 +165,13 @@ def force_figure(points, expected, answers, oks, obstacles, title):
     for index, (cx, cy, r) in enumerate(obstacles):
         axes.add_patch(Circle((cx, cy), r, facecolor=OBSTACLE_COLOR, alpha=0.5,
                               label="obstacle" if index == 0 else None))
+    tips = []   # arrow heads: annotations do not widen the axes' limits, so they are added by hand
     for p, e, a, ok in zip(points, expected, answers, oks):
         p, e = np.asarray(p, dtype=float), np.asarray(e, dtype=float)
         color = PASS_COLOR if ok else FAIL_COLOR
         if np.linalg.norm(e) > 0:
-            axes.annotate("", xy=p + length * e / np.linalg.norm(e), xytext=p,
+            tips.append(p + length * e / np.linalg.norm(e))
+            axes.annotate("", xy=tips[-1], xytext=p,
                           arrowprops=dict(arrowstyle="-|>", color=REFERENCE_COLOR, lw=3, alpha=0.8),
                           annotation_clip=False)
         else:
@@ -177,11 +179,15 @@ def force_figure(points, expected, answers, oks, obstacles, title):
         if a is not None:
             a = np.asarray(a, dtype=float)
             if np.linalg.norm(a) > 1e-12:
-                axes.annotate("", xy=p + 0.7 * length * a / np.linalg.norm(a), xytext=p,
+                tips.append(p + 0.7 * length * a / np.linalg.norm(a))
+                axes.annotate("", xy=tips[-1], xytext=p,
                               arrowprops=dict(arrowstyle="->", color=color, lw=1.6), annotation_clip=False)
             else:
                 axes.plot(*p, "x", color=color, markersize=8, mew=2)
         axes.plot(*p, ".", color="black")
+    if tips:
+        axes.update_datalim(np.array(tips))
+        axes.autoscale_view()
     axes.plot([], [], "-", color=REFERENCE_COLOR, lw=3, label="formula (direction)")
     axes.plot([], [], "-", color=PASS_COLOR, label="yours, right")
     axes.plot([], [], "-", color=FAIL_COLOR, label="yours, wrong")
