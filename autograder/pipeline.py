@@ -78,15 +78,27 @@ def measure(spec, ctx):
         return Verdict(0.0, f"grader error in {spec.name}: {type(exc).__name__}"), "error", ""
 
 
-def score_entry(spec, seed, verdict, outcome, details, seconds, output):
+def report_pictures(spec, verdict, score, every_picture=False):
+    """Data URIs of the verdict's figures (PNG) and animations (GIF) for the report.
+
+    A hidden scenario at full marks shows none unless every_picture (a replay): its reason and
+    metrics say that it passed, and its pictures, about a tenth of a second of drawing each,
+    would show the hidden cases for nothing. Every public scenario, and every hidden one that
+    lost points, shows all of its pictures."""
+    if spec.hidden and score >= spec.points and not every_picture:
+        return []
+    return ([plots.png_data_uri(plots.figure_png(f)) for f in verdict.figures]
+            + [plots.gif_data_uri(g) for g in verdict.animations])
+
+
+def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_picture=False):
     score = float(np.clip(verdict.score, 0.0, 1.0)) * spec.points
     return {
         "name": spec.name, "title": spec.title, "points": spec.points,
         "score": round(score, 4), "hidden": spec.hidden, "outcome": outcome,
         "reason": verdict.reason, "metrics": _plain_metrics(verdict.metrics), "seed": seed,
         "seconds": round(seconds, 3), "student_output": output, "details": details,
-        "plots": [plots.png_data_uri(plots.figure_png(f)) for f in verdict.figures]
-                 + [plots.gif_data_uri(g) for g in verdict.animations],
+        "plots": report_pictures(spec, verdict, score, every_picture),
     }
 
 
@@ -101,7 +113,8 @@ def _plain_metrics(metrics):
     return plain
 
 
-def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None):
+def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None,
+                  every_picture=False):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
     scenario starts, once the previous one is gone (its threads cannot crowd the next fork)."""
     entries = []
@@ -128,7 +141,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
             if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
                 shared_failure = process.import_error  # every later import would fail the same way
             entries.append(score_entry(spec, seed, verdict, outcome, details,
-                                       time.monotonic() - started, output))
+                                       time.monotonic() - started, output, every_picture))
     return entries
 
 
@@ -141,9 +154,10 @@ def submission_status(entries):
 
 
 def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
-                 only=None, seeds_override=None):
+                 only=None, seeds_override=None, every_picture=False):
     """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
-    a report's seed exactly."""
+    a report's seed exactly; every_picture: also the pictures of hidden scenarios at full
+    marks (report_pictures)."""
     if world_factory is None:
         from sim.world import shared_world
         world_factory = shared_world
@@ -152,7 +166,8 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
     if needs_secret and secret is None:
         secret = seeds.course_secret()
     started = time.monotonic()
-    entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override)
+    entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override,
+                            every_picture)
     return {
         "lab": lab.name, "title": lab.title, "name": staged.name,
         "score": round(sum(e["score"] for e in entries), 4),

@@ -209,8 +209,26 @@ def test_ik_end_to_end_report_shows_plots_and_the_failing_scenario(tmp_path):
     lost = {e["name"] for e in grading["scenarios"] if e["score"] < e["points"]}
     assert "analytic_ik_reaches_targets" in lost
     report = (out / "kim" / "report.html").read_text()
-    assert report.count("data:image/png;base64,") >= len(grading["scenarios"])
+    shown = [e for e in grading["scenarios"] if not e["hidden"] or e["score"] < e["points"]]
+    assert any(e["hidden"] for e in shown)           # a hidden scenario that lost points
+    assert report.count("data:image/png;base64,") >= len(shown)
     assert "first failure" in report
+
+
+def test_pictures_of_every_public_scenario_and_of_hidden_ones_that_lost_points():
+    from autograder.labs import load_lab
+    from autograder.pipeline import grade_submission
+    lab = load_lab("ik")
+    result = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True)
+    hidden_passed = [e for e in result["scenarios"] if e["hidden"] and e["score"] >= e["points"]]
+    hidden_lost = [e for e in result["scenarios"] if e["hidden"] and e["score"] < e["points"]]
+    assert hidden_passed and hidden_lost
+    assert all(e["plots"] for e in result["scenarios"] if not e["hidden"])
+    assert all(e["plots"] for e in hidden_lost) and not any(e["plots"] for e in hidden_passed)
+    # a replay shows everything: the TA asked for that scenario
+    replay = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True,
+                              only={hidden_passed[0]["name"]}, every_picture=True)
+    assert replay["scenarios"][0]["score"] == hidden_passed[0]["score"] and replay["scenarios"][0]["plots"]
 
 
 def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):

@@ -140,7 +140,9 @@ def test_feedback_shows_scores_reasons_and_plots(course):
     html = (course / "feedback" / "partial" / LAB / f"{LAB}.html").read_text()
     scores, max_score = cell_scores(course, "partial")
     assert f"Score: {round(sum(scores.values()), 2)} / {max_score}" in html   # nbgrader rounds to 0.01
-    assert html.count("data:image/png") >= len(scores)            # every check shows its plots
+    lab = load_lab(LAB)
+    lost_or_public = [s for s in lab.scenarios() if not s.hidden or scores[s.name] < s.points]
+    assert html.count("data:image/png") >= len(lost_or_public)    # all but hidden passes show plots
     assert "first failure" in html                                # and the scenario's reason
 
 

@@ -31,7 +31,7 @@ def run(args):
     overrides = {args.scenario: args.seed} if args.seed is not None else None
     result = grade_submission(lab, folder, name=args.name or folder.name, include_hidden=True,
                               only={args.scenario}, seeds_override=overrides,
-                              reference=lab.load_reference())
+                              reference=lab.load_reference(), every_picture=True)
     print_result(result)
     out = Path(args.out or folder / "feedback" / lab.name / f"replay-{args.scenario}.html")
     atomic_write(out, render(result))
