@@ -23,6 +23,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from . import __version__, outputs, seeds
+from .cores import one_core, pool_cores, take_core
 from .labs import load_lab
 from .pipeline import failed_submission, grade_staged
 from .submission import SubmissionError, stage
@@ -180,8 +181,9 @@ def _on_this_machine(lab, tasks, jobs):
     (spawned, so each starts clean; each keeps its pybullet world for all its submissions)."""
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
     if jobs == 1:
-        for task in tasks:
-            yield grade_one(*task)
+        with one_core():
+            for task in tasks:
+                yield grade_one(*task)
         return
     for attempt in range(POOL_ATTEMPTS):
         lost = []
@@ -191,11 +193,20 @@ def _on_this_machine(lab, tasks, jobs):
         tasks = lost
 
 
+def _start_grading_process(parent_pid, taken, cores):
+    """A pool process's first step: die with the batch, and take a core of its own (cores.py:
+    its student's workers share it)."""
+    jail.die_with_parent(parent_pid)
+    take_core(taken, cores)
+
+
 def _in_pool(lab, tasks, jobs, lost):
     """Grade tasks in a fresh pool whose processes die with this one; the tasks a dying pool
     took with it go to `lost` (to retry), or become "error" results when lost is None."""
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"),
-                             initializer=jail.die_with_parent, initargs=(os.getpid(),)) as pool:
+    context = get_context("spawn")
+    initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs))
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context,
+                             initializer=_start_grading_process, initargs=initargs) as pool:
         futures = {pool.submit(grade_one, *task): task for task in tasks}
         for future in as_completed(futures):
             name = futures[future][2]

@@ -17,6 +17,7 @@ def register(sub):
 
 
 def run(args):
+    from ..cores import one_core
     from ..outputs import atomic_write
     from ..pipeline import grade_submission
     from ..report import render
@@ -27,7 +28,8 @@ def run(args):
     if not folder.is_dir():
         raise CliError(f"{folder}: no such folder")
     try:
-        result = grade_submission(lab, folder, name=folder.name, include_hidden=False)
+        with one_core():
+            result = grade_submission(lab, folder, name=folder.name, include_hidden=False)
     except SubmissionError as exc:
         raise CliError(str(exc)) from None
     print_result(result)

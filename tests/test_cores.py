@@ -1,0 +1,42 @@
+"""autograder.cores: a grading process and its student's workers share one core; two grading
+processes of a batch never share one."""
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
+import pytest
+
+from autograder import batch
+from autograder.cores import one_core, pool_cores
+from autograder.worker.sandbox import StudentProcess
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
+                                reason="needs Linux and two cores")
+
+
+def cores_of_this_process(_):
+    time.sleep(0.2)   # long enough for every process of the pool to take tasks
+    return sorted(os.sched_getaffinity(0))
+
+
+def test_a_batchs_grading_processes_take_a_core_each():
+    jobs = 2
+    context = get_context("spawn")
+    initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs))
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=batch._start_grading_process,
+                             initargs=initargs) as pool:
+        seen = {tuple(cores) for cores in pool.map(cores_of_this_process, range(8))}
+    assert all(len(cores) == 1 for cores in seen)
+    assert len(seen) == jobs
+
+
+def test_one_core_pins_this_process_and_its_workers_then_lets_go(tmp_path):
+    before = os.sched_getaffinity(0)
+    (tmp_path / "probe.py").write_text("import os\ndef cores():\n    return sorted(os.sched_getaffinity(0))\n")
+    with one_core():
+        mine = os.sched_getaffinity(0)
+        with StudentProcess("probe", str(tmp_path)) as worker:
+            theirs = worker.call("cores")
+    assert len(mine) == 1 and list(theirs) == sorted(mine)
+    assert os.sched_getaffinity(0) == before
