@@ -5,18 +5,20 @@
 What it measures, all on this machine and in the same run (the machine may be shared: the
 load average before and after is printed with the tables, read the numbers against it):
 
-- per lab, a batch of N copies of examples/LAB/correct graded with all scenarios (public and
-  hidden, reports included) with 1 and with 2 local workers: wall seconds per submission;
+- per lab, `robograde grade` (a fresh process, as a TA runs it) of N copies of
+  examples/LAB/correct with all scenarios (public and hidden, reports included) with 1 and
+  with 2 local workers: wall seconds per submission;
 - per lab, where one submission's CPU goes: the grading process (scenario code and pybullet),
   of which figure rendering, and the sandboxed student workers (their start-up and calls);
 - the anchor: `nbgrader autograde` of N trivial one-cell notebooks in a real nbgrader course
-  (real kernel), seconds per notebook, and of a single notebook alone;
+  (real kernel), seconds per notebook, and of a single notebook alone, before and after the
+  labs (the machine's speed drifts; the ratios use the mean);
 - the worker: start to ready, and the round trip of one call (the protocol's overhead).
 
 Timings live here and in docs/benchmarks.md, never in tests.
 """
 import argparse
-import io
+import contextlib
 import json
 import os
 import platform
@@ -30,7 +32,7 @@ import time
 from pathlib import Path
 
 from . import plots
-from .batch import grade_batch
+from .cores import one_core
 from .labs import all_lab_names, load_lab
 from .pipeline import grade_submission
 from .worker.sandbox import StudentProcess, start_forkserver
@@ -38,7 +40,8 @@ from .worker.sandbox import StudentProcess, start_forkserver
 
 def worker_costs(rounds=2000):
     """(ms from nothing to a ready worker: forkserver and all, ms to fork one more worker from a
-    running forkserver to ready, us per round trip of a 6-float call)."""
+    running forkserver to ready, us per round trip of a 6-float call with grader and worker on
+    one core as a batch runs them (cores.py), the same across cores)."""
     def ready_ms(server=None):
         started = time.perf_counter()
         with StudentProcess("bench", folder, forkserver=server) as process:
@@ -50,13 +53,15 @@ def worker_costs(rounds=2000):
         cold = statistics.median(ready_ms() for _ in range(5))
         with start_forkserver(folder) as server:
             forked = statistics.median(ready_ms(server) for _ in range(20))
-            with StudentProcess("bench", folder, forkserver=server) as process:
+        per_call = {}
+        for where, pinning in (("one core", one_core), ("two cores", contextlib.nullcontext)):
+            with pinning(), StudentProcess("bench", folder) as process:
                 process.call("f", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
                 started = time.perf_counter()
                 for _ in range(rounds):
                     process.call("f", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
-                per_call = (time.perf_counter() - started) / rounds
-    return cold, forked, 1e6 * per_call
+                per_call[where] = 1e6 * (time.perf_counter() - started) / rounds
+    return cold, forked, per_call
 
 
 def sample_submission(lab):
@@ -82,14 +87,20 @@ class Stopwatch:
 
 
 def seconds_per_submission(lab, copies, jobs):
-    """Wall seconds per submission of a batch of `copies` copies of examples/LAB/correct."""
+    """Wall seconds per submission of `robograde grade LAB CLASS --jobs N` on `copies` copies of
+    examples/LAB/correct, run as a TA runs it: a fresh process, imports and pool start included
+    (as nbgrader's anchor includes its own)."""
     sample = sample_submission(lab)
     with tempfile.TemporaryDirectory() as tmp:
         batch = Path(tmp, "class")
         for i in range(copies):
             shutil.copytree(sample, batch / f"student{i:03d}")
+        command = [sys.executable, "-m", "autograder.cli", "grade", lab.name, str(batch), "--out",
+                   str(Path(tmp, "out")), "--jobs", str(jobs), "--force"]
         with Stopwatch() as watch:
-            grade_batch(lab, batch, Path(tmp, "out"), jobs=jobs, force=True, progress_stream=io.StringIO())
+            run = subprocess.run(command, capture_output=True, text=True, timeout=3600)
+        if run.returncode != 0:
+            raise RuntimeError(f"robograde grade {lab.name} failed: {run.stderr[-600:]}")
         return watch.wall / copies
 
 
@@ -200,7 +211,7 @@ def nbgrader_anchor(students):
 # -- the report ---------------------------------------------------------------------------
 def measure(labs, copies):
     loads = [os.getloadavg()[0]]
-    anchor = nbgrader_anchor(copies)
+    anchors = [nbgrader_anchor(copies)]
     start_ms, fork_ms, call_us = worker_costs()
     rows = []
     for name in labs:
@@ -214,7 +225,9 @@ def measure(labs, copies):
                      "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures,
                      "worker_cpu": workers})
     loads.append(os.getloadavg()[0])
-    return {"rows": rows, "anchor": anchor, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
+    anchors.append(nbgrader_anchor(copies))   # again after the labs: the machine's speed drifts
+    anchor = {key: statistics.mean(a[key] for a in anchors) for key in anchors[0]}
+    return {"rows": rows, "anchor": anchor, "anchors": anchors, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
             "loads": loads, "copies": copies, "cores": os.cpu_count()}
 
 
@@ -231,8 +244,8 @@ def markdown(m):
         f"Measured by `make bench` on {platform.machine()}, {cores} cores, Python "
         f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; load average "
         f"{m['loads'][0]:.1f} before, {m['loads'][1]:.1f} after. Wall seconds depend on what else "
-        "the machine runs (compare within one run: the nbgrader anchor is measured in the same "
-        "run); CPU seconds do not.",
+        "the machine runs, and on a shared VM CPU seconds do too: compare within one run (the "
+        "nbgrader anchor is measured before and after the labs).",
         "",
         f"## Seconds per submission: a batch of {m['copies']} copies of examples/LAB/correct",
         "",
@@ -247,16 +260,20 @@ def markdown(m):
         "",
         "## The anchor: nbgrader on a trivial one-cell notebook",
         "",
-        "| nbgrader autograde (real course, real kernel) | seconds |",
-        "|---|---|",
-        f"| wall per notebook, {m['copies']} notebooks in one `nbgrader autograde ps1` | {anchor['wall']:.2f} |",
-        f"| CPU per notebook (nbgrader and its kernels) | {anchor['cpu']:.2f} |",
-        f"| wall, one notebook alone (`--student s000`) | {anchor['alone']:.2f} |",
+        "Measured before and after the labs; the tables above use the mean.",
+        "",
+        "| nbgrader autograde (real course, real kernel) | before | after | mean |",
+        "|---|---|---|---|",
+        *[f"| {what} | {m['anchors'][0][key]:.2f} | {m['anchors'][1][key]:.2f} | {anchor[key]:.2f} |"
+          for key, what in (("wall", f"wall s per notebook, {m['copies']} notebooks in one `nbgrader autograde ps1`"),
+                            ("cpu", "CPU s per notebook (nbgrader and its kernels)"),
+                            ("alone", "wall s, one notebook alone (`--student s000`)"))],
         "",
         "## Where one submission's CPU goes (seconds, 1 worker)",
         "",
-        "Workers in the basic sandbox here: in the jail a worker's CPU time is not visible to the",
-        "grader (it is bubblewrap's grandchild); bubblewrap's own start adds about 6 ms per submission.",
+        "Graded on one core with its workers, as in a batch. Workers in the basic sandbox here: in",
+        "the jail a worker's CPU time is not visible to the grader (it is bubblewrap's grandchild);",
+        "bubblewrap's own start adds about 6 ms per submission.",
         "",
         "| lab | grading process | of which figures | student workers | total |",
         "|---|---|---|---|---|",
@@ -268,7 +285,8 @@ def markdown(m):
         "|---|---|",
         f"| a forkserver started and its first worker ready (interpreter, numpy, student import) | {m['start_ms']:.0f} ms |",
         f"| each further worker of a submission: forked, sealed, student module imported | {m['fork_ms']:.1f} ms |",
-        f"| call round trip, 6 floats in, 2 out (JSON frames): the per-call overhead | {m['call_us']:.0f} us |",
+        f"| call round trip, 6 floats in, 2 out (JSON frames), grader and worker on one core (as graded) | {m['call_us']['one core']:.0f} us |",
+        f"| the same round trip with grader and worker free to run on different cores | {m['call_us']['two cores']:.0f} us |",
         "",
     ])
 
@@ -286,7 +304,7 @@ def write_keeping_notes(path, text):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--copies", type=int, default=4, help="submissions per batch (and notebooks)")
+    parser.add_argument("--copies", type=int, default=16, help="submissions per batch (and notebooks)")
     parser.add_argument("--labs", help="comma-separated labs (default: every lab with examples)")
     parser.add_argument("--write", help="also write the tables to this Markdown file")
     parser.add_argument("--json", help="also write the raw numbers to this file")
@@ -294,7 +312,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     os.environ.setdefault("ROBOGRADE_SECRET", "bench")
     if args.breakdown:
-        print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
+        with one_core():   # as a batch's grading process runs: on one core with its workers
+            print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
         return 0
     labs = args.labs.split(",") if args.labs else all_lab_names()
     m = measure(labs, args.copies)
