@@ -92,7 +92,9 @@ def graded_class(tmp_path_factory):
 @pytest.mark.parametrize("width", [1280, 420])
 def test_report_images_load_and_nothing_is_cut_off(graded_class, tmp_path, width):
     found = inspect_page(graded_class / "partly_wrong" / "report.html", tmp_path, width)
-    assert len(found["images"]) >= 10                 # a figure per scenario, public and hidden
+    grading = json.loads((graded_class / "partly_wrong" / "grading.json").read_text())
+    pictured = [e for e in grading["scenarios"] if not e["hidden"] or e["score"] < e["points"]]
+    assert len(pictured) >= 8 and len(found["images"]) >= len(pictured)   # public, and hidden that lost
     assert all(image["loaded"] and image["shown"] for image in found["images"]), found["images"]
     assert found["outside"] == [] and found["clipped"] == []
     assert found["pageWidth"] <= found["width"]

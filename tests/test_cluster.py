@@ -148,8 +148,9 @@ def test_ik_on_the_cluster_scores_exactly_as_the_local_run(assignments, schedule
     assert {r["status"] for r in grades(tmp_path / "local")} >= {"success", "failed"}
     for name in ("partly_wrong", "zipped", "syntax"):
         assert seeds(tmp_path / "remote", name) == seeds(tmp_path / "local", name)
-        assert (tmp_path / "remote" / name / "report.html").read_text().count("data:image/png") >= 10 \
-            or name == "syntax"
+        pictures = (tmp_path / "remote" / name / "report.html").read_text().count("data:image/png")
+        assert pictures == (tmp_path / "local" / name / "report.html").read_text().count("data:image/png")
+        assert pictures >= 7 or name == "syntax"        # every public scenario, hidden ones that lost
     assert (tmp_path / "remote" / "canvas.csv").read_text() == (tmp_path / "local" / "canvas.csv").read_text()
     assert "zipped" in (tmp_path / "remote" / "summary.html").read_text()
 
