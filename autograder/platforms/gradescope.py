@@ -121,6 +121,7 @@ def read_metadata(root):
 
 def grade_in_container(lab_name, root):
     """Grade root/submission with every scenario; returns the result (plain data)."""
+    from ..cores import one_core
     from ..labs import load_lab
     from ..pipeline import failed_submission, grade_submission
     from ..submission import SubmissionError
@@ -130,8 +131,9 @@ def grade_in_container(lab_name, root):
     name = submission_name(read_metadata(root))
     secret = (root / "source" / PROJECT / SECRET_FILE).read_text().strip()
     try:
-        return grade_submission(lab, root / "submission", name=name, include_hidden=True, secret=secret,
-                                reference=None)
+        with one_core():   # the grader and its student's workers on one core (cores.py)
+            return grade_submission(lab, root / "submission", name=name, include_hidden=True, secret=secret,
+                                    reference=None)
     except SubmissionError as exc:
         return failed_submission(lab, name, str(exc))
 
