@@ -11,8 +11,8 @@ load average before and after is printed with the tables, read the numbers again
 - per lab, where one submission's CPU goes: the grading process (scenario code and pybullet),
   of which figure rendering, and the sandboxed student workers (their start-up and calls);
 - the anchor: `nbgrader autograde` of N trivial one-cell notebooks in a real nbgrader course
-  (real kernel), seconds per notebook, and of a single notebook alone, before and after the
-  labs (the machine's speed drifts; the ratios use the mean);
+  (real kernel), seconds per notebook, before the first lab and after each (the machine's
+  speed drifts: each lab's ratio uses the two anchors beside it), and of one notebook alone;
 - the worker: start to ready, and the round trip of one call (the protocol's overhead).
 
 Timings live here and in docs/benchmarks.md, never in tests.
@@ -193,9 +193,10 @@ def nbgrader(root, *args):
     return run
 
 
-def nbgrader_anchor(students):
+def nbgrader_anchor(students, alone=True):
     """{"wall", "cpu"}: seconds per notebook when autograding `students` notebooks in one run
-    (the kernel's CPU included), and "alone": wall seconds of one notebook on its own."""
+    (the kernel's CPU included), and "alone": wall seconds of one notebook on its own (None
+    unless asked)."""
     with tempfile.TemporaryDirectory() as root:
         nbgrader_course(root, students)
         with Stopwatch() as watch:
@@ -203,16 +204,21 @@ def nbgrader_anchor(students):
         graded = list(Path(root, "autograded").glob("*/ps1/ps1.ipynb"))
         if len(graded) != students:
             raise RuntimeError(f"nbgrader autograded {len(graded)} of {students} notebooks")
-        with Stopwatch() as alone:
-            nbgrader(root, "autograde", "ps1", "--student", "s000")
-    return {"wall": watch.wall / students, "cpu": watch.cpu / students, "alone": alone.wall}
+        single = None
+        if alone:
+            with Stopwatch() as one:
+                nbgrader(root, "autograde", "ps1", "--student", "s000")
+            single = one.wall
+    return {"wall": watch.wall / students, "cpu": watch.cpu / students, "alone": single}
 
 
 # -- the report ---------------------------------------------------------------------------
 def measure(labs, copies):
+    """Every lab between two nbgrader anchors (the VM's speed drifts within minutes): a lab's
+    ratio is to the mean of the anchors measured just before and just after it."""
     loads = [os.getloadavg()[0]]
-    anchors = [nbgrader_anchor(copies)]
     start_ms, fork_ms, call_us = worker_costs()
+    anchors = [nbgrader_anchor(copies)]
     rows = []
     for name in labs:
         lab = load_lab(name)
@@ -221,21 +227,23 @@ def measure(labs, copies):
         one = seconds_per_submission(lab, copies, 1)
         two = seconds_per_submission(lab, copies, 2)
         grader, figures, workers = cpu_breakdown_basic(name)
+        anchors.append(nbgrader_anchor(copies, alone=False))
+        beside = anchors[-2:]
         rows.append({"lab": name, "scenarios": len(lab.scenarios()), "one": one, "two": two,
                      "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures,
-                     "worker_cpu": workers})
+                     "worker_cpu": workers, "anchor_wall": statistics.mean(a["wall"] for a in beside),
+                     "anchor_cpu": statistics.mean(a["cpu"] for a in beside)})
     loads.append(os.getloadavg()[0])
-    anchors.append(nbgrader_anchor(copies))   # again after the labs: the machine's speed drifts
-    anchor = {key: statistics.mean(a[key] for a in anchors) for key in anchors[0]}
-    return {"rows": rows, "anchor": anchor, "anchors": anchors, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
+    return {"rows": rows, "anchors": anchors, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
             "loads": loads, "copies": copies, "cores": os.cpu_count()}
 
 
 def markdown(m):
-    anchor, cores = m["anchor"], m["cores"]
+    anchors, cores = m["anchors"], m["cores"]
     lab_rows = [f"| {r['lab']} | {r['scenarios']} | {r['one']:.2f} | {r['two']:.2f} | {r['one'] / r['two']:.2f}x "
-                f"| {r['two'] / anchor['wall']:.2f} | {r['cpu']:.2f} | {r['cpu'] / cores / anchor['cpu']:.2f} |"
-                for r in m["rows"]]
+                f"| {r['anchor_wall']:.2f} | {r['two'] / r['anchor_wall']:.2f} | {r['cpu']:.2f} "
+                f"| {r['cpu'] / cores / r['anchor_cpu']:.2f} |" for r in m["rows"]]
+    walls, cpus = [a["wall"] for a in anchors], [a["cpu"] for a in anchors]
     cpu_rows = [f"| {r['lab']} | {r['grader_cpu']:.2f} | {r['figure_cpu']:.2f} | {r['worker_cpu']:.2f} "
                 f"| {r['grader_cpu'] + r['worker_cpu']:.2f} |" for r in m["rows"]]
     return "\n".join([
@@ -244,30 +252,33 @@ def markdown(m):
         f"Measured by `make bench` on {platform.machine()}, {cores} cores, Python "
         f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; load average "
         f"{m['loads'][0]:.1f} before, {m['loads'][1]:.1f} after. Wall seconds depend on what else "
-        "the machine runs, and on a shared VM CPU seconds do too: compare within one run (the "
-        "nbgrader anchor is measured before and after the labs).",
+        "the machine runs, and on a shared VM CPU seconds do too: compare within one run (each "
+        "lab is measured between two nbgrader anchors).",
         "",
         f"## Seconds per submission: a batch of {m['copies']} copies of examples/LAB/correct",
         "",
         "All scenarios (public and hidden), reports and figures included; `robograde grade --jobs N`.",
-        "vs nbgrader: the 2-worker wall time over nbgrader's per notebook. CPU s: one submission's",
-        f"CPU (grader and workers, the table below); CPU / cores vs nbgrader: that spread over the {cores}",
-        "cores, over nbgrader's CPU per notebook: the wall ratio of an idle machine. Below 1: cheaper.",
+        "nbgrader s: nbgrader's wall seconds per trivial notebook, the mean of the runs just before",
+        "and just after this lab's; vs nbgrader: the 2-worker wall time over it. CPU s: one",
+        f"submission's CPU (grader and workers, the table below); CPU / cores vs nbgrader: that spread",
+        f"over the {cores} cores, over nbgrader's CPU per notebook beside it. Below 1: cheaper.",
         "",
-        "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | vs nbgrader | CPU s | CPU / cores vs nbgrader |",
-        "|---|---|---|---|---|---|---|---|",
+        "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | nbgrader s | vs nbgrader | CPU s "
+        "| CPU / cores vs nbgrader |",
+        "|---|---|---|---|---|---|---|---|---|",
         *lab_rows,
         "",
         "## The anchor: nbgrader on a trivial one-cell notebook",
         "",
-        "Measured before and after the labs; the tables above use the mean.",
+        f"`nbgrader autograde ps1` of {m['copies']} notebooks (real course, real kernel), before the",
+        "first lab and after each: how far the machine's speed drifted during the run.",
         "",
-        "| nbgrader autograde (real course, real kernel) | before | after | mean |",
+        "| nbgrader autograde | fastest | slowest | mean |",
         "|---|---|---|---|",
-        *[f"| {what} | {m['anchors'][0][key]:.2f} | {m['anchors'][1][key]:.2f} | {anchor[key]:.2f} |"
-          for key, what in (("wall", f"wall s per notebook, {m['copies']} notebooks in one `nbgrader autograde ps1`"),
-                            ("cpu", "CPU s per notebook (nbgrader and its kernels)"),
-                            ("alone", "wall s, one notebook alone (`--student s000`)"))],
+        f"| wall s per notebook | {min(walls):.2f} | {max(walls):.2f} | {statistics.mean(walls):.2f} |",
+        f"| CPU s per notebook (nbgrader and its kernels) | {min(cpus):.2f} | {max(cpus):.2f} "
+        f"| {statistics.mean(cpus):.2f} |",
+        f"| wall s, one notebook alone (`--student s000`, once) | {anchors[0]['alone']:.2f} | | |",
         "",
         "## Where one submission's CPU goes (seconds, 1 worker)",
         "",
