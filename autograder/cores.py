@@ -33,18 +33,18 @@ def one_core():
     grader working alone, as `robograde check` and a one-job batch do."""
     allowed = os.sched_getaffinity(0) if _can_pin() else set()
     core = current_core()
-    if len(allowed) < 2 or core not in allowed:
-        yield
-        return
-    try:
-        os.sched_setaffinity(0, {core})
-    except OSError:   # a container may forbid it: unpinned is only slower
-        yield
-        return
+    pinned = False
+    if len(allowed) > 1 and core in allowed:
+        try:
+            os.sched_setaffinity(0, {core})
+            pinned = True
+        except OSError:   # a container may forbid it: unpinned is only slower
+            pass
     try:
         yield
     finally:
-        os.sched_setaffinity(0, allowed)
+        if pinned:
+            os.sched_setaffinity(0, allowed)
 
 
 def pool_cores(jobs):
