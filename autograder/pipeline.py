@@ -84,10 +84,12 @@ def report_pictures(spec, verdict, score, every_picture=False):
     A hidden scenario at full marks shows none unless every_picture (a replay): its reason and
     metrics say that it passed, and its pictures, about a tenth of a second of drawing each,
     would show the hidden cases for nothing. Every public scenario, and every hidden one that
-    lost points, shows all of its pictures."""
+    lost points, shows all of its pictures. A figure given as a function is drawn only here, so
+    the pictures nobody sees cost nothing."""
     if spec.hidden and score >= spec.points and not every_picture:
         return []
-    return ([plots.png_data_uri(plots.figure_png(f)) for f in verdict.figures]
+    figures = [f() if callable(f) else f for f in verdict.figures]
+    return ([plots.png_data_uri(plots.figure_png(f)) for f in figures]
             + [plots.gif_data_uri(g) for g in verdict.animations])
 
 

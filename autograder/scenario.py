@@ -12,7 +12,7 @@ A scenario is a function of one argument, decorated with its points:
             with tally.case(f"q={q}") as case:
                 p = expect_vector(ctx.student.forward_kinematics(q, lengths), 2, "forward_kinematics")
                 case.check(error < 1e-6, f"off by {error:.2g} m")
-        return tally.verdict("poses match pybullet within 1e-6 m", figures=[fig])
+        return tally.verdict("poses match pybullet within 1e-6 m", figures=[lambda: draw(poses)])
 
 Scenarios in a lab's scenarios.py are public (students run them with `robograde check`);
 those in hidden.py run only when a TA grades, with seeds mixed from the course secret.
@@ -60,7 +60,9 @@ class Verdict:
     score: float
     reason: str
     metrics: dict = field(default_factory=dict)
-    figures: list = field(default_factory=list)   # matplotlib Figures, rendered into the report
+    # matplotlib Figures for the report, or functions of no argument that draw one: a function
+    # runs only when the report shows its picture (a hidden scenario at full marks shows none)
+    figures: list = field(default_factory=list)
     animations: list = field(default_factory=list)  # GIF bytes (e.g. a replay of a failed run)
 
 

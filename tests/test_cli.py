@@ -231,6 +231,46 @@ def test_pictures_of_every_public_scenario_and_of_hidden_ones_that_lost_points()
     assert replay["scenarios"][0]["score"] == hidden_passed[0]["score"] and replay["scenarios"][0]["plots"]
 
 
+LAZY_PICTURES = '''
+from autograder.plots import new_figure
+from autograder.scenario import Verdict, expect_scalar, scenario
+
+DRAWN = []
+
+
+def picture(name):
+    DRAWN.append(name)
+    figure, axes = new_figure(3, 2)
+    axes.plot([0, 1], [0, 1])
+    return figure
+
+
+@scenario(points=2)
+def NAME(ctx):
+    """add, with its picture drawn only when shown"""
+    got = expect_scalar(ctx.student.add(1.0, 2.0), "add")
+    return Verdict(float(got == 3.0), f"add(1, 2) = {got}", figures=[lambda: picture("NAME")])
+'''
+
+
+def test_a_picture_given_as_a_function_is_drawn_only_when_the_report_shows_it(tiny_lab, tmp_path):
+    (tiny_lab / "adder" / "scenarios.py").write_text(LAZY_PICTURES.replace("NAME", "public_sum"))
+    (tiny_lab / "adder" / "hidden.py").write_text(LAZY_PICTURES.replace("NAME", "hidden_sum"))
+    from autograder.labs import load_lab
+    from autograder.pipeline import grade_submission
+    lab = load_lab("adder")
+    drawn = {spec.name: spec.function.__globals__["DRAWN"] for spec in lab.scenarios(include_hidden=True)}
+    for name, source, hidden_drawn in (("good", GOOD, []), ("wrong", GOOD.replace("a + b", "a - b"), ["hidden_sum"])):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "adder.py").write_text(source)
+        for pictures in drawn.values():
+            pictures.clear()
+        result = grade_submission(lab, tmp_path / name, name=name, include_hidden=True, secret="s")
+        plots = {e["name"]: len(e["plots"]) for e in result["scenarios"]}
+        assert drawn["public_sum"] == ["public_sum"] and plots["public_sum"] == 1
+        assert drawn["hidden_sum"] == hidden_drawn and plots["hidden_sum"] == len(hidden_drawn)
+
+
 def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):
     folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD.replace("a + b", "round(a + b, 1)")}})
     out = tmp_path / "out"

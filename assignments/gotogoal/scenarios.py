@@ -9,6 +9,7 @@ switching strategy. One run steers on the student's own odometry and is scored o
 The check_* functions take explicit cases; hidden.py feeds them random ones.
 """
 import math
+from functools import partial
 
 import numpy as np
 
@@ -75,6 +76,11 @@ def check_wrap_angle(ctx, values, figure=True):
             answers.append(expect_scalar(ctx.student.wrap_angle(float(a)), "wrap_angle"))
         except Exception:  # noqa: BLE001  (a crash here is already scored above)
             answers.append(np.nan)
+    return tally.verdict("angles wrapped to (-pi, pi]", figures=[partial(wrap_figure, sweep, answers)])
+
+
+def wrap_figure(sweep, answers):
+    """The student's wrap_angle over a sweep of [-3 pi, 3 pi] against the sawtooth."""
     figure, axes = new_figure(6.4, 3.6)
     dense = np.linspace(sweep[0], sweep[-1], 1200)
     wrapped = wrap_angle(dense)
@@ -90,7 +96,7 @@ def check_wrap_angle(ctx, values, figure=True):
     axes.set_ylabel("wrap_angle(a)")
     axes.set_title("wrap_angle: a sawtooth between -pi and pi")
     axes.legend(fontsize=7, loc="upper left")
-    return tally.verdict("angles wrapped to (-pi, pi]", figures=[figure])
+    return figure
 
 
 PUBLIC_WRAP_VALUES = [0.0, 0.5, -0.5, 3.0, -3.0, math.pi, -math.pi, 3 * math.pi / 2, -3 * math.pi / 2,
@@ -193,30 +199,37 @@ def check_odometry(ctx, cases, runs):
     """Formula cases, then dead reckoning on the simulated robot's encoders (runs: (start, script name))."""
     tally = Tally()
     check_odometry_formula(tally, ctx, cases)
-    figure, axes = new_figure(6.4, 5.0)
+    drawn = []   # (name, true path, estimates, ok)
     for start, name in runs:
         with tally.case(f"dead reckoning, {name} from {np.round(start, 2).tolist()}") as case:
             true_path, estimates = dead_reckoning(ctx, start, SCRIPTS[name])
             gap = float(np.hypot(*(true_path[-1, :2] - estimates[-1, :2])))
             turn = abs(wrap_angle(true_path[-1, 2] - estimates[-1, 2]))
-            color = PASS_COLOR if gap < DEAD_RECKONING_POSITION and turn < DEAD_RECKONING_HEADING else FAIL_COLOR
-            axes.plot(true_path[:, 0], true_path[:, 1], "-", color="black", linewidth=1.5,
-                      label="true path (simulator)" if name == runs[0][1] else None)
-            axes.plot(estimates[:, 0], estimates[:, 1], "--", color=color, linewidth=1.8,
-                      label=f"your odometry, {name}")
-            axes.plot(*true_path[0, :2], "o", color="black", markersize=5)
+            drawn.append((name, true_path, estimates, gap < DEAD_RECKONING_POSITION and turn < DEAD_RECKONING_HEADING))
             case.check(gap < DEAD_RECKONING_POSITION,
                        f"your estimate ends {100 * gap:.1f} cm from the true pose (allowed "
                        f"{100 * DEAD_RECKONING_POSITION:.0f} cm)")
             case.check(turn < DEAD_RECKONING_HEADING,
                        f"your heading ends {turn:.3f} rad off (allowed {DEAD_RECKONING_HEADING} rad)")
+    return tally.verdict("odometry updates right", figures=[partial(dead_reckoning_figure, drawn)])
+
+
+def dead_reckoning_figure(drawn):
+    """True paths (black) and the student's dead-reckoned estimates (green within bounds, red not)."""
+    figure, axes = new_figure(6.4, 5.0)
+    for index, (name, true_path, estimates, ok) in enumerate(drawn):
+        axes.plot(true_path[:, 0], true_path[:, 1], "-", color="black", linewidth=1.5,
+                  label="true path (simulator)" if index == 0 else None)
+        axes.plot(estimates[:, 0], estimates[:, 1], "--", color=PASS_COLOR if ok else FAIL_COLOR, linewidth=1.8,
+                  label=f"your odometry, {name}")
+        axes.plot(*true_path[0, :2], "o", color="black", markersize=5)
     axes.set_aspect("equal", adjustable="datalim")
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     axes.set_title("Dead reckoning from the simulated encoders (every 32 ms)", fontsize=10)
     if axes.get_legend_handles_labels()[0]:
         axes.legend(fontsize=7)
-    return tally.verdict("odometry updates right", figures=[figure])
+    return figure
 
 
 PUBLIC_ODOMETRY_CASES = [
@@ -247,8 +260,7 @@ def expected_errors(pose, goal):
 
 def check_errors(ctx, cases, title):
     """cases: (pose, goal). rho, alpha, eta against the formulas."""
-    tally = Tally()
-    figure, axes = new_figure(6.2, 6.0)
+    tally, directions = Tally(), []   # (goal direction in the robot frame, errors right)
     for index, (pose, goal) in enumerate(cases):
         pose, goal = np.asarray(pose, float), np.asarray(goal, float)
         expected = expected_errors(pose, goal)
@@ -265,8 +277,14 @@ def check_errors(ctx, cases, title):
         c, s = math.cos(pose[2]), math.sin(pose[2])
         local = np.array([c * (goal[0] - pose[0]) + s * (goal[1] - pose[1]),
                           -s * (goal[0] - pose[0]) + c * (goal[1] - pose[1])])
-        local = local / max(np.linalg.norm(local), 1e-9)
-        ok = tally.cases[-1].ok
+        directions.append((local / max(np.linalg.norm(local), 1e-9), tally.cases[-1].ok))
+    return tally.verdict("(rho, alpha, eta) right", figures=[partial(goal_directions_figure, directions, title)])
+
+
+def goal_directions_figure(directions, title):
+    """Each case's goal direction seen from the robot, marked right (o) or wrong (x)."""
+    figure, axes = new_figure(6.2, 6.0)
+    for local, ok in directions:
         axes.plot(*local, "o" if ok else "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=8)
     t = np.linspace(0, 2 * math.pi, 200)
     axes.plot(np.cos(t), np.sin(t), ":", color="grey")
@@ -282,7 +300,7 @@ def check_errors(ctx, cases, title):
     axes.set_ylabel("y_R: left of the robot")
     axes.set_title(title, fontsize=10)
     axes.legend(fontsize=7, loc="lower right")
-    return tally.verdict("(rho, alpha, eta) right", figures=[figure])
+    return figure
 
 
 def public_error_cases():
@@ -336,9 +354,7 @@ def inverse_kinematics(xdot, thetadot, r, d):
 
 def check_wheel_speeds(ctx, cases, title):
     """cases: (xdot, thetadot, r, d, max_speed), None meaning the default."""
-    tally = Tally()
-    figure, axes = new_figure(5.8, 5.6)
-    largest = MAX_WHEEL_SPEED
+    tally, drawn = Tally(), []   # the default robot's cases: (raw, expected, answer, saturated, ok)
     for index, (xdot, thetadot, r, d, top) in enumerate(cases):
         kwargs = {k: v for k, v in (("r", r), ("d", d), ("max_speed", top)) if v is not None}
         rr, dd, tt = r or WHEEL_RADIUS, d or AXLE_LENGTH, top or MAX_WHEEL_SPEED
@@ -367,14 +383,24 @@ def check_wheel_speeds(ctx, cases, title):
                            f"({answer[0]:.4f}, {answer[1]:.4f}) rad/s: the faster wheel should run at "
                            f"max_speed {tt:g}, expected ({expected[0]:.4f}, {expected[1]:.4f})")
         if top is None and r is None and d is None:
-            largest = max(largest, float(np.max(np.abs(raw))))
-            ok = tally.cases[-1].ok
-            axes.plot(*raw, "o", markerfacecolor="none", markeredgecolor=REFERENCE_COLOR, markersize=7)
-            if saturated:
-                axes.plot([0, raw[0]], [0, raw[1]], ":", color=REFERENCE_COLOR, linewidth=0.8)
-            axes.plot(*expected, ".", color="black", markersize=7)
-            if answer is not None:
-                axes.plot(*answer, "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=9, mew=2)
+            drawn.append((raw, expected, answer, saturated, tally.cases[-1].ok))
+    return tally.verdict("wheel speeds right (saturation keeps the ratio)",
+                         figures=[partial(wheel_plane_figure, drawn, title)])
+
+
+def wheel_plane_figure(drawn, title):
+    """The wheel-speed plane: inverse kinematics (o), expected after saturation (.), the
+    student's answer (x), inside the motors' square."""
+    figure, axes = new_figure(5.8, 5.6)
+    largest = MAX_WHEEL_SPEED
+    for raw, expected, answer, saturated, ok in drawn:
+        largest = max(largest, float(np.max(np.abs(raw))))
+        axes.plot(*raw, "o", markerfacecolor="none", markeredgecolor=REFERENCE_COLOR, markersize=7)
+        if saturated:
+            axes.plot([0, raw[0]], [0, raw[1]], ":", color=REFERENCE_COLOR, linewidth=0.8)
+        axes.plot(*expected, ".", color="black", markersize=7)
+        if answer is not None:
+            axes.plot(*answer, "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=9, mew=2)
     s = MAX_WHEEL_SPEED
     axes.plot([-s, s, s, -s, -s], [-s, -s, s, s, -s], "-", color=FAIL_COLOR, linewidth=1, label="|phidot| = 6.28")
     axes.plot([], [], "o", markerfacecolor="none", markeredgecolor=REFERENCE_COLOR, label="inverse kinematics")
@@ -390,7 +416,7 @@ def check_wheel_speeds(ctx, cases, title):
     axes.set_ylabel("phidot_right (rad/s)")
     axes.set_title(title, fontsize=10)
     axes.legend(fontsize=7, loc="lower right")
-    return tally.verdict("wheel speeds right (saturation keeps the ratio)", figures=[figure])
+    return figure
 
 
 PUBLIC_WHEEL_CASES = [
@@ -422,7 +448,7 @@ def command_penalty(verdict, episodes, factor=0.5):
         verdict.score *= factor
         verdict.reason = (f"go_to_goal commanded up to {peak:.2f} rad/s, above the motors' "
                           f"{MAX_WHEEL_SPEED} rad/s (score x{factor}); " + verdict.reason)
-        verdict.figures.append(plot_commands(episodes, "Your wheel commands: the motors stop at 6.28 rad/s"))
+        verdict.figures.append(partial(plot_commands, episodes, "Your wheel commands: the motors stop at 6.28 rad/s"))
     verdict.metrics["peak command (rad/s)"] = round(peak, 4)
     return verdict
 
@@ -445,9 +471,9 @@ def run_goals(ctx, problems, title, odometry=False, error_plot=True):
             case.check(episode.reached, episode.outcome())
     figures = []
     if episodes:
-        figures.append(plot_episodes(episodes, title, ghosts, estimates=odometry))
+        figures.append(partial(plot_episodes, episodes, title, ghosts, estimates=odometry))
         if error_plot or any(not e.reached for e in episodes):
-            figures.append(plot_errors(episodes, "Distance and heading error over time (tolerance dashed)"))
+            figures.append(partial(plot_errors, episodes, "Distance and heading error over time (tolerance dashed)"))
     reached = [e for e in episodes if e.reached]
     metrics = {"episodes": len(problems), "reached": len(reached),
                "worst final distance (m)": round(max((e.final_error[0] for e in episodes), default=0.0), 4),
@@ -505,7 +531,7 @@ def check_command_limit(ctx, problems, seconds=2.5):
                        f"commanded {episode.peak_command:.3f} rad/s, above {MAX_WHEEL_SPEED} rad/s "
                        "(saturate in wheel_speeds)")
     peak = max((e.peak_command for e in episodes), default=0.0)
-    figure = plot_commands(episodes, "Your wheel commands towards far goals (first 2.5 s)")
+    figure = partial(plot_commands, episodes, "Your wheel commands towards far goals (first 2.5 s)")
     return tally.verdict(f"commands within {MAX_WHEEL_SPEED} rad/s", metrics={"peak command (rad/s)": round(peak, 4)},
                          figures=[figure])
 

@@ -9,6 +9,8 @@ controller, and must not touch any of them.
 
 The check_* functions take explicit cases or fields; hidden.py feeds them random ones.
 """
+from functools import partial
+
 import numpy as np
 
 from autograder.scenario import BadReturnValue, Tally, expect_array, expect_vector, scenario
@@ -63,7 +65,7 @@ def check_attractive(ctx, cases):
             answers[-1] = got
             oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
                                  + force_hint(got, want))
-    figure = force_figure(points, expected, answers, oks, [], "attractive_force: direction at each test point")
+    figure = partial(force_figure, points, expected, answers, oks, [], "attractive_force: direction at each test point")
     return tally.verdict("attractive forces match -k_att (p - g)", figures=[figure])
 
 
@@ -103,7 +105,7 @@ def check_repulsive(ctx, cases, title="repulsive_force: direction at each test p
             answers[-1] = got
             oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
                                  + force_hint(got, want, repulsive_variants(p, obstacles, k_rep, rho0)))
-    figure = force_figure(points, expected, answers, oks, drawn, title)
+    figure = partial(force_figure, points, expected, answers, oks, drawn, title)
     return tally.verdict("repulsive forces match the formula", figures=[figure])
 
 
@@ -122,7 +124,7 @@ def check_total(ctx, cases):
             answers[-1] = got
             oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
                                  + force_hint(got, want))
-    figure = force_figure(points, expected, answers, oks, drawn, "total_force: direction at each test point")
+    figure = partial(force_figure, points, expected, answers, oks, drawn, "total_force: direction at each test point")
     return tally.verdict("total forces equal F_att + F_rep with the given params", figures=[figure])
 
 
@@ -254,7 +256,7 @@ def check_plans(ctx, fields, title, overlay=False):
             metrics[f"{f.name}: steps"] = len(path) - 1
         last = tally.cases[-1]
         panels.append((f, path, last.ok, status, "" if last.ok else _short(last.why)))
-    figure = overlay_figure(panels, title) if overlay else path_figures(panels, title)
+    figure = partial(overlay_figure if overlay else path_figures, panels, title)
     return tally.verdict("paths valid", metrics=metrics, figures=[figure])
 
 
@@ -347,8 +349,8 @@ def check_drive(ctx, fields):
                        f"the e-puck ends {gap:.3f} m from the goal")
             note = (f"clearance {clearance * 1000:.0f} mm, no contact" if case.ok else _short(case.why))
             runs.append((f, path, drive, case.ok, note))
-    figures = [drive_figures(runs, "The e-puck in pybullet, steered along your path by the grader's "
-                                   "pure-pursuit controller")] if runs else []
+    figures = [partial(drive_figures, runs, "The e-puck in pybullet, steered along your path by the grader's "
+                                            "pure-pursuit controller")] if runs else []
     return tally.verdict("paths driven by the e-puck without touching an obstacle",
                          metrics=metrics, figures=figures)
 
