@@ -8,6 +8,8 @@ tracking error of pybullet's tool link against the desired path, and joint speed
 
 The check_* functions take explicit cases or runs; hidden.py feeds them random ones.
 """
+from functools import partial
+
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR
@@ -121,32 +123,36 @@ def check_jacobian(ctx, cases):
             if not case.ok or all(len(d[0]) != n for d in drawn):
                 drawn.append((q, lengths, arm.joint_positions(), answer, truth, case.ok))
     drawn = sorted(drawn, key=lambda d: d[-1])[:3]   # failures first, else one arm per n
-    figure = None
-    if drawn:
-        figure, grid = panel_figure(len(drawn), [3.4], "Columns of J: the tool's velocity when joint k turns "
-                                    "at 1 rad/s", column_width=3.6, panel_title_lines=1)
-        axes = grid[0]
-        for ax, (q, lengths, points, answer, truth, ok) in zip(axes, drawn):
-            draw_planar_arm(ax, points)
-            tip = points[-1]
-            scale = 0.35 / max(np.max(np.linalg.norm(truth, axis=0)), 1e-9)
-            for k in range(len(q)):
-                ax.annotate("", tip + scale * truth[:, k], tip, arrowprops=dict(
-                    arrowstyle="->", color=REFERENCE_COLOR, linewidth=3, alpha=0.7))
-                ax.annotate("", tip + scale * answer[:, k], tip, arrowprops=dict(
-                    arrowstyle="->", color=PASS_COLOR if ok else FAIL_COLOR, linewidth=1.5))
-                ax.annotate(f"J[:, {k}]", tip + scale * truth[:, k], color="black", fontsize=8)
-            ends = np.vstack([tip + scale * truth.T, tip + scale * np.clip(answer, -1e3, 1e3).T])
-            ax.update_datalim(ends)
-            ax.autoscale_view()
-            ax.plot([], [], color=REFERENCE_COLOR, linewidth=3, label="pybullet's Jacobian")
-            ax.plot([], [], color=PASS_COLOR if ok else FAIL_COLOR, label="yours")
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.set_title(f"{len(q)} links, q = {np.round(q, 2).tolist()}", fontsize=9)
-            ax.legend(loc=quiet_corner(ax, np.vstack([points, ends])), fontsize=7)
-        drop_repeated_legends(grid)
     return tally.verdict(f"Jacobians match pybullet's within {JACOBIAN_TOLERANCE:g}",
-                         metrics={"cases": len(cases), "worst error": worst}, figures=[figure] if drawn else [])
+                         metrics={"cases": len(cases), "worst error": worst},
+                         figures=[partial(jacobian_figure, drawn)] if drawn else [])
+
+
+def jacobian_figure(drawn):
+    """Per drawn arm, pybullet's Jacobian columns (thick) and the student's, at the tool."""
+    figure, grid = panel_figure(len(drawn), [3.4], "Columns of J: the tool's velocity when joint k turns "
+                                "at 1 rad/s", column_width=3.6, panel_title_lines=1)
+    axes = grid[0]
+    for ax, (q, lengths, points, answer, truth, ok) in zip(axes, drawn):
+        draw_planar_arm(ax, points)
+        tip = points[-1]
+        scale = 0.35 / max(np.max(np.linalg.norm(truth, axis=0)), 1e-9)
+        for k in range(len(q)):
+            ax.annotate("", tip + scale * truth[:, k], tip, arrowprops=dict(
+                arrowstyle="->", color=REFERENCE_COLOR, linewidth=3, alpha=0.7))
+            ax.annotate("", tip + scale * answer[:, k], tip, arrowprops=dict(
+                arrowstyle="->", color=PASS_COLOR if ok else FAIL_COLOR, linewidth=1.5))
+            ax.annotate(f"J[:, {k}]", tip + scale * truth[:, k], color="black", fontsize=8)
+        ends = np.vstack([tip + scale * truth.T, tip + scale * np.clip(answer, -1e3, 1e3).T])
+        ax.update_datalim(ends)
+        ax.autoscale_view()
+        ax.plot([], [], color=REFERENCE_COLOR, linewidth=3, label="pybullet's Jacobian")
+        ax.plot([], [], color=PASS_COLOR if ok else FAIL_COLOR, label="yours")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(f"{len(q)} links, q = {np.round(q, 2).tolist()}", fontsize=9)
+        ax.legend(loc=quiet_corner(ax, np.vstack([points, ends])), fontsize=7)
+    drop_repeated_legends(grid)
+    return figure
 
 
 def jacobian_cases(rng, counts=(2, 3, 4), per_count=4):
@@ -204,6 +210,13 @@ def check_resolved_rate(ctx, cases):
                        f"{rate_hint(answer, q, lengths, p_d, v_d, gain, damping)}")
             if len(drawn) < 3 and (index % 3 == 0 or not case.ok):
                 drawn.append((label, q, lengths, p_d, v_d, gain, damping, answer, case.ok))
+    return tally.verdict("rates match qdot = J^T (J J^T + lambda^2 I)^-1 (v_d + K (p_d - p))",
+                         metrics={"cases": len(cases), "worst relative error": worst},
+                         figures=[partial(rate_figure, drawn)])
+
+
+def rate_figure(drawn):
+    """Per drawn case, the tool velocity the student's rates produce against v_d + K (p_d - p)."""
     figure, grid = panel_figure(len(drawn), [3.4], "The tool velocity J qdot your rates produce vs "
                                 "v = v_d + K (p_d - p)", column_width=3.6, panel_title_lines=2)
     axes = grid[0]
@@ -228,8 +241,7 @@ def check_resolved_rate(ctx, cases):
         tips = [p + scale * v, p + scale * np.clip(J @ answer, -1e3, 1e3), p_d]
         ax.legend(loc=quiet_corner(ax, np.vstack([points] + tips)), fontsize=7)
     drop_repeated_legends(grid)
-    return tally.verdict("rates match qdot = J^T (J J^T + lambda^2 I)^-1 (v_d + K (p_d - p))",
-                         metrics={"cases": len(cases), "worst relative error": worst}, figures=[figure])
+    return figure
 
 
 def rate_case(rng, n, *, feed_forward=True, feedback=True, damping=0.0, q=None, lengths=None, far=False):
@@ -273,13 +285,13 @@ def check_tracking(ctx, runs, limits, title, what):
         if why:
             problems.append(why)
         metrics.update(run_metrics(run, prefix=f"{run.label}: "))
-    figure = tracking_figure(runs, title, limits)
     passed = sum(c >= 1.0 for c in credits)
     summary = ", ".join(f"{r.label} RMS {mm(r.rms_error)} final {mm(r.final_error)}" for r in runs)
     reason = f"{passed}/{len(runs)} {what} tracked: {summary}"
     if problems:
         reason = f"{passed}/{len(runs)} {what} tracked; {problems[0]}"
-    return Verdict(float(np.mean(credits)), reason, metrics, [figure])
+    # a finished Run holds everything its plot needs: no world, no student
+    return Verdict(float(np.mean(credits)), reason, metrics, [partial(tracking_figure, runs, title, limits)])
 
 
 # Public arms: the 2-link (0.6, 0.45) and 3-link (0.45, 0.35, 0.3) arms, reach 1.05 m and 1.1 m.
@@ -349,8 +361,7 @@ def check_singularity(ctx, run, far_index=1):
     if run.failure:
         run.ok = False
         return Verdict(0.0, f"{run.label}: resolved_rate failed {run.failure}", run_metrics(run),
-                       [tracking_figure([run], singular_title(run), speed_panel=True,
-                                        speed_bound=SINGULAR_SPEED_FULL)])
+                       [partial(singular_figure, run)])
     far = run.path.points[far_index]
     best = float(np.linalg.norm(far)) - float(np.sum(run.lengths))   # the closest the tool can get
     times = np.asarray(run.times)
@@ -378,12 +389,16 @@ def check_singularity(ctx, run, far_index=1):
     reason = (f"{run.label}: " + "; ".join(problems)) if problems else \
         (f"{run.label}: joint speeds stay below {peak:.2g} rad/s through the stretched pose, "
          f"best-effort gap {mm(gap)}, final error {mm(run.final_error)}")
-    figure = tracking_figure([run], singular_title(run), speed_panel=True, speed_bound=SINGULAR_SPEED_FULL)
-    return Verdict(score, reason, metrics, [figure])
+    return Verdict(score, reason, metrics, [partial(singular_figure, run)])
 
 
 def singular_title(run):
     return f"Reach past the edge of the workspace and back (lambda = {run.damping:g}):\nJ is singular when the arm is stretched"
+
+
+def singular_figure(run):
+    """The reach out and back, with the requested and delivered joint speeds beneath."""
+    return tracking_figure([run], singular_title(run), speed_panel=True, speed_bound=SINGULAR_SPEED_FULL)
 
 
 def reach_run(lengths, q0, bearing, overshoot, back_point, damping, gain=5.0, speed=0.3, hold=0.8, tail=1.2,

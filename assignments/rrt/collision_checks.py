@@ -1,6 +1,8 @@
 """Checks of collision_free and collision_free_segment: the truth from the grader's exact
 geometry, and pybullet's agreement for every configuration asked about. Cases stay clear of the
 boundary (CLEAR), so that every fair checker gives the same answers."""
+from functools import partial
+
 import numpy as np
 
 from autograder.scenario import Tally
@@ -66,7 +68,7 @@ def check_configurations(ctx, cases):
                        + (f"{clearance:.3f} m clear of every circle" if expected else
                           f"{-clearance:.3f} m inside a circle (pybullet agrees)"))
         shown.append(dict(scene=scene, q=q, expected=expected, ok=tally.cases[-1].ok))
-    figure = figures.edge_figure(shown, "collision_free(): o free, x in collision (green: your answer right)")
+    figure = partial(figures.edge_figure, shown, "collision_free(): o free, x in collision (green: your answer right)")
     return tally.verdict("collision answers right (pybullet and exact geometry agree)", figures=[figure])
 
 
@@ -142,6 +144,6 @@ def check_edges(ctx, cases):
                 why += " (taken the short way, across the seam)"
             case.check(value == expected, f"returned {value}; {why}")
         shown.append(dict(scene=scene, edge=[a, b], ok=tally.cases[-1].ok))
-    figure = figures.edge_figure(shown, "collision_free_segment(): each edge the short way "
-                                        "(green: your answer right)")
+    figure = partial(figures.edge_figure, shown, "collision_free_segment(): each edge the short way "
+                                                 "(green: your answer right)")
     return tally.verdict("edge answers right", figures=[figure])

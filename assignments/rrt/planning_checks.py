@@ -1,5 +1,7 @@
 """Checks of rrt(): a returned path is judged on its own merits (start, goal, step size, every
 edge collision free by exact geometry and in pybullet), whatever tree produced it."""
+from functools import partial
+
 import numpy as np
 
 from autograder.scenario import BadReturnValue, StudentRaised, Tally, expect_array
@@ -82,19 +84,26 @@ def attempt(ctx, problem, attempts=ATTEMPTS):
 
 
 def check_planning(ctx, cases, title):
-    tally = Tally()
-    figure, axes = figures.grid_of_axes(len(cases), rows=2, title=title)
-    metrics = {}
-    for index, problem in enumerate(cases):
+    tally, drawn, metrics = Tally(), [], {}
+    for problem in cases:
         path, bad = np.empty((0, 2)), []
         with tally.case(problem.label) as case:
             ok, why, path, bad, found = attempt(ctx, problem)
             case.check(ok, why)
             metrics.update({f"{problem.label}: {k}": v for k, v in found.items()})
-        figures.draw_problem(axes[0, index], axes[1, index], problem, path, tally.cases[-1].ok, bad)
-    figures.path_legend(axes[0, 0])
+        drawn.append((problem, path, tally.cases[-1].ok, bad))
     return tally.verdict("paths valid: start to goal, steps within step_size, collision free (exact and "
-                         "pybullet)", metrics=metrics, figures=[figure])
+                         "pybullet)", metrics=metrics, figures=[partial(planning_figure, drawn, title)])
+
+
+def planning_figure(drawn, title, legend=True):
+    """Each (problem, path, ok, bad edges) in a column: the C-space on top, the workspace beneath."""
+    figure, axes = figures.grid_of_axes(len(drawn), rows=2, title=title)
+    for index, (problem, path, ok, bad) in enumerate(drawn):
+        figures.draw_problem(axes[0, index], axes[1, index], problem, path, ok, bad)
+    if legend:
+        figures.path_legend(axes[0, 0])
+    return figure
 
 
 def round_the_back_problems():
@@ -105,17 +114,16 @@ def check_failures(ctx, cases, control):
     """Problems without a path: rrt() must return an empty path, not a made-up one. Credit
     only when rrt() does find the path of a solvable control problem: returning nothing at all
     proves nothing."""
-    tally = Tally()
-    figure, axes = figures.grid_of_axes(len(cases), rows=2, title="No path exists: rrt() should return "
-                                                                  "an empty array")
-    for index, problem in enumerate(cases):
+    tally, drawn = Tally(), []
+    for problem in cases:
         path = np.empty((0, 2))
         with tally.case(problem.label) as case:
             path = run_planner(ctx, problem, int(ctx.rng.integers(0, 2 ** 31)))
             if len(path):
                 ok, why, _, _ = judge_path(ctx, problem, path)
                 case.check(False, f"returned a path of {len(path)} configurations" + (f": {why}" if why else ""))
-        figures.draw_problem(axes[0, index], axes[1, index], problem, path, tally.cases[-1].ok)
+        drawn.append((problem, path, tally.cases[-1].ok, ()))
+    figure = partial(planning_figure, drawn, "No path exists: rrt() should return an empty array", legend=False)
     verdict = tally.verdict("problems without a path answered with an empty path", figures=[figure])
     try:
         ok, why = attempt(ctx, control)[:2]

@@ -1,5 +1,7 @@
 """Checks of the torus pieces: angle_difference and configuration_distance, nearest, steer,
 sample_configuration. Each takes explicit cases; the public and hidden scenarios feed them."""
+from functools import partial
+
 import numpy as np
 from matplotlib.patches import Rectangle
 
@@ -12,9 +14,7 @@ from .answers import ANGLE_SLACK, END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, 
 
 def check_angles(ctx, pairs):
     """pairs: (q_from, q_to). angle_difference = wrap(q_to - q_from); distance = its norm."""
-    tally, worst = Tally(), 0.0
-    figure, axes = figures.grid_of_axes(1, title="Your shortest turns on the torus (green: right)")
-    ax = axes[0, 0]
+    tally, worst, drawn = Tally(), 0.0, []
     for index, (a, b) in enumerate(pairs):
         with tally.case(f"from {fmt(a)} to {fmt(b)}") as case:
             expected = geometry.turn(a, b)
@@ -29,14 +29,24 @@ def check_angles(ctx, pairs):
             case.check(abs(distance - np.linalg.norm(expected)) < TURN_TOLERANCE,
                        f"configuration_distance gives {distance:.4f}, the torus distance is "
                        f"{np.linalg.norm(expected):.4f}")
-            color = PASS_COLOR if case.ok else FAIL_COLOR
-            figures.draw_torus_path(ax, [a, b], color=color)
-            ax.plot(*a, "o", color=color, markersize=4)
+            drawn.append((a, b, case.ok))
+    return tally.verdict("turns and distances right", metrics={"worst error (rad)": worst},
+                         figures=[partial(angles_figure, drawn)])
+
+
+def angles_figure(drawn):
+    """Each (q_from, q_to, ok) as the shortest turn on the torus, green if the answers were right."""
+    figure, axes = figures.grid_of_axes(1, title="Your shortest turns on the torus (green: right)")
+    ax = axes[0, 0]
+    for a, b, ok in drawn:
+        color = PASS_COLOR if ok else FAIL_COLOR
+        figures.draw_torus_path(ax, [a, b], color=color)
+        ax.plot(*a, "o", color=color, markersize=4)
     ax.set_xlim(-np.pi, np.pi)
     ax.set_ylim(-np.pi, np.pi)
     ax.set_aspect("equal")
     ax.grid(True, alpha=0.3)
-    return tally.verdict("turns and distances right", metrics={"worst error (rad)": worst}, figures=[figure])
+    return figure
 
 
 def seam_pairs(rng, count):
@@ -72,9 +82,7 @@ def nearest_cases(rng, count, across_seam=0.75):
 
 
 def check_nearest(ctx, cases):
-    tally = Tally()
-    figure, axes = figures.grid_of_axes(min(4, len(cases)), title="nearest(): the query (*), your node "
-                                        "(line) and the nearest on the torus (circle)")
+    tally, drawn = Tally(), []
     for index, (tree, query) in enumerate(cases):
         expected = int(np.argmin(geometry.torus_distance(tree, query)))
         chosen = None
@@ -87,17 +95,25 @@ def check_nearest(ctx, cases):
                        f"returned node {chosen} at {fmt(tree[chosen])}, {geometry.torus_distance(tree[chosen], query):.3f}"
                        f" rad away; node {expected} at {fmt(tree[expected])} is "
                        f"{geometry.torus_distance(tree[expected], query):.3f} rad away on the torus")
-        if index < axes.shape[1]:
-            ax = axes[0, index]
-            ax.plot(tree[:, 0], tree[:, 1], ".", color="#9e9e9e")
-            ax.plot(*query, "*", color="black", markersize=11)
-            ax.plot(*tree[expected], "o", markerfacecolor="none", markeredgecolor=PASS_COLOR, markersize=12, mew=2)
-            if chosen is not None:
-                figures.draw_torus_path(ax, [query, tree[chosen]], color=PASS_COLOR if case.ok else FAIL_COLOR)
-            ax.set_xlim(-np.pi, np.pi)
-            ax.set_ylim(-np.pi, np.pi)
-            ax.set_aspect("equal")
-    return tally.verdict("nearest nodes right (distance on the torus)", figures=[figure])
+        if index < 4:
+            drawn.append((tree, query, expected, chosen, case.ok))
+    return tally.verdict("nearest nodes right (distance on the torus)", figures=[partial(nearest_figure, drawn)])
+
+
+def nearest_figure(drawn):
+    """Up to four (tree, query, expected, chosen, ok) cases, one panel each."""
+    figure, axes = figures.grid_of_axes(len(drawn), title="nearest(): the query (*), your node "
+                                        "(line) and the nearest on the torus (circle)")
+    for ax, (tree, query, expected, chosen, ok) in zip(axes[0], drawn):
+        ax.plot(tree[:, 0], tree[:, 1], ".", color="#9e9e9e")
+        ax.plot(*query, "*", color="black", markersize=11)
+        ax.plot(*tree[expected], "o", markerfacecolor="none", markeredgecolor=PASS_COLOR, markersize=12, mew=2)
+        if chosen is not None:
+            figures.draw_torus_path(ax, [query, tree[chosen]], color=PASS_COLOR if ok else FAIL_COLOR)
+        ax.set_xlim(-np.pi, np.pi)
+        ax.set_ylim(-np.pi, np.pi)
+        ax.set_aspect("equal")
+    return figure
 
 
 def steer_cases(rng, count):
@@ -122,9 +138,7 @@ def expected_steer(a, b, step):
 
 
 def check_steer(ctx, cases):
-    tally = Tally()
-    figure, axes = figures.grid_of_axes(1, title="steer(): from o toward x, your step in colour")
-    ax = axes[0, 0]
+    tally, drawn = Tally(), []
     for index, (a, b, step) in enumerate(cases):
         with tally.case(f"from {fmt(a)} toward {fmt(b)}, step_size {step:.3f}") as case:
             q = expect_vector(ctx.student.steer(as_input(a, index), as_input(b, index), step), 2, "steer")
@@ -143,16 +157,24 @@ def check_steer(ctx, cases):
             case.check(geometry.torus_distance(q, expected) < 1e-6,
                        f"ends at {fmt(q)}, not on the shortest turn toward the target ({fmt(expected)})")
             case.check(wrapped(q), f"{fmt(q)} is not wrapped to (-pi, pi]")
-            color = PASS_COLOR if case.ok else FAIL_COLOR
-            ax.plot(*a, "o", color="black", markersize=3)
-            ax.plot(*b, "x", color="black", markersize=5)
-            figures.draw_torus_path(ax, [a, q], color=color, linewidth=2.5)
+            drawn.append((a, b, q, case.ok))
+    return tally.verdict("steps right (at most step_size, the short way, stopping on near targets)",
+                         figures=[partial(steer_figure, drawn)])
+
+
+def steer_figure(drawn):
+    """Each (q_from, q_to, the student's step, ok) on one torus square."""
+    figure, axes = figures.grid_of_axes(1, title="steer(): from o toward x, your step in colour")
+    ax = axes[0, 0]
+    for a, b, q, ok in drawn:
+        ax.plot(*a, "o", color="black", markersize=3)
+        ax.plot(*b, "x", color="black", markersize=5)
+        figures.draw_torus_path(ax, [a, q], color=PASS_COLOR if ok else FAIL_COLOR, linewidth=2.5)
     ax.set_xlim(-np.pi, np.pi)
     ax.set_ylim(-np.pi, np.pi)
     ax.set_aspect("equal")
     ax.grid(True, alpha=0.3)
-    return tally.verdict("steps right (at most step_size, the short way, stopping on near targets)",
-                         figures=[figure])
+    return figure
 
 
 def check_sampling(ctx, goal, goal_bias=0.3, biased_calls=400, uniform_calls=300, sigmas=5.0):
@@ -194,8 +216,14 @@ def check_sampling(ctx, goal, goal_bias=0.3, biased_calls=400, uniform_calls=300
         distinct = len({tuple(np.round(q, 12)) for q in samples})
         case.check(len(samples) > 0 and distinct >= 0.98 * len(samples), f"only {distinct} distinct samples of {len(samples)}: "
                                                     "is the rng argument used?")
-    figure, axes = figures.grid_of_axes(1, title=f"Your samples (goal_bias=0: grey; goal *): "
-                                                  f"goal {hits}/{biased_calls} times with bias {goal_bias}")
+    title = f"Your samples (goal_bias=0: grey; goal *): goal {hits}/{biased_calls} times with bias {goal_bias}"
+    return tally.verdict("sampling properties right", figures=[partial(sampling_figure, samples, goal, title)],
+                         metrics={"goal share": hits / biased_calls, "expected share": goal_bias})
+
+
+def sampling_figure(samples, goal, title):
+    """The student's samples (n, 2) around the square [-pi, pi]^2, the goal as a star."""
+    figure, axes = figures.grid_of_axes(1, title=title)
     ax = axes[0, 0]
     ax.plot(samples[:, 0], samples[:, 1], ".", color="#757575", markersize=3)
     ax.plot(*goal, "*", color="black", markersize=14)
@@ -203,5 +231,4 @@ def check_sampling(ctx, goal, goal_bias=0.3, biased_calls=400, uniform_calls=300
     ax.set_ylim(-np.pi - 0.3, np.pi + 0.3)
     ax.add_patch(Rectangle((-np.pi, -np.pi), 2 * np.pi, 2 * np.pi, fill=False, linestyle="--"))
     ax.set_aspect("equal")
-    return tally.verdict("sampling properties right", figures=[figure],
-                         metrics={"goal share": hits / biased_calls, "expected share": goal_bias})
+    return figure
