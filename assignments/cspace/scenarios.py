@@ -7,9 +7,13 @@ validated step by step and their cost compared with the grader's Dijkstra (any o
 passes, ties included). Planned paths are then executed in pybullet and checked with its own
 collision queries (bullet_check.py).
 
-The check_* functions take explicit cases; hidden.py feeds them random ones.
+The check_* functions take explicit cases; hidden.py feeds them random ones. They collect
+what their figures show in records of plain data and hand the verdict a partial of a *_figure
+function: the report draws it only when it shows it (never for a hidden scenario at full
+marks), after the student's worker and the pybullet world are gone.
 """
 import math
+from functools import partial
 
 import numpy as np
 
@@ -115,7 +119,7 @@ def check_translating(ctx, cases, title):
                                f"({int(extra.sum())} occupied that should be free, {int(missed.sum())} free that "
                                f"should be occupied); e.g. {detail}"
                                + translating_hint(grid, robot, obstacles, bounds, resolution))
-    figure = translating_figure(records, title)
+    figure = partial(translating_figure, records, title)
     return tally.verdict("C-space grids agree with the grader's separating-axis test (boundary cells excepted)",
                          metrics={"cases": len(cases), "wrong cells": total_wrong}, figures=[figure])
 
@@ -234,12 +238,13 @@ def check_arm(ctx, cases, title):
                     detail = f"{at} is marked free but the arm there reaches {-clearance[i, j]:.3f} m into a circle"
                 c.check(False, f"{wrong} cells wrong away from the C-obstacle boundaries; e.g. {detail}"
                                + arm_hint(grid, lengths, circles, n, flexible))
-    figure = arm_figure(records, title)
+    figure = partial(arm_figure, records, title)
     return tally.verdict("arm C-spaces agree with the grader's exact segment distances (boundary cells excepted)",
                          metrics={"cases": len(cases), "wrong cells": total_wrong}, figures=[figure])
 
 
 def arm_figure(records, title):
+    """One column per case: the student's C-space above, the workspace (and the first wrong cell) below."""
     figure, axes = figures.panels(len(records), 2, width=4.2, height=3.9, title=title)
     for column, record in enumerate(records):
         case = record["case"]
@@ -322,7 +327,7 @@ def check_plan(ctx, cases, title, panels=4):
                             f"path cost {cost:.3f} ({describe_cost(cells, grid.shape, wrap)}), but the optimum is "
                             f"{best:.3f} ({describe_cost(optimal, grid.shape, wrap)})")
         record["ok"] = tally.cases[-1].ok
-    figure = figures.plan_figure(drawn, title, most=panels)
+    figure = partial(figures.plan_figure, drawn, title, most=panels)
     return tally.verdict("paths valid and of optimal cost ([] when there is none)",
                          metrics={"cases": len(cases), "worst excess cost": worst_excess}, figures=[figure])
 
@@ -518,7 +523,7 @@ def check_arm_path(ctx, cases, title):
             c.check(ok, why)
         if records[-1].get("run") is not None:
             ctx.world.reset()
-    figure = arm_path_figure(records, title)
+    figure = partial(arm_path_figure, records, title)
     worst = [r["worst"] for r in records if r["worst"] is not None]
     return tally.verdict("arm paths executed in pybullet without contact",
                          metrics={"cases": len(cases), "smallest clearance (m)": min(worst) if worst else float("nan")},
@@ -526,6 +531,7 @@ def check_arm_path(ctx, cases, title):
 
 
 def arm_path_figure(records, title):
+    """One row per case: the path on the student's grid, and the arm along it in pybullet."""
     figure, axes = figures.panels(2, len(records), width=4.6, height=4.2, title=title)
     for row, record in enumerate(records):
         case = record["case"]
@@ -619,7 +625,7 @@ def check_translating_path(ctx, cases, title):
             c.check(ok, why)
         if record["run"] is not None:
             ctx.world.reset()
-    figure = translation_path_figure(records, title)
+    figure = partial(translation_path_figure, records, title)
     worst = [r["worst"] for r in records if r["worst"] is not None]
     return tally.verdict("robot paths executed in pybullet without contact",
                          metrics={"cases": len(cases), "smallest clearance (m)": min(worst) if worst else float("nan")},
@@ -627,6 +633,7 @@ def check_translating_path(ctx, cases, title):
 
 
 def translation_path_figure(records, title):
+    """One panel per case: the path on the student's grid, the robot along it, first contact."""
     figure, axes = figures.panels(len(records), 1, width=5.2, height=4.6, title=title)
     for a, record in zip(axes[0], records):
         case = record["case"]

@@ -2,8 +2,13 @@
 student's joint angles on a simulated arm and reads the end-effector link, so any valid
 solution passes, not only the reference's.
 
-The check_* functions take explicit cases; hidden.py feeds them random ones.
+The check_* functions take explicit cases; hidden.py feeds them random ones. They collect
+what their figures show as plain numbers and hand the verdict a partial of a *_figure
+function: the report draws it only when it shows it (never for a hidden scenario at full
+marks), after the student's worker and the pybullet world are gone.
 """
+from functools import partial
+
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
@@ -80,10 +85,8 @@ def check_forward_kinematics(ctx, cases):
     for index, (q, _) in enumerate(cases):
         if len(shown) < 4 and len(q) not in shown:
             shown[len(q)] = index
-    figure, axes = _arm_axes("Your forward kinematics (x) vs pybullet's arm and tool link (o)",
-                             count=len(shown))
-    axes = np.atleast_1d(axes)
     panel_of = {index: panel for panel, index in enumerate(shown.values())}
+    drawn = []
     for index, (q, lengths) in enumerate(cases):
         kind = ("list", "tuple", "array")[index % 3]
         with tally.case(f"q={np.round(q, 3).tolist()}, lengths={np.round(lengths, 3).tolist()}") as case:
@@ -95,14 +98,23 @@ def check_forward_kinematics(ctx, cases):
             case.check(error < FK_TOLERANCE, f"({answer[0]:.4f}, {answer[1]:.4f}) but pybullet reads "
                                              f"({actual[0]:.4f}, {actual[1]:.4f}), {error:.3g} m apart")
             if index in panel_of:
-                ax = axes[panel_of[index]]
-                draw_planar_arm(ax, points, label="pybullet")
-                ax.plot(*answer, "x", color=PASS_COLOR if case.ok else FAIL_COLOR, markersize=12, mew=3,
-                        label="your FK")
-                ax.set_title(f"{len(q)} link{'s' if len(q) > 1 else ''}")
-                ax.legend(loc="best", fontsize=8)
+                drawn.append((panel_of[index], len(q), points, answer, case.ok))
     return tally.verdict(f"poses match pybullet within {FK_TOLERANCE:g} m",
-                         metrics={"cases": len(cases), "worst error (m)": worst}, figures=[figure])
+                         metrics={"cases": len(cases), "worst error (m)": worst},
+                         figures=[partial(fk_figure, len(shown), drawn)])
+
+
+def fk_figure(count, drawn):
+    """count panels; drawn: (panel, links, pybullet's joint points, the student's tool, ok)."""
+    figure, axes = _arm_axes("Your forward kinematics (x) vs pybullet's arm and tool link (o)", count=count)
+    axes = np.atleast_1d(axes)
+    for panel, links, points, answer, ok in drawn:
+        ax = axes[panel]
+        draw_planar_arm(ax, points, label="pybullet")
+        ax.plot(*answer, "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=12, mew=3, label="your FK")
+        ax.set_title(f"{links} link{'s' if links > 1 else ''}")
+        ax.legend(loc="best", fontsize=8)
+    return figure
 
 
 def random_fk_cases(rng, counts=(1, 2, 3, 4), per_count=4, max_length=1.0):
@@ -127,8 +139,7 @@ def reachable_targets(rng, lengths, count, margin=0.02):
 
 def check_analytic_ik(ctx, problems):
     """problems: (target, lengths, elbow_up). Reached in pybullet, right elbow, wrapped angles."""
-    tally, worst = Tally(), 0.0
-    figure, axes = _arm_axes("Your analytic IK in pybullet: elbow up (q2 <= 0) and elbow down", 2)
+    tally, worst, drawn = Tally(), 0.0, []
     for target, lengths, elbow_up in problems:
         label = f"target ({target[0]:.3f}, {target[1]:.3f}), lengths {np.round(lengths, 3).tolist()}, elbow_up={elbow_up}"
         with tally.case(label) as case:
@@ -145,14 +156,23 @@ def check_analytic_ik(ctx, problems):
                        f"wrong elbow: q2 = {q[1]:.3f} for elbow_up={elbow_up}")
             case.check(np.all(q > -np.pi - ANGLE_SLACK) and np.all(q <= np.pi + ANGLE_SLACK),
                        f"angles {np.round(q, 3).tolist()} are not wrapped to (-pi, pi]")
-            ax = axes[0 if elbow_up else 1]
-            draw_planar_arm(ax, points, color=PASS_COLOR if case.ok else FAIL_COLOR, alpha=0.6, linewidth=2)
-            ax.plot(*target, "*", color="black", markersize=9)
+            drawn.append((elbow_up, points, target, case.ok))
+    return tally.verdict(f"targets reached within {ANALYTIC_TOLERANCE:g} m with the right elbow",
+                         metrics={"cases": len(problems), "worst error (m)": worst},
+                         figures=[partial(analytic_figure, drawn)])
+
+
+def analytic_figure(drawn):
+    """drawn: (elbow_up, pybullet's joint points, target, ok); one panel per elbow."""
+    figure, axes = _arm_axes("Your analytic IK in pybullet: elbow up (q2 <= 0) and elbow down", 2)
+    for elbow_up, points, target, ok in drawn:
+        ax = axes[0 if elbow_up else 1]
+        draw_planar_arm(ax, points, color=PASS_COLOR if ok else FAIL_COLOR, alpha=0.6, linewidth=2)
+        ax.plot(*target, "*", color="black", markersize=9)
     for ax, title in zip(axes, ("elbow_up=True", "elbow_up=False")):
         ax.set_title(title)
         _outcome_legend(ax)
-    return tally.verdict(f"targets reached within {ANALYTIC_TOLERANCE:g} m with the right elbow",
-                         metrics={"cases": len(problems), "worst error (m)": worst}, figures=[figure])
+    return figure
 
 
 def analytic_problems(rng, arms=3, per_arm=4):
@@ -177,8 +197,7 @@ def analytic_ik_reaches_targets(ctx):
 @scenario(points=6)
 def analytic_ik_rejects_unreachable(ctx):
     """Analytic IK raises ValueError for targets out of reach"""
-    tally = Tally()
-    figure, axes = new_figure(5, 5)
+    tally, marks = Tally(), []
     for lengths in ([0.8, 0.5], [0.6, 0.6], [0.4, 1.0]):
         l1, l2 = lengths
         radii = [1.3 * (l1 + l2), 1.02 * (l1 + l2)]
@@ -195,21 +214,28 @@ def analytic_ik_rejects_unreachable(ctx):
                 else:
                     case.check(False, f"returned {answer!r:.60} instead of raising ValueError")
             if lengths == [0.8, 0.5]:
-                axes.plot(*target, "o", color=PASS_COLOR if tally.cases[-1].ok else FAIL_COLOR)
+                marks.append((target, tally.cases[-1].ok))
+    return tally.verdict("unreachable targets rejected with ValueError", figures=[partial(unreachable_figure, marks)])
+
+
+def unreachable_figure(marks):
+    """marks: (target, ok) for the (0.8, 0.5) arm, inside its reach's two circles."""
+    figure, axes = new_figure(5, 5)
+    for target, ok in marks:
+        axes.plot(*target, "o", color=PASS_COLOR if ok else FAIL_COLOR)
     t = np.linspace(0, 2 * np.pi, 200)
     for r in (1.3, 0.3):
         axes.plot(r * np.cos(t), r * np.sin(t), "--", color="grey")
     axes.set_aspect("equal")
     axes.set_title("Reach of the (0.8, 0.5) arm and the unreachable targets", fontsize=10)
-    return tally.verdict("unreachable targets rejected with ValueError", figures=[figure])
+    return figure
 
 
 # --- distance and gradient --------------------------------------------------------------
 @scenario(points=4)
 def distance_matches_pybullet(ctx):
     """distance_to_goal is the distance from pybullet's end effector to the target"""
-    tally = Tally()
-    figure, axes = new_figure(5.5, 5)
+    tally, drawn = Tally(), []
     for n in (1, 2, 3, 3, 4):
         q, lengths = ctx.rng.uniform(-np.pi, np.pi, n), ctx.rng.uniform(0.2, 1.0, n)
         target = ctx.rng.uniform(-1.5, 1.5, 2)
@@ -219,13 +245,21 @@ def distance_matches_pybullet(ctx):
             answer = expect_scalar(ctx.student.distance_to_goal(q.tolist(), lengths.tolist(), target.tolist()),
                                    "distance_to_goal")
             case.check(abs(answer - actual) < FK_TOLERANCE, f"{answer:.6f} m, expected {actual:.6f} m")
-            color = PASS_COLOR if case.ok else FAIL_COLOR
-            draw_planar_arm(axes, points, color=color, alpha=0.7, linewidth=2)
-            axes.plot(*zip(tool, target), ":", color=color)
-            axes.plot(*target, "*", color="black", markersize=9)
-            axes.annotate(f"{answer:.3f} m", (tool + target) / 2, color=color, fontsize=8)
+            drawn.append((points, tool, target, answer, case.ok))
+    return tally.verdict("distances right", figures=[partial(distance_figure, drawn)])
+
+
+def distance_figure(drawn):
+    """drawn: (pybullet's joint points, its tool, target, the student's distance, ok)."""
+    figure, axes = new_figure(5.5, 5)
+    for points, tool, target, answer, ok in drawn:
+        color = PASS_COLOR if ok else FAIL_COLOR
+        draw_planar_arm(axes, points, color=color, alpha=0.7, linewidth=2)
+        axes.plot(*zip(tool, target), ":", color=color)
+        axes.plot(*target, "*", color="black", markersize=9)
+        axes.annotate(f"{answer:.3f} m", (tool + target) / 2, color=color, fontsize=8)
     axes.set_title("Your distance_to_goal along each dotted line")
-    return tally.verdict("distances right", figures=[figure])
+    return figure
 
 
 def check_gradient(ctx, cases, large_delta=0.05):
@@ -248,6 +282,12 @@ def check_gradient(ctx, cases, large_delta=0.05):
             case.check(np.max(np.abs(g - expected)) < 1e-8,
                        f"{np.round(g, 5).tolist()}, but forward differences with delta={large_delta} give "
                        f"{np.round(expected, 5).tolist()} (is delta used? forward, not central?)")
+    return tally.verdict("gradients right", figures=[partial(gradient_figure, errors)],
+                         metrics={"worst error (delta=1e-6)": max(errors) if errors else float("nan")})
+
+
+def gradient_figure(errors):
+    """One bar per default-delta case: its error, against the tolerance."""
     figure, axes = new_figure(6, 3.6)
     axes.bar(range(len(errors)), np.maximum(errors, 1e-16), color=[PASS_COLOR if e < GRADIENT_TOLERANCE
                                                                     else FAIL_COLOR for e in errors])
@@ -256,8 +296,7 @@ def check_gradient(ctx, cases, large_delta=0.05):
     axes.set_xlabel("case")
     axes.set_ylabel("max |g - true gradient|")
     axes.legend()
-    return tally.verdict("gradients right", figures=[figure],
-                         metrics={"worst error (delta=1e-6)": max(errors) if errors else float("nan")})
+    return figure
 
 
 def gradient_cases(rng, count, n_range=(2, 5)):
@@ -284,8 +323,7 @@ def check_gradient_descent(ctx, problems, title):
     """problems: (target, lengths, q0, limits or None, best) with best the smallest reachable
     distance (0 for a reachable target). Verified in pybullet; the answer must lie inside
     the joint limits and be within NUMERIC_TOLERANCE of the best reachable distance."""
-    tally, worst = Tally(), 0.0
-    figure, axes = new_figure(6, 5.4)
+    tally, worst, drawn = Tally(), 0.0, []
     for target, lengths, q0, limits, best in problems:
         label = f"target ({target[0]:.3f}, {target[1]:.3f})" + (" (out of reach)" if best > 0 else "")
         with tally.case(label) as case:
@@ -304,15 +342,23 @@ def check_gradient_descent(ctx, problems, title):
                 inside_wrapped = np.all((wrap_angle(q) >= limits[:, 0] - 1e-9) & (wrap_angle(q) <= limits[:, 1] + 1e-9))
                 case.check(inside or inside_wrapped,
                            f"q = {np.round(q, 3).tolist()} leaves the joint limits {np.round(limits, 3).tolist()}")
-            draw_planar_arm(axes, points, color=PASS_COLOR if case.ok else FAIL_COLOR, alpha=0.7, linewidth=2)
-            axes.plot(*target, "*", color="black", markersize=10)
+            drawn.append((points, target, case.ok))
     reach = max(np.sum(p[1]) for p in problems)
+    return tally.verdict("answers verified in pybullet", figures=[partial(descent_figure, drawn, reach, title)],
+                         metrics={"cases": len(problems), "worst gap (m)": worst})
+
+
+def descent_figure(drawn, reach, title):
+    """drawn: (pybullet's joint points, target, ok), over the circle of the longest arm's reach."""
+    figure, axes = new_figure(6, 5.4)
+    for points, target, ok in drawn:
+        draw_planar_arm(axes, points, color=PASS_COLOR if ok else FAIL_COLOR, alpha=0.7, linewidth=2)
+        axes.plot(*target, "*", color="black", markersize=10)
     t = np.linspace(0, 2 * np.pi, 200)
     axes.plot(reach * np.cos(t), reach * np.sin(t), ":", color="grey", label="reach")
     axes.set_title(title, fontsize=10)
     _outcome_legend(axes, extra=[("reach", dict(linestyle=":", color="grey"))])
-    return tally.verdict("answers verified in pybullet", figures=[figure],
-                         metrics={"cases": len(problems), "worst gap (m)": worst})
+    return figure
 
 
 def _batch_fk(q, lengths):
