@@ -95,12 +95,19 @@ def report_pictures(spec, verdict, score, every_picture=False):
 
 def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_picture=False):
     score = float(np.clip(verdict.score, 0.0, 1.0)) * spec.points
+    reason = verdict.reason
+    try:
+        pictures = report_pictures(spec, verdict, score, every_picture)
+    except Exception as exc:  # the grader's drawing broke: the score stands, the run is an error
+        traceback.print_exc(file=sys.stderr)
+        pictures, outcome = [], "error"
+        reason = f"{reason} (grader error drawing its picture: {type(exc).__name__})"
     return {
         "name": spec.name, "title": spec.title, "points": spec.points,
         "score": round(score, 4), "hidden": spec.hidden, "outcome": outcome,
-        "reason": verdict.reason, "metrics": _plain_metrics(verdict.metrics), "seed": seed,
+        "reason": reason, "metrics": _plain_metrics(verdict.metrics), "seed": seed,
         "seconds": round(seconds, 3), "student_output": output, "details": details,
-        "plots": report_pictures(spec, verdict, score, every_picture),
+        "plots": pictures,
     }
 
 

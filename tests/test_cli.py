@@ -271,6 +271,20 @@ def test_a_picture_given_as_a_function_is_drawn_only_when_the_report_shows_it(ti
         assert drawn["hidden_sum"] == hidden_drawn and plots["hidden_sum"] == len(hidden_drawn)
 
 
+def test_a_picture_that_fails_to_draw_keeps_the_score_and_marks_a_grader_error(tiny_lab, tmp_path):
+    broken = LAZY_PICTURES.replace("NAME", "public_sum").replace("DRAWN.append(name)", "raise KeyError(name)")
+    (tiny_lab / "adder" / "scenarios.py").write_text(broken)
+    from autograder.labs import load_lab
+    from autograder.pipeline import grade_submission
+    (tmp_path / "good").mkdir()
+    (tmp_path / "good" / "adder.py").write_text(GOOD)
+    result = grade_submission(load_lab("adder"), tmp_path / "good", name="good", include_hidden=True, secret="s")
+    entries = {e["name"]: e for e in result["scenarios"]}
+    assert entries["public_sum"]["score"] == 2 and entries["public_sum"]["outcome"] == "error"
+    assert "grader error drawing its picture: KeyError" in entries["public_sum"]["reason"]
+    assert entries["hidden_adds"]["outcome"] == "ok" and result["status"] == "error"
+
+
 def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):
     folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD.replace("a + b", "round(a + b, 1)")}})
     out = tmp_path / "out"
