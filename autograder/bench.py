@@ -1,11 +1,11 @@
 """make bench: seconds per submission per lab (1 and 2 workers) beside nbgrader's, in one run.
 
-    python -m autograder.bench [--copies N] [--labs ik,cspace] [--write docs/benchmarks.md]
+    python -m autograder.bench [--copies N] [--rounds R] [--labs ik,cspace] [--write docs/benchmarks.md]
 
 What it measures, all on this machine and in the same run (the machine may be shared: the
 load average before and after is printed with the tables, read the numbers against it):
 
-- per lab, `robograde grade` (a fresh process, as a TA runs it) of N copies of
+- per lab, R rounds of `robograde grade` (a fresh process, as a TA runs it) of N copies of
   examples/LAB/correct with all scenarios (public and hidden, reports included) with 1 and
   with 2 local workers: wall seconds per submission;
 - per lab, where one submission's CPU goes: the grading process (scenario code and pybullet),
@@ -212,37 +212,52 @@ def nbgrader_anchor(students, alone=True):
     return {"wall": watch.wall / students, "cpu": watch.cpu / students, "alone": single}
 
 
-# -- the report ---------------------------------------------------------------------------
-def measure(labs, copies):
-    """Every lab between two nbgrader anchors (the VM's speed drifts within minutes): a lab's
-    ratio is to the mean of the anchors measured just before and just after it."""
+def measure(labs, copies, rounds=3):
+    """Rounds of every lab, each lab between two nbgrader anchors (the VM's speed drifts within
+    minutes, by up to 1.7x): a lab's ratio in a round is its 2-worker time over the mean of
+    the anchors just before and just after it, and its speed-up the 1-worker time over the
+    2-worker time of the same minute. Reported: the median over rounds, and every round."""
     loads = [os.getloadavg()[0]]
     start_ms, fork_ms, call_us = worker_costs()
+    names = [n for n in labs if sample_submission(load_lab(n)) is not None]
     anchors = [nbgrader_anchor(copies)]
+    runs = {name: [] for name in names}
+    for _ in range(rounds):
+        for name in names:
+            lab = load_lab(name)
+            two = seconds_per_submission(lab, copies, 2)
+            one = seconds_per_submission(lab, copies, 1)
+            anchors.append(nbgrader_anchor(copies, alone=False))
+            beside = anchors[-2:]
+            runs[name].append({"one": one, "two": two, "anchor_wall": statistics.mean(a["wall"] for a in beside),
+                               "anchor_cpu": statistics.mean(a["cpu"] for a in beside)})
     rows = []
-    for name in labs:
+    for name in names:
         lab = load_lab(name)
-        if sample_submission(lab) is None:
-            continue
-        one = seconds_per_submission(lab, copies, 1)
-        two = seconds_per_submission(lab, copies, 2)
         grader, figures, workers = cpu_breakdown_basic(name)
-        anchors.append(nbgrader_anchor(copies, alone=False))
-        beside = anchors[-2:]
-        rows.append({"lab": name, "scenarios": len(lab.scenarios()), "one": one, "two": two,
-                     "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures,
-                     "worker_cpu": workers, "anchor_wall": statistics.mean(a["wall"] for a in beside),
-                     "anchor_cpu": statistics.mean(a["cpu"] for a in beside)})
+        mine = runs[name]
+        rows.append({"lab": name, "scenarios": len(lab.scenarios()), "rounds": mine,
+                     "one": statistics.median(r["one"] for r in mine),
+                     "two": statistics.median(r["two"] for r in mine),
+                     "speedup": statistics.median(r["one"] / r["two"] for r in mine),
+                     "ratio": statistics.median(r["two"] / r["anchor_wall"] for r in mine),
+                     "anchor_wall": statistics.median(r["anchor_wall"] for r in mine),
+                     "anchor_cpu": statistics.median(r["anchor_cpu"] for r in mine),
+                     "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures, "worker_cpu": workers})
     loads.append(os.getloadavg()[0])
     return {"rows": rows, "anchors": anchors, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
-            "loads": loads, "copies": copies, "cores": os.cpu_count()}
+            "loads": loads, "copies": copies, "rounds": rounds, "cores": os.cpu_count()}
 
 
+# -- the report ---------------------------------------------------------------------------
 def markdown(m):
     anchors, cores = m["anchors"], m["cores"]
-    lab_rows = [f"| {r['lab']} | {r['scenarios']} | {r['one']:.2f} | {r['two']:.2f} | {r['one'] / r['two']:.2f}x "
-                f"| {r['anchor_wall']:.2f} | {r['two'] / r['anchor_wall']:.2f} | {r['cpu']:.2f} "
+    lab_rows = [f"| {r['lab']} | {r['scenarios']} | {r['one']:.2f} | {r['two']:.2f} | {r['speedup']:.2f}x "
+                f"| {r['anchor_wall']:.2f} | {r['ratio']:.2f} | {r['cpu']:.2f} "
                 f"| {r['cpu'] / cores / r['anchor_cpu']:.2f} |" for r in m["rows"]]
+    round_rows = [f"| {r['lab']} | " + " | ".join(
+        f"{x['two'] / x['anchor_wall']:.2f} ({x['one'] / x['two']:.2f}x)" for x in r["rounds"]) + " |"
+        for r in m["rows"]]
     walls, cpus = [a["wall"] for a in anchors], [a["cpu"] for a in anchors]
     cpu_rows = [f"| {r['lab']} | {r['grader_cpu']:.2f} | {r['figure_cpu']:.2f} | {r['worker_cpu']:.2f} "
                 f"| {r['grader_cpu'] + r['worker_cpu']:.2f} |" for r in m["rows"]]
@@ -258,20 +273,27 @@ def markdown(m):
         f"## Seconds per submission: a batch of {m['copies']} copies of examples/LAB/correct",
         "",
         "All scenarios (public and hidden), reports and figures included; `robograde grade --jobs N`.",
-        "nbgrader s: nbgrader's wall seconds per trivial notebook, the mean of the runs just before",
-        "and just after this lab's; vs nbgrader: the 2-worker wall time over it. CPU s: one",
-        f"submission's CPU (grader and workers, the table below); CPU / cores vs nbgrader: that spread",
-        f"over the {cores} cores, over nbgrader's CPU per notebook beside it. Below 1: cheaper.",
+        f"Medians of {m['rounds']} rounds (every lab once a round). nbgrader s: nbgrader's wall seconds",
+        "per trivial notebook, the mean of the runs just before and just after the lab's; vs nbgrader:",
+        "the 2-worker wall time over it; speed-up: 1 worker over 2 workers in the same minutes. CPU s:",
+        "one submission's CPU (grader and workers, the table below); CPU / cores vs nbgrader: that",
+        f"spread over the {cores} cores, over nbgrader's CPU per notebook beside it. Below 1: cheaper.",
         "",
         "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | nbgrader s | vs nbgrader | CPU s "
         "| CPU / cores vs nbgrader |",
         "|---|---|---|---|---|---|---|---|---|",
         *lab_rows,
         "",
+        "Every round: 2 workers over nbgrader (speed-up 1 -> 2 workers).",
+        "",
+        "| lab | " + " | ".join(f"round {k + 1}" for k in range(m["rounds"])) + " |",
+        "|---|" + "---|" * m["rounds"],
+        *round_rows,
+        "",
         "## The anchor: nbgrader on a trivial one-cell notebook",
         "",
         f"`nbgrader autograde ps1` of {m['copies']} notebooks (real course, real kernel), before the",
-        "first lab and after each: how far the machine's speed drifted during the run.",
+        "first lab and after each lab of each round: how far the machine's speed drifted.",
         "",
         "| nbgrader autograde | fastest | slowest | mean |",
         "|---|---|---|---|",
@@ -315,7 +337,8 @@ def write_keeping_notes(path, text):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--copies", type=int, default=16, help="submissions per batch (and notebooks)")
+    parser.add_argument("--copies", type=int, default=12, help="submissions per batch (and notebooks)")
+    parser.add_argument("--rounds", type=int, default=3, help="times every lab is measured")
     parser.add_argument("--labs", help="comma-separated labs (default: every lab with examples)")
     parser.add_argument("--write", help="also write the tables to this Markdown file")
     parser.add_argument("--json", help="also write the raw numbers to this file")
@@ -327,7 +350,7 @@ def main(argv=None):
             print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
         return 0
     labs = args.labs.split(",") if args.labs else all_lab_names()
-    m = measure(labs, args.copies)
+    m = measure(labs, args.copies, args.rounds)
     text = markdown(m)
     print(text)
     if args.write:
