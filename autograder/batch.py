@@ -4,9 +4,11 @@ Parallel over processes (one pybullet world each) or, with a scheduler address, 
 cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of both. Resumable
 (a submission whose grading.json holds the same key, i.e. the same content graded by the same
 lab version, is not graded again), and one broken submission never stops the batch: grader
-errors become an "error" result (graded again on the next run), and a local grading process
-that dies is replaced once. At the end the class files are rebuilt from every result:
-grades.csv, canvas.csv (gradebook.py) and the TA's summary.html (summary.py, similarity.py).
+errors become an "error" result (graded again on the next run), and when a local grading
+process dies, the submissions its pool held are graded again one by one, each in a fresh
+process: only one that kills that one too gets an "error" result. At the end the class
+files are rebuilt from every result: grades.csv, canvas.csv (gradebook.py) and the TA's
+summary.html (summary.py, similarity.py).
 
 Crash-safe: a batch killed at any moment, even by SIGKILL, takes its grading processes and
 their workers with it (jail.die_with_parent), leaves only whole files (outputs.atomic_write),
@@ -25,11 +27,9 @@ from pathlib import Path
 from . import __version__, outputs, seeds
 from .cores import one_core, pool_cores, take_core
 from .labs import load_lab
-from .pipeline import failed_submission, grade_staged
 from .submission import SubmissionError, stage
 from .worker import jail
 
-POOL_ATTEMPTS = 2   # a submission whose grading process died twice gets an "error" result
 
 
 class BatchError(Exception):
@@ -78,6 +78,7 @@ def stage_or_finish(lab, source, name, folder, fingerprint, force):
     """(staged, key, None) when the submission needs grading, else (None, None, triple): it is
     unreadable (its zero result is written to folder, if any) or unchanged since the last run.
     The caller cleans the staged copy up."""
+    from .pipeline import failed_submission
     try:
         staged = stage(source, name)
     except SubmissionError as exc:
@@ -102,6 +103,7 @@ def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=Non
     result keeps its plots for the client to write; seeds ({scenario: seed}) replace the
     secret there, so the course secret never leaves the TA's machine.
     """
+    from .pipeline import failed_submission, grade_staged
     lab = load_lab(lab_name)
     folder = Path(out) / name if out is not None else None
     staged, key, finished = stage_or_finish(lab, source, name, folder, fingerprint, force)
@@ -159,38 +161,46 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
         jail.shield(submissions_dir, out)
     except jail.SandboxUnavailable as exc:
         raise BatchError(str(exc)) from None
-    secret = seeds.course_secret() if lab.hidden_scenarios else None
-    fingerprint = lab_fingerprint(lab)
-    progress = Progress(len(submissions), progress_stream)
-    if scheduler:
-        finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force)
-    else:
-        tasks = [(lab.name, str(path), name, str(out), secret, fingerprint, force)
-                 for name, path in submissions.items()]
-        finished = _on_this_machine(lab, tasks, jobs)
-    results = {}
-    for name, result, skipped in finished:
-        results[name] = result
-        progress.update(name, result, skipped)
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(submissions)))
+    # Started before this process reads the lab (its scenarios import matplotlib and pybullet):
+    # the pool's processes spend those same fractions of a second importing meanwhile.
+    pool = _start_pool(jobs) if not scheduler and jobs > 1 else None
+    try:
+        secret = seeds.course_secret() if lab.hidden_scenarios else None
+        fingerprint = lab_fingerprint(lab)
+        progress = Progress(len(submissions), progress_stream)
+        if scheduler:
+            finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force)
+        else:
+            tasks = [(lab.name, str(path), name, str(out), secret, fingerprint, force)
+                     for name, path in submissions.items()]
+            finished = _on_this_machine(lab, tasks, jobs, pool)
+        results = {}
+        for name, result, skipped in finished:
+            results[name] = result
+            progress.update(name, result, skipped)
+    finally:
+        if pool is not None:
+            pool.shutdown()
     write_class_files(lab, out, results.values(), submissions, gradebook)
     return [results[name] for name in submissions]
 
 
-def _on_this_machine(lab, tasks, jobs):
-    """Yield grade_one's triples: in this process for one job, else a pool of processes
-    (spawned, so each starts clean; each keeps its pybullet world for all its submissions)."""
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+def _on_this_machine(lab, tasks, jobs, pool=None):
+    """Yield grade_one's triples: in this process for one job, else in `pool` (or a new one) of
+    processes (spawned, so each starts clean; each keeps its pybullet world for all its
+    submissions)."""
     if jobs == 1:
         with one_core():
             for task in tasks:
                 yield grade_one(*task)
         return
-    for attempt in range(POOL_ATTEMPTS):
-        lost = []
-        yield from _in_pool(lab, tasks, jobs, lost if attempt + 1 < POOL_ATTEMPTS else None)
-        if not lost:
-            return
-        tasks = lost
+    lost = []
+    yield from _in_pool(lab, tasks, pool or _start_pool(jobs), lost)
+    # A dying pool takes every submission it held: each is graded again alone in a fresh
+    # process, so that only one that kills its grading process twice gets an "error" result.
+    for task in lost:
+        yield from _in_pool(lab, [task], _start_pool(1), None)
 
 
 def _start_grading_process(parent_pid, taken, cores):
@@ -200,13 +210,18 @@ def _start_grading_process(parent_pid, taken, cores):
     take_core(taken, cores)
 
 
-def _in_pool(lab, tasks, jobs, lost):
-    """Grade tasks in a fresh pool whose processes die with this one; the tasks a dying pool
-    took with it go to `lost` (to retry), or become "error" results when lost is None."""
+def _start_pool(jobs):
+    """`jobs` spawned grading processes that die with this one, each on a core of its own."""
     context = get_context("spawn")
     initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs))
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context,
-                             initializer=_start_grading_process, initargs=initargs) as pool:
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_start_grading_process,
+                               initargs=initargs)
+
+
+def _in_pool(lab, tasks, pool, lost):
+    """Grade tasks in the pool (shut down after); the tasks a dying pool took with it go to
+    `lost` (to retry), or become "error" results when lost is None."""
+    with pool:
         futures = {pool.submit(grade_one, *task): task for task in tasks}
         for future in as_completed(futures):
             name = futures[future][2]
@@ -222,6 +237,7 @@ def _in_pool(lab, tasks, jobs, lost):
 
 
 def _grader_error(lab, name, what):
+    from .pipeline import failed_submission
     result = failed_submission(lab, name, f"grader error: {what}")
     result["status"] = "error"
     return result

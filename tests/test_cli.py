@@ -285,6 +285,28 @@ def test_a_picture_that_fails_to_draw_keeps_the_score_and_marks_a_grader_error(t
     assert entries["hidden_adds"]["outcome"] == "ok" and result["status"] == "error"
 
 
+def test_a_grading_process_that_dies_is_replaced_and_its_submission_marked_after_two_deaths(tiny_lab, tmp_path):
+    # A grader bug that kills its process on one submission's answer: the batch goes on in a
+    # fresh pool, every other submission is graded, that one gets an "error" result.
+    scenarios = tiny_lab / "adder" / "scenarios.py"
+    scenarios.write_text(scenarios.read_text().replace(
+        'got = expect_scalar(ctx.student.halve(3.0), "halve")',
+        'got = expect_scalar(ctx.student.halve(3.0), "halve")\n    if got == 666:\n        import os; os._exit(3)'))
+    folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD}, "bob": {"adder.py": GOOD},
+                                     "mallory": {"adder.py": GOOD.replace("x / 2", "666")},
+                                     "zoe": {"adder.py": GOOD}})
+    out = tmp_path / "out"
+    run = robograde("grade", "adder", folder, "--out", out, "--jobs", "2")
+    assert run.returncode == 0, run.stderr
+    rows = {r["name"]: r for r in csv.DictReader((out / "grades.csv").open())}
+    assert {name: rows[name]["status"] for name in rows} == {"alice": "success", "bob": "success",
+                                                             "mallory": "error", "zoe": "success"}
+    assert {rows[name]["total"] for name in ("alice", "bob", "zoe")} == {"15"}
+    # the TA reads why in summary.html; no grading.json, so the next run grades mallory again
+    assert "its grading process died twice" in (out / "summary.html").read_text()
+    assert not (out / "mallory" / "grading.json").exists()
+
+
 def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):
     folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD.replace("a + b", "round(a + b, 1)")}})
     out = tmp_path / "out"
