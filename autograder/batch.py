@@ -31,7 +31,6 @@ from .submission import SubmissionError, stage
 from .worker import jail
 
 
-
 class BatchError(Exception):
     """Bad input for a whole batch: one line for the TA, nothing graded."""
 

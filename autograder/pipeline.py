@@ -18,7 +18,7 @@ import numpy as np
 
 from . import plots, seeds
 from .scenario import Context, Student, Verdict
-from .submission import StagedSubmission, missing_module_reason, stage
+from .submission import missing_module_reason, stage
 from .worker.errors import ImportFailed, StudentCodeError, StudentTimeout
 from .worker.sandbox import StudentProcess, start_forkserver
 

@@ -12,7 +12,7 @@ A scenario is a function of one argument, decorated with its points:
             with tally.case(f"q={q}") as case:
                 p = expect_vector(ctx.student.forward_kinematics(q, lengths), 2, "forward_kinematics")
                 case.check(error < 1e-6, f"off by {error:.2g} m")
-        return tally.verdict("poses match pybullet within 1e-6 m", figures=[lambda: draw(poses)])
+        return tally.verdict("poses match pybullet within 1e-6 m", figures=[partial(fk_figure, drawn)])
 
 Scenarios in a lab's scenarios.py are public (students run them with `robograde check`);
 those in hidden.py run only when a TA grades, with seeds mixed from the course secret.

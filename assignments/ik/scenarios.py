@@ -14,7 +14,7 @@ import numpy as np
 from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
 from autograder.scenario import (Memo, StudentRaised, Tally, expect_scalar, expect_vector, scenario,
                                  wrap_angle)
-from sim.draw import draw_planar_arm, planar_arm_points
+from sim.draw import draw_planar_arm
 from sim.planar_arm import shared_arm
 
 FK_TOLERANCE = 1e-6          # m; pybullet's float32 kinematics agree to ~1e-7 at these sizes
