@@ -28,11 +28,18 @@ _PARS = ("left", "right", "bottom", "top", "wspace", "hspace")
 MAX_TICK_BINS = 6   # intervals on an automatic linear axis (matplotlib's own cap is 9)
 
 
-def new_figure(width=6.4, height=4.2, **subplot_kw):
-    """A Figure and one Axes, styled alike across labs, with fixed margins (see fit_margins)."""
+def blank_figure(width=6.4, height=4.2):
+    """A Figure with no axes yet, for panels of your own (add_subplot, subplots); they get
+    new_figure's fixed margins (see fit_margins)."""
     figure = Figure(figsize=(width, height), dpi=100)
     FigureCanvasAgg(figure)
     figure._fits_margins = True      # fit_margins may lay it out
+    return figure
+
+
+def new_figure(width=6.4, height=4.2, **subplot_kw):
+    """A Figure and one Axes, styled alike across labs, with fixed margins (see fit_margins)."""
+    figure = blank_figure(width, height)
     axes = figure.add_subplot(1, 1, 1, **subplot_kw)
     axes.grid(True, alpha=0.3)
     fit_margins(figure)

@@ -37,6 +37,10 @@ BODY_HEIGHT = 0.045         # m
 MASS = 0.15                 # kg, all links together
 CONTROL_PERIOD = 0.032      # s
 PHYSICS_STEP = 0.008        # s: 4 physics steps per control period
+SOLVER_RESIDUAL = 1e-6      # m/s: the contact solver stops iterating below this velocity error.
+                            # bullet's default 1e-7 costs a quarter more per step for no accuracy:
+                            # against a converged solver (400 iterations, 1e-10) both end runs
+                            # within 0.6 % of their length and 5 mrad of heading (measured)
 ENCODER_RESOLUTION = 2 * math.pi / 1000   # rad: 1000 steps per wheel turn (0.00628 rad)
 
 WHEEL_WIDTH = 0.004         # m, as drawn
@@ -122,7 +126,7 @@ class EPuck:
     def __init__(self, world, pose=(0.0, 0.0, 0.0)):
         self.world, self.bullet = world, world.bullet
         b = self.bullet
-        b.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_STEP)
+        b.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_STEP, solverResidualThreshold=SOLVER_RESIDUAL)
         world.time_step = PHYSICS_STEP
         self.ground = add_ground(world)
         path = world.write_asset("epuck.urdf", epuck_urdf())

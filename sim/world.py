@@ -12,6 +12,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 DEFAULT_TIME_STEP = 1.0 / 240.0
+DEFAULT_SOLVER_RESIDUAL = 1e-7   # bullet's own default; a model may loosen it until the next reset
 
 
 @contextmanager
@@ -71,7 +72,8 @@ class World:
         b = self.bullet
         b.resetSimulation()
         self.loaded = {}
-        b.setPhysicsEngineParameter(fixedTimeStep=time_step, deterministicOverlappingPairs=1)
+        b.setPhysicsEngineParameter(fixedTimeStep=time_step, deterministicOverlappingPairs=1,
+                                    solverResidualThreshold=DEFAULT_SOLVER_RESIDUAL)
         b.setGravity(0, 0, gravity)
         self.time_step = time_step
         return self

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
 from autograder.scenario import BadReturnValue, StudentRaised, expect_vector, wrap_angle
 from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck, draw_epuck
 
@@ -242,8 +242,7 @@ def plot_episodes(episodes, title, ghosts=None, estimates=False):
 
 def plot_errors(episodes, title):
     """Distance (log scale) and heading error over time, with the tolerances."""
-    figure, top = new_figure(6.6, 4.6)
-    figure.clear()
+    figure = blank_figure(6.6, 4.6)
     top, bottom = figure.subplots(2, 1, sharex=True)
     for index, episode in enumerate(episodes):
         errors = np.array([pose_error(p, episode.goal) for p in episode.poses])

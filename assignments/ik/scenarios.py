@@ -11,7 +11,7 @@ from functools import partial
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
+from autograder.plots import FAIL_COLOR, PASS_COLOR, blank_figure, new_figure
 from autograder.scenario import (Memo, StudentRaised, Tally, expect_scalar, expect_vector, scenario,
                                  wrap_angle)
 from sim.draw import draw_planar_arm
@@ -58,9 +58,10 @@ def pybullet_pose(ctx, lengths, q):
 
 
 def _arm_axes(figure_title, count=1):
-    figure, axes = new_figure(4.2 * count, 4.2)
-    if count > 1:
-        figure.clear()
+    if count == 1:
+        figure, axes = new_figure(4.2, 4.2)
+    else:
+        figure = blank_figure(4.2 * count, 4.2)
         axes = [figure.add_subplot(1, count, i + 1) for i in range(count)]
         for a in axes:
             a.grid(True, alpha=0.3)

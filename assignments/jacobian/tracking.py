@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from autograder.scenario import BadReturnValue, StudentRaised, expect_vector, linear_credit
 from sim.draw import draw_planar_arm, planar_arm_points
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
@@ -305,9 +305,7 @@ def panel_figure(columns, heights, title, column_width=4.6, title_lines=1, panel
     title_h, panel_title_h, label_h = 0.3 + 0.2 * title_lines, 0.2 * panel_title_lines + 0.1, 0.6
     width = left + right + columns * column_width + (columns - 1) * gap_x
     height = title_h + panel_title_h + sum(heights) + label_h * len(heights)
-    figure, _ = new_figure(width, height)
-    figure.clear()
-    figure.set_layout_engine(None)
+    figure = blank_figure(width, height)
     figure.suptitle(title, fontsize=11, y=1 - 0.12 / height)
     grid = []
     for row, h in enumerate(heights):

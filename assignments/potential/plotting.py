@@ -6,7 +6,7 @@ import textwrap
 import numpy as np
 from matplotlib.patches import Circle
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
 from sim.epuck import draw_epuck
 
 from .fields import EPUCK_RADIUS, potential, total
@@ -53,13 +53,15 @@ def draw_field(axes, f, extent, arrows=True):
         direction[inside] = np.nan
         axes.quiver(qgrid[..., 0], qgrid[..., 1], direction[..., 0], direction[..., 1], color="#37474f",
                     alpha=0.55, scale=38, width=0.0025, headwidth=4)
+    # add_artist, not add_patch: the limits are the extent (set below), so measuring every
+    # circle's outline for the data limits would be wasted
     for index, (cx, cy, r) in enumerate(f.obstacles):
-        axes.add_patch(Circle((cx, cy), r, facecolor=GROWN_COLOR, edgecolor="#c62828", alpha=0.35,
-                              linestyle="--", linewidth=0.8,
-                              label="grown obstacle (C-space)" if index == 0 else None))
-        axes.add_patch(Circle((cx, cy), max(r - EPUCK_RADIUS, 1e-4), facecolor=OBSTACLE_COLOR,
-                              edgecolor="black", linewidth=0.6, alpha=0.9,
-                              label="cylinder in pybullet" if index == 0 else None))
+        axes.add_artist(Circle((cx, cy), r, facecolor=GROWN_COLOR, edgecolor="#c62828", alpha=0.35,
+                               linestyle="--", linewidth=0.8,
+                               label="grown obstacle (C-space)" if index == 0 else None))
+        axes.add_artist(Circle((cx, cy), max(r - EPUCK_RADIUS, 1e-4), facecolor=OBSTACLE_COLOR,
+                               edgecolor="black", linewidth=0.6, alpha=0.9,
+                               label="cylinder in pybullet" if index == 0 else None))
     axes.plot(*f.start, "o", color="black", markerfacecolor="#ffeb3b", markersize=8, label="start", zorder=5)
     axes.plot(*f.goal, "*", color="black", markerfacecolor="#ffeb3b", markersize=14, label="goal", zorder=5)
     axes.set_xlim(xmin, xmax)
@@ -88,8 +90,7 @@ def path_figures(results, title):
     count = len(results)
     columns = min(count, 2)
     rows = int(np.ceil(count / columns))
-    figure, _ = new_figure(5.4 * columns, 4.0 * rows)
-    figure.clear()
+    figure = blank_figure(5.4 * columns, 4.0 * rows)
     for index, (f, path, ok, status, note) in enumerate(results):
         axes = figure.add_subplot(rows, columns, index + 1)
         paths = [] if path is None else [path]
@@ -130,8 +131,7 @@ def drive_figures(runs, title):
     """One panel per driven field: runs are (field, path, drive, ok, note)."""
     columns = min(len(runs), 2)
     rows = int(np.ceil(len(runs) / columns))
-    figure, _ = new_figure(5.4 * columns, 4.2 * rows)
-    figure.clear()
+    figure = blank_figure(5.4 * columns, 4.2 * rows)
     for index, (f, path, drive, ok, note) in enumerate(runs):
         axes = figure.add_subplot(rows, columns, index + 1)
         poses = drive.poses
