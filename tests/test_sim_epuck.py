@@ -96,3 +96,31 @@ def test_model_parameters():
     b = robot.bullet
     masses = [b.getDynamicsInfo(robot.body, link)[0] for link in range(-1, b.getNumJoints(robot.body))]
     assert sum(masses) == pytest.approx(0.15, abs=0.002)
+
+
+def _drive_and_reverse(solver=None):
+    """End poses and run lengths of drives that start, bend and turn back, with the model's own
+    contact solver or with `solver` (setPhysicsEngineParameter keywords) applied after loading."""
+    ends = []
+    for theta in (0.0, 2.0):
+        for left, right in ((3.0, 3.0), (MAX_WHEEL_SPEED, MAX_WHEEL_SPEED), (-3.0, 3.0), (6.0, 1.0)):
+            world = shared_world()
+            robot = EPuck(world, pose=(0.1, -0.2, theta))
+            if solver:
+                world.bullet.setPhysicsEngineParameter(**solver)
+            robot.set_wheel_speeds(left, right)
+            robot.run(60 * CONTROL_PERIOD)
+            robot.set_wheel_speeds(0.5 * right, -0.5 * left)
+            robot.run(30 * CONTROL_PERIOD)
+            ends.append((robot.pose(), WHEEL_RADIUS * max(abs(left), abs(right)) * 60 * CONTROL_PERIOD))
+    return ends
+
+
+def test_contact_solver_settings_match_a_converged_solver():
+    """The solver's early stop (SOLVER_RESIDUAL) saves time, not accuracy: every run ends where
+    a solver run to convergence (400 iterations, residual 1e-10) puts it, within 1 % of the run
+    and 0.01 rad. A residual of 1e-4 misses by about 3 %."""
+    converged = _drive_and_reverse(dict(numSolverIterations=400, solverResidualThreshold=1e-10))
+    for (pose, length), (truth, _) in zip(_drive_and_reverse(), converged):
+        assert np.hypot(*(pose[:2] - truth[:2])) < 0.01 * length
+        assert abs(math.remainder(pose[2] - truth[2], 2 * math.pi)) < 0.01
