@@ -9,7 +9,7 @@ cylinder gets bullet's ~1 mm collision margin and rolls about 4 % too far. A fla
 touches the ground at one rim, so the tyres' collision cylinders are only 1 mm wide (the axle
 stays 0.052 m within 1 mm). Motor targets ramp at MAX_WHEEL_ACCELERATION (0 to top speed in
 31 ms): an instant jump makes the tyres skid, and bullet's pyramid friction then turns the
-robot by a few mrad per start. Measured (tests/test_sim_epuck.py): straight runs within 0.25 %
+robot by a few mrad per start. Measured (tests/test_sim_epuck.py): straight runs within 0.3 %
 and turns in place within 0.05 % of the kinematic prediction. Joint angle 0 is the wheel's
 angle at load time; positive wheel angles drive the robot forward.
 
