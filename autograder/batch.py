@@ -161,9 +161,11 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     except jail.SandboxUnavailable as exc:
         raise BatchError(str(exc)) from None
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(submissions)))
-    # Started before this process reads the lab (its scenarios import matplotlib and pybullet):
-    # the pool's processes spend those same fractions of a second importing meanwhile.
-    pool = _start_pool(jobs) if not scheduler and jobs > 1 else None
+    # A class grades in a pool, even a pool of one: a submission that kills its grading
+    # process (a grader bug) must not take the batch down with it on every rerun. Started
+    # before this process reads the lab (its scenarios import matplotlib and pybullet): the
+    # pool's processes spend those same fractions of a second importing meanwhile.
+    pool = _start_pool(jobs) if not scheduler and len(submissions) > 1 else None
     try:
         secret = seeds.course_secret() if lab.hidden_scenarios else None
         fingerprint = lab_fingerprint(lab)
@@ -173,7 +175,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
         else:
             tasks = [(lab.name, str(path), name, str(out), secret, fingerprint, force)
                      for name, path in submissions.items()]
-            finished = _on_this_machine(lab, tasks, jobs, pool)
+            finished = _on_this_machine(lab, tasks, pool)
         results = {}
         for name, result, skipped in finished:
             results[name] = result
@@ -185,21 +187,40 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     return [results[name] for name in submissions]
 
 
-def _on_this_machine(lab, tasks, jobs, pool=None):
-    """Yield grade_one's triples: in this process for one job, else in `pool` (or a new one) of
-    processes (spawned, so each starts clean; each keeps its pybullet world for all its
-    submissions)."""
-    if jobs == 1:
+def _on_this_machine(lab, tasks, pool=None):
+    """Yield grade_one's triples: in `pool`'s processes (spawned, so each starts clean; each
+    keeps its pybullet world for all its submissions), or in this process when there is no
+    pool (a batch of one submission)."""
+    if pool is None:
         with one_core():
             for task in tasks:
                 yield grade_one(*task)
         return
     lost = []
-    yield from _in_pool(lab, tasks, pool or _start_pool(jobs), lost)
-    # A dying pool takes every submission it held: each is graded again alone in a fresh
-    # process, so that only one that kills its grading process twice gets an "error" result.
-    for task in lost:
-        yield from _in_pool(lab, [task], _start_pool(1), None)
+    yield from _in_pool(lab, tasks, pool, lost)
+    # A dying pool takes every submission it held: each is graded again on its own, so that
+    # only one that kills its grading process twice gets an "error" result.
+    yield from _one_at_a_time(lab, lost)
+
+
+def _one_at_a_time(lab, tasks):
+    """Grade tasks one after another in a pool of one process, started again only after a
+    task killed it: with one task in flight, the task that kills the process is that one."""
+    pool = None
+    try:
+        for task in tasks:
+            pool = pool or _start_pool(1)
+            try:
+                yield pool.submit(grade_one, *task).result()
+            except BrokenProcessPool:
+                pool.shutdown()
+                pool = None
+                yield task[2], _grader_error(lab, task[2], "its grading process died twice"), False
+            except Exception as exc:  # the grader's problem, never the student's
+                yield task[2], _grader_error(lab, task[2], f"{type(exc).__name__}: {exc}"), False
+    finally:
+        if pool is not None:
+            pool.shutdown()
 
 
 def _start_grading_process(parent_pid, taken, cores):
@@ -219,7 +240,7 @@ def _start_pool(jobs):
 
 def _in_pool(lab, tasks, pool, lost):
     """Grade tasks in the pool (shut down after); the tasks a dying pool took with it go to
-    `lost` (to retry), or become "error" results when lost is None."""
+    `lost`, to be graded again."""
     with pool:
         futures = {pool.submit(grade_one, *task): task for task in tasks}
         for future in as_completed(futures):
@@ -227,10 +248,7 @@ def _in_pool(lab, tasks, pool, lost):
             try:
                 yield future.result()
             except BrokenProcessPool:
-                if lost is not None:
-                    lost.append(futures[future])
-                    continue
-                yield name, _grader_error(lab, name, "its grading process died twice"), False
+                lost.append(futures[future])
             except Exception as exc:  # the grader's problem, never the student's
                 yield name, _grader_error(lab, name, f"{type(exc).__name__}: {exc}"), False
 

@@ -30,7 +30,7 @@ def current_core():
 @contextlib.contextmanager
 def one_core():
     """Pin this process to the core it is on for the block (then restore its cores): for a
-    grader working alone, as `robograde check` and a one-job batch do."""
+    grader working alone, as `robograde check` and a batch of one submission do."""
     allowed = os.sched_getaffinity(0) if _can_pin() else set()
     core = current_core()
     pinned = False

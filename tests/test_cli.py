@@ -285,9 +285,12 @@ def test_a_picture_that_fails_to_draw_keeps_the_score_and_marks_a_grader_error(t
     assert entries["hidden_adds"]["outcome"] == "ok" and result["status"] == "error"
 
 
-def test_a_grading_process_that_dies_is_replaced_and_its_submission_marked_after_two_deaths(tiny_lab, tmp_path):
+@pytest.mark.parametrize("jobs", ["2", "1"])
+def test_a_grading_process_that_dies_is_replaced_and_its_submission_marked_after_two_deaths(tiny_lab, tmp_path,
+                                                                                            jobs):
     # A grader bug that kills its process on one submission's answer: the batch goes on in a
-    # fresh pool, every other submission is graded, that one gets an "error" result.
+    # fresh pool, every other submission is graded, that one gets an "error" result. With one
+    # job too: the class is graded in a pool of one, never in the command's own process.
     scenarios = tiny_lab / "adder" / "scenarios.py"
     scenarios.write_text(scenarios.read_text().replace(
         'got = expect_scalar(ctx.student.halve(3.0), "halve")',
@@ -296,7 +299,7 @@ def test_a_grading_process_that_dies_is_replaced_and_its_submission_marked_after
                                      "mallory": {"adder.py": GOOD.replace("x / 2", "666")},
                                      "zoe": {"adder.py": GOOD}})
     out = tmp_path / "out"
-    run = robograde("grade", "adder", folder, "--out", out, "--jobs", "2")
+    run = robograde("grade", "adder", folder, "--out", out, "--jobs", jobs)
     assert run.returncode == 0, run.stderr
     rows = {r["name"]: r for r in csv.DictReader((out / "grades.csv").open())}
     assert {name: rows[name]["status"] for name in rows} == {"alice": "success", "bob": "success",
