@@ -49,11 +49,12 @@ def one_core():
 
 def pool_cores(jobs):
     """The cores for `jobs` grading processes, one each, or () when there are fewer cores
-    than processes (then the scheduler spreads them, as without pinning)."""
+    than processes (then the scheduler spreads them, as without pinning). A pool of one is
+    pinned too: unpinned, its student's workers would answer from the other core."""
     if not _can_pin():
         return ()
     cores = sorted(os.sched_getaffinity(0))
-    return tuple(cores) if 1 < jobs <= len(cores) else ()
+    return tuple(cores) if jobs <= len(cores) else ()
 
 
 def take_core(taken, cores):

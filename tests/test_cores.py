@@ -20,8 +20,8 @@ def cores_of_this_process(_):
     return sorted(os.sched_getaffinity(0))
 
 
-def test_a_batchs_grading_processes_take_a_core_each():
-    jobs = 2
+@pytest.mark.parametrize("jobs", [2, 1])
+def test_a_batchs_grading_processes_take_a_core_each(jobs):
     context = get_context("spawn")
     initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs))
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=batch._start_grading_process,
