@@ -5,8 +5,9 @@ cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of bot
 (a submission whose grading.json holds the same key, i.e. the same content graded by the same
 lab version, is not graded again), and one broken submission never stops the batch: grader
 errors become an "error" result (graded again on the next run), and when a local grading
-process dies, the submissions its pool held are graded again one by one, each in a fresh
-process: only one that kills that one too gets an "error" result. At the end the class
+process dies, the submissions its pool held are graded again one at a time in a single
+process, started again only after a death: only one that kills it too gets an "error"
+result. A class is graded in a pool even with one job. At the end the class
 files are rebuilt from every result: grades.csv, canvas.csv (gradebook.py) and the TA's
 summary.html (summary.py, similarity.py).
 
