@@ -9,8 +9,8 @@ cylinder gets bullet's ~1 mm collision margin and rolls about 4 % too far. A fla
 touches the ground at one rim, so the tyres' collision cylinders are only 1 mm wide (the axle
 stays 0.052 m within 1 mm). Motor targets ramp at MAX_WHEEL_ACCELERATION (0 to top speed in
 31 ms): an instant jump makes the tyres skid, and bullet's pyramid friction then turns the
-robot by a few mrad per start. Measured (tests/test_sim_epuck.py): straight runs within 0.3 %
-and turns in place within 0.05 % of the kinematic prediction. Joint angle 0 is the wheel's
+robot by a few mrad per start. Measured (tests/test_sim_epuck.py): straight runs within 0.35 %
+and turns in place within 0.02 % of the kinematic prediction. Joint angle 0 is the wheel's
 angle at load time; positive wheel angles drive the robot forward.
 
     >>> from sim.world import shared_world
@@ -42,6 +42,12 @@ SOLVER_RESIDUAL = 1e-6      # m/s: the contact solver stops iterating below this
                             # against a converged solver (400 iterations, 1e-10) both end runs
                             # within 0.6 % of their length and 5 mrad of heading (measured)
 ENCODER_RESOLUTION = 2 * math.pi / 1000   # rad: 1000 steps per wheel turn (0.00628 rad)
+GROUND_CONTACT_PROCESSING = 0.0   # m: only ground contacts that touch (gap <= 0) go to the solver.
+                            # A rolling wheel's contact manifold keeps up to four points, the
+                            # older ones lifted off the ground by the roll and carrying no force;
+                            # bullet solves every one by default (speculative contacts), 10 rows
+                            # where 4 touch. Skipping them makes a physics step 3x cheaper and
+                            # runs end where they did (tests/test_sim_epuck.py, measured)
 
 WHEEL_WIDTH = 0.004         # m, as drawn
 TYRE_CONTACT_WIDTH = 0.001  # m, the collision cylinder: a flat cylinder touches the ground at a
@@ -107,7 +113,8 @@ def add_ground(world, friction=1.0):
     visual = b.createVisualShape(b.GEOM_BOX, halfExtents=[10.0, 10.0, 0.0005],
                                  visualFramePosition=[0, 0, -0.0005], rgbaColor=(0.92, 0.92, 0.9, 1.0))
     plane = b.createMultiBody(baseMass=0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=visual)
-    b.changeDynamics(plane, -1, lateralFriction=friction, rollingFriction=0.0, spinningFriction=0.0)
+    b.changeDynamics(plane, -1, lateralFriction=friction, rollingFriction=0.0, spinningFriction=0.0,
+                     contactProcessingThreshold=GROUND_CONTACT_PROCESSING)
     return plane
 
 

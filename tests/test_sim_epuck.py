@@ -8,6 +8,7 @@ import pytest
 
 from sim.epuck import (AXLE_LENGTH, CONTROL_PERIOD, ENCODER_RESOLUTION, MAX_WHEEL_SPEED, WHEEL_RADIUS,
                        EPuck, epuck_urdf, unicycle_prediction)
+from sim import epuck
 from sim.world import shared_world
 
 RAMP_SECONDS = 0.2   # the motors ramp to speed in ~31 ms; measure after that
@@ -122,5 +123,18 @@ def test_contact_solver_settings_match_a_converged_solver():
     and 0.01 rad. A residual of 1e-4 misses by about 3 %."""
     converged = _drive_and_reverse(dict(numSolverIterations=400, solverResidualThreshold=1e-10))
     for (pose, length), (truth, _) in zip(_drive_and_reverse(), converged):
+        assert np.hypot(*(pose[:2] - truth[:2])) < 0.01 * length
+        assert abs(math.remainder(pose[2] - truth[2], 2 * math.pi)) < 0.01
+
+
+def test_skipping_the_grounds_lifted_contact_points_keeps_the_runs(monkeypatch):
+    """GROUND_CONTACT_PROCESSING hands the solver only the contact points that touch the ground:
+    every run ends where it does when bullet solves every point of the wheels' manifolds (its
+    default), within 1 % of the run and 0.01 rad."""
+    ours = _drive_and_reverse()
+    monkeypatch.setattr(epuck, "GROUND_CONTACT_PROCESSING", 1e30)   # bullet's BT_LARGE_FLOAT
+    every_point = _drive_and_reverse()
+    assert any(not np.array_equal(a, b) for (a, _), (b, _) in zip(ours, every_point))   # in force
+    for (pose, length), (truth, _) in zip(ours, every_point):
         assert np.hypot(*(pose[:2] - truth[:2])) < 0.01 * length
         assert abs(math.remainder(pose[2] - truth[2], 2 * math.pi)) < 0.01
