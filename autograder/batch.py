@@ -166,7 +166,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     # process (a grader bug) must not take the batch down with it on every rerun. Started
     # before this process reads the lab (its scenarios import matplotlib and pybullet): the
     # pool's processes spend those same fractions of a second importing meanwhile.
-    pool = _start_pool(jobs) if not scheduler and len(submissions) > 1 else None
+    pool = _start_pool(jobs, lab.name) if not scheduler and len(submissions) > 1 else None
     try:
         secret = seeds.course_secret() if lab.hidden_scenarios else None
         fingerprint = lab_fingerprint(lab)
@@ -210,7 +210,7 @@ def _one_at_a_time(lab, tasks):
     pool = None
     try:
         for task in tasks:
-            pool = pool or _start_pool(1)
+            pool = pool or _start_pool(1, lab.name)
             try:
                 yield pool.submit(grade_one, *task).result()
             except BrokenProcessPool:
@@ -224,19 +224,38 @@ def _one_at_a_time(lab, tasks):
             pool.shutdown()
 
 
-def _start_grading_process(parent_pid, taken, cores):
-    """A pool process's first step: die with the batch, and take a core of its own (cores.py:
-    its student's workers share it)."""
+def _start_grading_process(parent_pid, taken, cores, lab_name=None):
+    """A pool process's first step: die with the batch, take a core of its own (cores.py: its
+    student's workers share it), and import what grading `lab_name` needs."""
     jail.die_with_parent(parent_pid)
     take_core(taken, cores)
+    if lab_name is not None:
+        _import_lab(lab_name)
 
 
-def _start_pool(jobs):
-    """`jobs` spawned grading processes that die with this one, each on a core of its own."""
+def _import_lab(lab_name):
+    """Import the grading pipeline and the lab's scenarios (matplotlib, pybullet: about half a
+    second) before the first submission arrives. A lab that fails to import is left to
+    grade_one, which reports it as a grader error: a failing initializer would break the pool."""
+    try:
+        from . import pipeline  # noqa: F401
+        load_lab(lab_name).scenarios(include_hidden=True)
+    except Exception:
+        pass
+
+
+def _start_pool(jobs, lab_name=None):
+    """`jobs` spawned grading processes that die with this one, each on a core of its own,
+    started now and importing `lab_name`'s scenarios while this process reads the class."""
     context = get_context("spawn")
-    initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs))
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_start_grading_process,
+    initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs), lab_name)
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_start_grading_process,
                                initargs=initargs)
+    # The executor starts a process per submit, none before: without these, the first
+    # submissions would wait for the imports instead of the imports overlapping ours.
+    for _ in range(jobs):
+        pool.submit(os.getpid)
+    return pool
 
 
 def _in_pool(lab, tasks, pool, lost):

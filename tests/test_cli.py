@@ -336,3 +336,20 @@ def test_a_lab_of_the_same_name_in_another_folder_is_loaded_afresh(tmp_path, mon
             "def only(ctx):\n    '''only'''\n    return Verdict(1.0, 'ok')\n")
         monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(root))
         assert load_lab("same").points() == points
+
+
+def modules_of_lab(lab_name):
+    return sorted(m for m in sys.modules if m.startswith(f"robograde_labs.{lab_name}."))
+
+
+@pytest.mark.parametrize("jobs", [2, 1])
+def test_a_batchs_pool_starts_at_once_and_imports_the_lab_before_its_first_submission(jobs):
+    """Its processes import the lab while the batch reads the class, not when grading starts."""
+    import multiprocessing
+    from autograder import batch
+
+    before = set(multiprocessing.active_children())
+    with batch._start_pool(jobs, "ik") as pool:
+        assert len(set(multiprocessing.active_children()) - before) == jobs
+        seen = list(pool.map(modules_of_lab, ["ik"] * 4))
+    assert all({"robograde_labs.ik.scenarios", "robograde_labs.ik.hidden"} <= set(s) for s in seen)
