@@ -2,13 +2,11 @@
 processes of a batch never share one."""
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
 
 import pytest
 
 from autograder import batch
-from autograder.cores import one_core, pool_cores
+from autograder.cores import one_core
 from autograder.worker.sandbox import StudentProcess
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
@@ -22,10 +20,7 @@ def cores_of_this_process(_):
 
 @pytest.mark.parametrize("jobs", [2, 1])
 def test_a_batchs_grading_processes_take_a_core_each(jobs):
-    context = get_context("spawn")
-    initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs))
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=batch._start_grading_process,
-                             initargs=initargs) as pool:
+    with batch._start_pool(jobs) as pool:
         seen = {tuple(cores) for cores in pool.map(cores_of_this_process, range(8))}
     assert all(len(cores) == 1 for cores in seen)
     assert len(seen) == jobs
