@@ -6,6 +6,7 @@ of SIGKILL, opening for append without writing, short sleeps, few threads.
 """
 import fcntl
 import os
+import shutil
 import signal
 import stat
 import subprocess
@@ -244,3 +245,23 @@ def test_folders_of_killed_graders_are_removed(monkeypatch, tmp_path):
         (folder / "submission").mkdir(parents=True)
     jail.remove_orphans("cell")
     assert not orphan.exists() and live.exists()
+
+
+@ROOT_ONLY
+def test_an_orphan_swept_by_another_grader_meanwhile_is_no_error(monkeypatch, tmp_path):
+    """The processes of a batch sweep at once: a folder can vanish between listing and looking."""
+    monkeypatch.setattr(jail, "_swept", set())
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    orphans = [tmp_path / f"robograde-cell-{dead.pid}-{tag}" for tag in "ab"]
+    for folder in orphans:
+        (folder / "submission").mkdir(parents=True)
+
+    def swept_by_the_other_grader(pid):
+        for folder in orphans:
+            shutil.rmtree(folder, ignore_errors=True)
+        return False
+    monkeypatch.setattr(jail, "_alive", swept_by_the_other_grader)
+    jail.remove_orphans("cell")
+    assert not any(folder.exists() for folder in orphans)

@@ -361,8 +361,11 @@ def remove_orphans(kind):
     _swept.add(kind)
     for path in Path(tempfile.gettempdir()).glob(f"robograde-{kind}-*-*"):
         owner = path.name.split("-")[2]
-        if owner.isdigit() and not _alive(int(owner)) and path.lstat().st_uid == os.geteuid():
-            shutil.rmtree(path, ignore_errors=True)
+        try:
+            if owner.isdigit() and not _alive(int(owner)) and path.lstat().st_uid == os.geteuid():
+                shutil.rmtree(path, ignore_errors=True)
+        except FileNotFoundError:   # another grading process of the batch swept it first
+            pass
 
 
 def _alive(pid):
