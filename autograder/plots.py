@@ -10,15 +10,17 @@ Before saving, figure_png also makes the figure cheaper to draw without changing
 log axes spanning two decades or more, log labels in plain text ("10⁻²") instead of mathtext,
 titles placed without measuring the y tick labels when nothing can collide with them, and a
 PNG of opaque RGB pixels at zlib level 3. Ticks, their labels and their gridlines were most of
-a figure's draw; together this is about a third of a report's figure time."""
+a figure's draw; together this is about a third of a report's figure time. Every figure is
+drawn on agg_text's canvas, which rasterises each string once per process (another quarter)."""
 import base64
 import io
 import re
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure, SubplotParams
 from matplotlib.ticker import AutoLocator, LogFormatterSciNotation, NullLocator, ScalarFormatter
 from PIL import Image
+
+from .agg_text import CachedTextCanvasAgg
 
 PASS_COLOR, FAIL_COLOR, REFERENCE_COLOR = "#2e7d32", "#c62828", "#9e9e9e"
 
@@ -32,7 +34,7 @@ def blank_figure(width=6.4, height=4.2):
     """A Figure with no axes yet, for panels of your own (add_subplot, subplots); they get
     new_figure's fixed margins (see fit_margins)."""
     figure = Figure(figsize=(width, height), dpi=100)
-    FigureCanvasAgg(figure)
+    CachedTextCanvasAgg(figure)
     figure._fits_margins = True      # fit_margins may lay it out
     return figure
 
@@ -172,10 +174,11 @@ def light_ticks(figure):
 
 
 def figure_png(figure):
-    """PNG bytes of a figure (new_figure's margins fitted to its final contents first)."""
+    """PNG bytes of a figure (new_figure's margins fitted to its final contents first), drawn
+    on the text-caching canvas whatever canvas it was made with."""
     fit_margins(figure)
     light_ticks(figure)
-    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else FigureCanvasAgg(figure)
+    canvas = figure.canvas if isinstance(figure.canvas, CachedTextCanvasAgg) else CachedTextCanvasAgg(figure)
     canvas.draw()
     pixels = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buffer = io.BytesIO()

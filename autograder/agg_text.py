@@ -1,0 +1,99 @@
+"""Text on the Agg canvas drawn once per process: every string is rasterised into one bitmap,
+the way matplotlib drew text up to 3.10, and the bitmap and the string's metrics are kept.
+
+Why: a report's figures draw the same few hundred strings again and again (tick labels "0",
+"-2", "0.5", axis labels, legend entries), in every figure of every submission. matplotlib 3.11
+lays out and renders each glyph of each string on every draw, in Python (a font size, a numpy
+transform and a FreeType call per glyph), and measures each string once per figure (its metrics
+cache is keyed by the figure's renderer). That was a quarter to a third of a figure's drawing.
+
+What is drawn: the string's bitmap, unrotated, placed at whole pixels and rotated in raster
+space by Agg, exactly as matplotlib <= 3.10 did (3.11 places each glyph at 1/64 pixel): the
+same glyphs in the same places to within a pixel, rotated strings within 4 pixels (where 3.10
+put them). Mathtext, TeX and text with font features or
+a language set go through matplotlib's own code.
+
+    >>> from matplotlib.figure import Figure
+    >>> figure = Figure(figsize=(2, 1), dpi=100)
+    >>> canvas = CachedTextCanvasAgg(figure)
+    >>> _ = figure.text(0.5, 0.5, "0.5")
+    >>> canvas.draw(); "0.5" in {key[0] for key in _BITMAPS}
+    True
+"""
+import math
+
+import matplotlib as mpl
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hinting_flag
+
+MAX_STRINGS = 2048    # entries per cache; a full cache is emptied (titles carry numbers)
+
+_BITMAPS = {}   # (string, font, dpi, antialiased, hinting) -> (bitmap, x offset, y offset, descent)
+_METRICS = {}   # (string, font, dpi, hinting) -> (width, height, descent) in pixels
+
+
+def _remember(cache, key, value):
+    if len(cache) >= MAX_STRINGS:
+        cache.clear()
+    cache[key] = value
+    return value
+
+
+def _hinting():
+    return get_hinting_flag(), mpl.rcParams["text.hinting_factor"]
+
+
+def _plain(mtext):
+    """True when matplotlib's per-glyph layout would not change the string: no font features,
+    no language (matplotlib 3.11's options for the layout engine)."""
+    if mtext is None:
+        return True
+    features = getattr(mtext, "get_fontfeatures", lambda: None)()
+    language = getattr(mtext, "get_language", lambda: None)()
+    return not features and not language
+
+
+class CachedTextRendererAgg(RendererAgg):
+    """RendererAgg whose plain text comes from the process's bitmap and metrics caches."""
+
+    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+        if ismath or not _plain(mtext):
+            return super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
+        antialiased = bool(gc.get_antialiased())
+        key = (s, prop, self.dpi, antialiased, _hinting())
+        entry = _BITMAPS.get(key)
+        if entry is None:
+            font = self._prepare_font(prop)
+            font.set_text(s, 0, flags=get_hinting_flag())   # angle 0: Agg rotates the bitmap
+            font.draw_glyphs_to_bitmap(antialiased=antialiased)
+            x_offset, y_offset = font.get_bitmap_offset()
+            entry = _remember(_BITMAPS, (s, prop.copy(), *key[2:]),
+                              (np.array(font.get_image()), x_offset / 64, y_offset / 64,
+                               font.get_descent() / 64))
+        bitmap, x_offset, y_offset, descent = entry
+        # the baseline sits `descent` above the bitmap's bottom, along the rotated vertical
+        x = round(x + x_offset + descent * math.sin(math.radians(angle)))
+        y = round(y + y_offset + descent * math.cos(math.radians(angle)))
+        self._renderer.draw_text_image(bitmap, x, y + 1, angle, gc)
+
+    def get_text_width_height_descent(self, s, prop, ismath):
+        if ismath:
+            return super().get_text_width_height_descent(s, prop, ismath)
+        key = (s, prop, self.dpi, _hinting())
+        metrics = _METRICS.get(key)
+        if metrics is None:
+            metrics = _remember(_METRICS, (s, prop.copy(), *key[2:]),
+                                super().get_text_width_height_descent(s, prop, ismath))
+        return metrics
+
+
+class CachedTextCanvasAgg(FigureCanvasAgg):
+    """FigureCanvasAgg drawing with CachedTextRendererAgg (same renderer reuse rule)."""
+
+    def get_renderer(self):
+        width, height = self.get_width_height(physical=True)
+        key = width, height, self.figure.dpi
+        if getattr(self, "_lastKey", None) != key:
+            self.renderer = CachedTextRendererAgg(width, height, self.figure.dpi)
+            self._lastKey = key
+        return self.renderer
