@@ -10,8 +10,9 @@ cache is keyed by the figure's renderer). That was a quarter to a third of a fig
 What is drawn: the string's bitmap, unrotated, placed at whole pixels and rotated in raster
 space by Agg, exactly as matplotlib <= 3.10 did (3.11 places each glyph at 1/64 pixel): the
 same glyphs in the same places to within a pixel, rotated strings within 4 pixels (where 3.10
-put them). Mathtext, TeX and text with font features or
-a language set go through matplotlib's own code.
+put them). Mathtext, TeX and text with font features or a language set go through
+matplotlib's own code. Only FreeType calls matplotlib has long had are used
+(tests/test_agg_text.py passes with matplotlib 3.9.4, 3.10.9 and 3.11.2).
 
     >>> from matplotlib.figure import Figure
     >>> figure = Figure(figsize=(2, 1), dpi=100)
