@@ -29,8 +29,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hi
 
 MAX_STRINGS = 2048    # entries per cache; a full cache is emptied (titles carry numbers)
 
-_BITMAPS = {}   # (string, font, dpi, antialiased, hinting) -> (bitmap, x offset, y offset, descent)
-_METRICS = {}   # (string, font, dpi, hinting) -> (width, height, descent) in pixels
+_BITMAPS = {}   # (string, font, dpi, antialiased, font settings) -> (bitmap, x offset, y offset, descent)
+_METRICS = {}   # (string, font, dpi, font settings) -> (width, height, descent) in pixels
 
 
 def _remember(cache, key, value):
@@ -40,8 +40,9 @@ def _remember(cache, key, value):
     return value
 
 
-def _hinting():
-    return get_hinting_flag(), mpl.rcParams["text.hinting_factor"]
+def _font_settings():
+    """The rcParams that change how matplotlib rasterises a string (part of every key)."""
+    return get_hinting_flag(), mpl.rcParams.get("text.hinting_factor"), mpl.rcParams.get("text.kerning_factor")
 
 
 def _plain(mtext):
@@ -61,7 +62,7 @@ class CachedTextRendererAgg(RendererAgg):
         if ismath or not _plain(mtext):
             return super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
         antialiased = bool(gc.get_antialiased())
-        key = (s, prop, self.dpi, antialiased, _hinting())
+        key = (s, prop, self.dpi, antialiased, _font_settings())
         entry = _BITMAPS.get(key)
         if entry is None:
             font = self._prepare_font(prop)
@@ -80,7 +81,7 @@ class CachedTextRendererAgg(RendererAgg):
     def get_text_width_height_descent(self, s, prop, ismath):
         if ismath:
             return super().get_text_width_height_descent(s, prop, ismath)
-        key = (s, prop, self.dpi, _hinting())
+        key = (s, prop, self.dpi, _font_settings())
         metrics = _METRICS.get(key)
         if metrics is None:
             metrics = _remember(_METRICS, (s, prop.copy(), *key[2:]),

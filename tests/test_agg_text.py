@@ -103,3 +103,15 @@ def test_report_figures_are_drawn_on_the_caching_canvas_whatever_they_were_made_
     assert isinstance(figure.canvas, CachedTextCanvasAgg)
     assert any(key[0] == "made on matplotlib's canvas" for key in agg_text._BITMAPS)
     assert isinstance(plots.blank_figure().canvas, CachedTextCanvasAgg)
+
+
+def test_a_changed_hinting_setting_rasterises_the_string_anew():
+    import matplotlib as mpl
+    agg_text._BITMAPS.clear()
+    draw = lambda figure: figure.text(0.1, 0.5, "hinted", fontsize=12)   # noqa: E731
+    _pixels(CachedTextCanvasAgg, draw)
+    with mpl.rc_context({"text.hinting": "none"}):
+        unhinted = _pixels(CachedTextCanvasAgg, draw)
+        reference = _pixels(FigureCanvasAgg, draw)
+    assert sum(key[0] == "hinted" for key in agg_text._BITMAPS) == 2
+    assert np.abs(_ink_box(unhinted) - _ink_box(reference)).max() <= 1
