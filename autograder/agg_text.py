@@ -29,8 +29,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hi
 
 MAX_STRINGS = 2048    # entries per cache; a full cache is emptied (titles carry numbers)
 
-_BITMAPS = {}   # (string, font, dpi, antialiased, font settings) -> (bitmap, x offset, y offset, descent)
-_METRICS = {}   # (string, font, dpi, font settings) -> (width, height, descent) in pixels
+# (string, font, dpi, antialiased, font settings) -> (bitmap, x offset, y offset, descent)
+_BITMAPS = {}
+# (string, font, dpi, font settings) -> (width, height, descent), in pixels
+_METRICS = {}
 
 
 def _remember(cache, key, value):
@@ -42,7 +44,8 @@ def _remember(cache, key, value):
 
 def _font_settings():
     """The rcParams that change how matplotlib rasterises a string (part of every key)."""
-    return get_hinting_flag(), mpl.rcParams.get("text.hinting_factor"), mpl.rcParams.get("text.kerning_factor")
+    rc = mpl.rcParams
+    return get_hinting_flag(), rc.get("text.hinting_factor"), rc.get("text.kerning_factor")
 
 
 def _plain(mtext):
