@@ -233,16 +233,26 @@ def test_uid_slots_are_exclusive_and_freed():
         os.close(fd)
 
 
+def _cell_folders(monkeypatch, tmp_path, owners):
+    """Private-copy folders robograde-cell-PID-TAG in a fresh temp dir, one per (pid, tag)."""
+    monkeypatch.setattr(jail, "_swept", set())
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    folders = [tmp_path / f"robograde-cell-{pid}-{tag}" for pid, tag in owners]
+    for folder in folders:
+        (folder / "submission").mkdir(parents=True)
+    return folders
+
+
+def _dead_pid():
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    return dead.pid
+
+
 @ROOT_ONLY
 def test_folders_of_killed_graders_are_removed(monkeypatch, tmp_path):
     """A SIGKILLed batch leaves its private copies behind: the next grader removes them."""
-    monkeypatch.setattr(jail, "_swept", set())
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    dead = subprocess.Popen(["true"])
-    dead.wait()
-    orphan, live = tmp_path / f"robograde-cell-{dead.pid}-x", tmp_path / f"robograde-cell-{os.getpid()}-y"
-    for folder in (orphan, live):
-        (folder / "submission").mkdir(parents=True)
+    orphan, live = _cell_folders(monkeypatch, tmp_path, [(_dead_pid(), "x"), (os.getpid(), "y")])
     jail.remove_orphans("cell")
     assert not orphan.exists() and live.exists()
 
@@ -250,13 +260,8 @@ def test_folders_of_killed_graders_are_removed(monkeypatch, tmp_path):
 @ROOT_ONLY
 def test_an_orphan_swept_by_another_grader_meanwhile_is_no_error(monkeypatch, tmp_path):
     """The processes of a batch sweep at once: a folder can vanish between listing and looking."""
-    monkeypatch.setattr(jail, "_swept", set())
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    dead = subprocess.Popen(["true"])
-    dead.wait()
-    orphans = [tmp_path / f"robograde-cell-{dead.pid}-{tag}" for tag in "ab"]
-    for folder in orphans:
-        (folder / "submission").mkdir(parents=True)
+    dead = _dead_pid()
+    orphans = _cell_folders(monkeypatch, tmp_path, [(dead, "a"), (dead, "b")])
 
     def swept_by_the_other_grader(pid):
         for folder in orphans:
