@@ -30,10 +30,11 @@ _PARS = ("left", "right", "bottom", "top", "wspace", "hspace")
 MAX_TICK_BINS = 6   # intervals on an automatic linear axis (matplotlib's own cap is 9)
 
 
-def blank_figure(width=6.4, height=4.2):
-    """A Figure with no axes yet, for panels of your own (add_subplot, subplots); they get
-    new_figure's fixed margins (see fit_margins)."""
-    figure = Figure(figsize=(width, height), dpi=100)
+def blank_figure(width=6.4, height=4.2, dpi=100):
+    """A Figure with no axes yet, for panels of your own (add_subplot, subplots), on the
+    text-caching canvas; they get new_figure's fixed margins (see fit_margins) unless the
+    caller sets its own with subplots_adjust."""
+    figure = Figure(figsize=(width, height), dpi=dpi)
     CachedTextCanvasAgg(figure)
     figure._fits_margins = True      # fit_margins may lay it out
     return figure

@@ -1,13 +1,11 @@
 """Feedback figures of lab cspace: C-space images with the differences marked, paths on them,
 the robot along its path in the workspace."""
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon  # noqa: F401 (Patch is used by scenarios)
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from sim.draw import draw_planar_arm, planar_arm_points
 
 from .geometry import joint_grid, split_at_wraps
@@ -23,8 +21,7 @@ GRID_CMAP = ListedColormap(["white", OCCUPIED_GREY])
 def panels(count, rows=1, width=4.6, height=4.0, title=None):
     """A Figure with rows x count Axes styled like autograder.plots.new_figure, but with fixed
     margins instead of constrained layout (which costs more than the drawing itself here)."""
-    figure = Figure(figsize=(width * count, height * rows), dpi=100)
-    FigureCanvasAgg(figure)
+    figure = blank_figure(width * count, height * rows)
     axes = np.array([[figure.add_subplot(rows, count, r * count + c + 1) for c in range(count)]
                      for r in range(rows)])
     for a in axes.flat:

@@ -1,13 +1,11 @@
 """Feedback figures of lab rrt: the torus C-space with paths, edges and samples drawn the short
 way round, and the arm moving among its obstacles in the workspace."""
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR
+from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from sim.draw import draw_planar_arm, planar_arm_points
 
 from . import geometry
@@ -20,8 +18,7 @@ IMAGE_CELLS = 160
 def grid_of_axes(columns, rows=1, size=3.4, title=None):
     """A Figure of rows x columns Axes with fixed margins (constrained layout costs more than
     the drawing), returned as a 2-D array of Axes."""
-    figure = Figure(figsize=(size * columns, size * rows + (0.4 if title else 0.0)), dpi=90)
-    FigureCanvasAgg(figure)
+    figure = blank_figure(size * columns, size * rows + (0.4 if title else 0.0), dpi=90)
     axes = np.array([[figure.add_subplot(rows, columns, r * columns + c + 1) for c in range(columns)]
                      for r in range(rows)])
     figure.subplots_adjust(left=0.06, right=0.98, bottom=0.1 / rows, top=0.86 if title else 0.93,
