@@ -26,6 +26,7 @@ import math
 import matplotlib as mpl
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hinting_flag
+from matplotlib.font_manager import fontManager, get_font
 
 MAX_STRINGS = 2048    # entries per cache; a full cache is emptied (titles carry numbers)
 
@@ -33,6 +34,11 @@ MAX_STRINGS = 2048    # entries per cache; a full cache is emptied (titles carry
 _BITMAPS = {}
 # (string, font, dpi, font settings) -> (width, height, descent), in pixels
 _METRICS = {}
+# (font, dpi, font settings) -> (ascent, descent, line gap) of a line, in pixels
+_LINE_HEIGHTS = {}
+# the rcParams a generic family ("sans-serif") is resolved through, as matplotlib's findfont reads them
+_FAMILY_LISTS = ("font.family", "font.serif", "font.sans-serif", "font.monospace", "font.cursive",
+                 "font.fantasy")
 
 
 def _remember(cache, key, value):
@@ -43,9 +49,26 @@ def _remember(cache, key, value):
 
 
 def _font_settings():
-    """The rcParams that change how matplotlib rasterises a string (part of every key)."""
+    """The rcParams that change which font draws a string and how it is rasterised (part of
+    every key): a FontProperties of family "sans-serif" names a different font when
+    rcParams["font.sans-serif"] changes."""
     rc = mpl.rcParams
-    return get_hinting_flag(), rc.get("text.hinting_factor"), rc.get("text.kerning_factor")
+    return (get_hinting_flag(), rc.get("text.hinting_factor"), rc.get("text.kerning_factor"),
+            tuple(tuple(rc.get(name)) for name in _FAMILY_LISTS))
+
+
+def _line_height_metrics(prop, dpi):
+    """(ascent, descent, line gap) in pixels from the font's OS/2 table, else its hhea table, as
+    matplotlib 3.11's Text measures a line: value * size [pt] * dpi / 72 / units per em.
+    (None, None, None) when the font has neither: Text then measures "lp" instead."""
+    font = get_font(fontManager._find_fonts_by_props(prop))
+    for table_name, gap, ascent, descent in (("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"),
+                                             ("hhea", "lineGap", "ascent", "descent")):
+        table = font.get_sfnt_table(table_name)
+        if table is not None:
+            scale = prop.get_size_in_points() * dpi / 72 / font.get_sfnt_table("head")["unitsPerEm"]
+            return table[ascent] * scale, -table[descent] * scale, table[gap] * scale
+    return None, None, None
 
 
 def _plain(mtext):
@@ -89,6 +112,16 @@ class CachedTextRendererAgg(RendererAgg):
         if metrics is None:
             metrics = _remember(_METRICS, (s, prop.copy(), *key[2:]),
                                 super().get_text_width_height_descent(s, prop, ismath))
+        return metrics
+
+    def _get_font_height_metrics(self, prop):
+        """matplotlib 3.11's hook for a line's least ascent, descent and gap (Text._get_layout
+        asks for them on every layout of every string and otherwise finds the font and reads
+        two of its tables each time); older matplotlib never calls it."""
+        key = (prop, self.dpi, _font_settings())
+        metrics = _LINE_HEIGHTS.get(key)
+        if metrics is None:
+            metrics = _remember(_LINE_HEIGHTS, (prop.copy(), *key[1:]), _line_height_metrics(prop, self.dpi))
         return metrics
 
 

@@ -115,3 +115,29 @@ def test_a_changed_hinting_setting_rasterises_the_string_anew():
         reference = _pixels(FigureCanvasAgg, draw)
     assert sum(key[0] == "hinted" for key in agg_text._BITMAPS) == 2
     assert np.abs(_ink_box(unhinted) - _ink_box(reference)).max() <= 1
+
+
+def test_a_changed_font_family_list_draws_with_the_new_font():
+    import matplotlib as mpl
+    agg_text._BITMAPS.clear()
+    agg_text._METRICS.clear()
+    draw = lambda figure: figure.text(0.1, 0.5, "iiiiiiiiii", fontsize=12)   # noqa: E731
+    proportional = _pixels(CachedTextCanvasAgg, draw)
+    with mpl.rc_context({"font.sans-serif": ["DejaVu Sans Mono"]}):
+        monospaced = _pixels(CachedTextCanvasAgg, draw)
+        reference = _pixels(FigureCanvasAgg, draw)
+    assert np.abs(_ink_box(monospaced) - _ink_box(reference)).max() <= 1
+    assert np.abs(_ink_box(monospaced) - _ink_box(proportional)).max() > 5
+
+
+@pytest.mark.parametrize("dpi", [72, 100, 150])
+@pytest.mark.parametrize("text, size", [("0.5", 7), ("two\nlines", 11), ("q1 (rad)", 16.5), ("", 10)])
+def test_line_heights_are_matplotlibs_own(text, size, dpi):
+    """The line-height hook matplotlib 3.11 asks the renderer for: every text's layout (and so
+    its place and its box) is the one matplotlib computes itself."""
+    figure = Figure(figsize=(3.0, 2.0), dpi=dpi)
+    label = figure.text(0.5, 0.5, text, fontsize=size, family="DejaVu Sans")
+    ours, theirs = CachedTextCanvasAgg(figure).get_renderer(), FigureCanvasAgg(figure).get_renderer()
+    for _ in range(2):                                     # measured, then from the cache
+        assert str(label._get_layout(ours)) == str(label._get_layout(theirs))
+    assert agg_text._line_height_metrics(label.get_fontproperties(), dpi)[0] > 0.5 * size * dpi / 72
