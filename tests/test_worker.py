@@ -126,6 +126,17 @@ def test_frames_are_length_checked():
     assert protocol.from_plain(protocol.to_plain({"a": np.float32(1.5)})) == {"a": 1.5}
 
 
+def test_every_kind_of_value_inside_lists_of_numbers_arrives_as_sent():
+    import json
+    sent = [1.5, (2.0, [3.0, (4,)]), np.array([5.0, 6.0]), True, 7, np.float64(8.5), None, "nine", {"ten": 10.0}]
+    received = protocol.from_plain(json.loads(protocol.encode(sent)[protocol.HEADER.size:]))
+    assert [type(v) for v in received] == [float, tuple, np.ndarray, bool, int, float, type(None), str, dict]
+    assert received[1] == (2.0, [3.0, (4,)]) and received[2].tolist() == [5.0, 6.0] and received[5] == 8.5
+    for hidden in ([1.0, 2.0, object()], (1.0, [2.0, 1j]), [1.0, np.array(["a"])]):
+        with pytest.raises(protocol.NotPlainData):
+            protocol.encode(hidden)
+
+
 def test_lists_tuples_and_arrays_arrive_as_sent(write_submission):
     text = "def kinds(*values):\n    return [type(v).__name__ for v in values]\n"
     with start(write_submission, text) as p:

@@ -49,10 +49,11 @@ def to_plain(value, _depth=0):
             if value.dtype.kind not in "biuf":
                 raise NotPlainData(f"a numpy scalar of dtype {value.dtype}")
             return value.item()
+    # a float is plain as it is: not a call per element of a list of numbers (most messages)
     if isinstance(value, tuple):
-        return {TUPLE_KEY: [to_plain(v, _depth + 1) for v in value]}
+        return {TUPLE_KEY: [v if type(v) is float else to_plain(v, _depth + 1) for v in value]}
     if isinstance(value, list):
-        return [to_plain(v, _depth + 1) for v in value]
+        return [v if type(v) is float else to_plain(v, _depth + 1) for v in value]
     if isinstance(value, dict):
         out = {}
         for k, v in value.items():
@@ -66,21 +67,24 @@ def to_plain(value, _depth=0):
 def from_plain(value):
     """Inverse of to_plain: {"__ndarray__": ...} becomes a float/int numpy array."""
     if isinstance(value, list):
-        return [from_plain(v) for v in value]
+        return [v if type(v) is float else from_plain(v) for v in value]
     if isinstance(value, dict):
-        if set(value) == {ARRAY_KEY} and np is not None:
+        if len(value) == 1 and ARRAY_KEY in value and np is not None:
             try:
                 return np.asarray(value[ARRAY_KEY])
             except ValueError:  # ragged nesting: keep it as lists, the checker rejects it
                 return value[ARRAY_KEY]
-        if set(value) == {TUPLE_KEY} and isinstance(value[TUPLE_KEY], list):
+        if len(value) == 1 and isinstance(value.get(TUPLE_KEY), list):
             return tuple(from_plain(v) for v in value[TUPLE_KEY])
         return {k: from_plain(v) for k, v in value.items()}
     return value
 
 
+_JSON = json.JSONEncoder(allow_nan=True, separators=(",", ":"))   # one encoder, not one per frame
+
+
 def encode(message):
-    body = json.dumps(to_plain(message), allow_nan=True, separators=(",", ":")).encode()
+    body = _JSON.encode(to_plain(message)).encode()
     if len(body) > MAX_FRAME_BYTES:
         raise NotPlainData(f"a value of {len(body)} bytes (the limit is {MAX_FRAME_BYTES})")
     return HEADER.pack(len(body)) + body
