@@ -29,12 +29,16 @@ def fk(q, lengths):
 
 
 def true_jacobian(q, lengths):
+    """Column k is the tip's velocity per unit rate of joint k: J_k = sum_{i>=k} l_i (-sin th_i,
+    cos th_i), th_i = q_1 + ... + q_i; the sums over i >= k are reversed cumulative sums."""
     theta = np.cumsum(q)
-    J = np.zeros((2, len(q)))
-    for k in range(len(q)):
-        J[0, k] = -np.sum(lengths[k:] * np.sin(theta[k:]))
-        J[1, k] = np.sum(lengths[k:] * np.cos(theta[k:]))
-    return J
+    return np.array([-_sums_from_each_joint_out(lengths * np.sin(theta)),
+                     _sums_from_each_joint_out(lengths * np.cos(theta))])
+
+
+def _sums_from_each_joint_out(terms):
+    """[sum(terms[k:]) for each k], in one pass: [3, 2, 1] -> [6, 3, 1]."""
+    return np.cumsum(terms[::-1])[::-1]
 
 
 def control_law(q, lengths, p_desired, v_desired, gain, damping=0.0):
