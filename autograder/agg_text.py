@@ -11,8 +11,10 @@ What is drawn: the string's bitmap, unrotated, placed at whole pixels and rotate
 space by Agg, exactly as matplotlib <= 3.10 did (3.11 places each glyph at 1/64 pixel): the
 same glyphs in the same places to within a pixel, rotated strings within 4 pixels (where 3.10
 put them). Mathtext, TeX and text with font features or a language set go through
-matplotlib's own code. Only FreeType calls matplotlib has long had are used
-(tests/test_agg_text.py passes with matplotlib 3.9.4, 3.10.9 and 3.11.2).
+matplotlib's own code. A line's least height (ascent, descent, gap), which matplotlib 3.11's
+text layout asks the renderer for on every layout, is kept per process too. Only FreeType
+calls matplotlib has long had are used (tests/test_agg_text.py passes with matplotlib 3.9.4,
+3.10.9 and 3.11.2).
 
     >>> from matplotlib.figure import Figure
     >>> figure = Figure(figsize=(2, 1), dpi=100)
@@ -65,8 +67,10 @@ def _line_height_metrics(prop, dpi):
     for table_name, gap, ascent, descent in (("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"),
                                              ("hhea", "lineGap", "ascent", "descent")):
         table = font.get_sfnt_table(table_name)
-        if table is not None:
-            scale = prop.get_size_in_points() * dpi / 72 / font.get_sfnt_table("head")["unitsPerEm"]
+        # matplotlib <= 3.10's tables name fewer fields (its layout never asks for this)
+        if table is not None and {gap, ascent, descent} <= table.keys():
+            # in matplotlib's order of operations, so that every layout is bit for bit its own
+            scale = 1 / font.get_sfnt_table("head")["unitsPerEm"] * prop.get_size_in_points() * dpi / 72
             return table[ascent] * scale, -table[descent] * scale, table[gap] * scale
     return None, None, None
 
