@@ -11,8 +11,9 @@ load average before and after is printed with the tables, read the numbers again
 - per lab, where one submission's CPU goes: the grading process (scenario code and pybullet),
   of which figure rendering, and the sandboxed student workers (their start-up and calls);
 - the anchor: `nbgrader autograde` of N trivial one-cell notebooks in a real nbgrader course
-  (real kernel), seconds per notebook, before the first lab and after each (the machine's
-  speed drifts: each lab's ratio uses the two anchors beside it), and of one notebook alone;
+  (real kernel), seconds per notebook, before the first batch and after every batch (the
+  machine's speed drifts: each batch is read against the two anchors beside it), and of one
+  notebook alone;
 - the worker: start to ready, and the round trip of one call (the protocol's overhead).
 
 Timings live here and in docs/benchmarks.md, never in tests.
@@ -213,10 +214,12 @@ def nbgrader_anchor(students, alone=True):
 
 
 def measure(labs, copies, rounds=3):
-    """Rounds of every lab, each lab between two nbgrader anchors (the VM's speed drifts within
-    minutes, by up to 1.7x): a lab's ratio in a round is its 2-worker time over the mean of
-    the anchors just before and just after it, and its speed-up the 1-worker time over the
-    2-worker time of the same minute. Reported: the median over rounds, and every round."""
+    """Rounds of every lab, each batch between two nbgrader anchors (the VM's speed drifts within
+    a minute, by up to 2x): anchor, 2 workers, anchor, 1 worker, anchor. A lab's ratio in a round
+    is its 2-worker time over the mean of the two anchors beside that batch; its speed-up the
+    1-worker time over the 2-worker time, raw and drift-corrected (each batch over the anchors
+    beside it first: a machine a third slower for one batch slows its anchors too). Reported: the
+    median over rounds, and every round."""
     loads = [os.getloadavg()[0]]
     start_ms, fork_ms, call_us = worker_costs()
     names = [n for n in labs if sample_submission(load_lab(n)) is not None]
@@ -226,11 +229,15 @@ def measure(labs, copies, rounds=3):
         for name in names:
             lab = load_lab(name)
             two = seconds_per_submission(lab, copies, 2)
+            anchors.append(nbgrader_anchor(copies, alone=False))
             one = seconds_per_submission(lab, copies, 1)
             anchors.append(nbgrader_anchor(copies, alone=False))
-            beside = anchors[-2:]
-            runs[name].append({"one": one, "two": two, "anchor_wall": statistics.mean(a["wall"] for a in beside),
-                               "anchor_cpu": statistics.mean(a["cpu"] for a in beside)})
+            beside_two, beside_one = anchors[-3:-1], anchors[-2:]
+            wall_two = statistics.mean(a["wall"] for a in beside_two)
+            wall_one = statistics.mean(a["wall"] for a in beside_one)
+            runs[name].append({"one": one, "two": two, "anchor_wall": wall_two,
+                               "anchor_cpu": statistics.mean(a["cpu"] for a in beside_two),
+                               "corrected_speedup": (one / wall_one) / (two / wall_two)})
     rows = []
     for name in names:
         lab = load_lab(name)
@@ -240,6 +247,7 @@ def measure(labs, copies, rounds=3):
                      "one": statistics.median(r["one"] for r in mine),
                      "two": statistics.median(r["two"] for r in mine),
                      "speedup": statistics.median(r["one"] / r["two"] for r in mine),
+                     "corrected_speedup": statistics.median(r["corrected_speedup"] for r in mine),
                      "ratio": statistics.median(r["two"] / r["anchor_wall"] for r in mine),
                      "anchor_wall": statistics.median(r["anchor_wall"] for r in mine),
                      "anchor_cpu": statistics.median(r["anchor_cpu"] for r in mine),
@@ -253,10 +261,11 @@ def measure(labs, copies, rounds=3):
 def markdown(m):
     anchors, cores = m["anchors"], m["cores"]
     lab_rows = [f"| {r['lab']} | {r['scenarios']} | {r['one']:.2f} | {r['two']:.2f} | {r['speedup']:.2f}x "
-                f"| {r['anchor_wall']:.2f} | {r['ratio']:.2f} | {r['cpu']:.2f} "
+                f"| {r['corrected_speedup']:.2f}x | {r['anchor_wall']:.2f} | {r['ratio']:.2f} | {r['cpu']:.2f} "
                 f"| {r['cpu'] / cores / r['anchor_cpu']:.2f} |" for r in m["rows"]]
     round_rows = [f"| {r['lab']} | " + " | ".join(
-        f"{x['two'] / x['anchor_wall']:.2f} ({x['one'] / x['two']:.2f}x)" for x in r["rounds"]) + " |"
+        f"{x['two'] / x['anchor_wall']:.2f} ({x['one'] / x['two']:.2f}x, {x['corrected_speedup']:.2f}x)"
+        for x in r["rounds"]) + " |"
         for r in m["rows"]]
     walls, cpus = [a["wall"] for a in anchors], [a["cpu"] for a in anchors]
     cpu_rows = [f"| {r['lab']} | {r['grader_cpu']:.2f} | {r['figure_cpu']:.2f} | {r['worker_cpu']:.2f} "
@@ -268,23 +277,24 @@ def markdown(m):
         f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; load average "
         f"{m['loads'][0]:.1f} before, {m['loads'][1]:.1f} after. Wall seconds depend on what else "
         "the machine runs, and on a shared VM CPU seconds do too: compare within one run (each "
-        "lab is measured between two nbgrader anchors).",
+        "batch is measured between two nbgrader anchors).",
         "",
         f"## Seconds per submission: a batch of {m['copies']} copies of examples/LAB/correct",
         "",
         "All scenarios (public and hidden), reports and figures included; `robograde grade --jobs N`.",
         f"Medians of {m['rounds']} rounds (every lab once a round). nbgrader s: nbgrader's wall seconds",
-        "per trivial notebook, the mean of the runs just before and just after the lab's; vs nbgrader:",
-        "the 2-worker wall time over it; speed-up: 1 worker over 2 workers in the same minutes. CPU s:",
+        "per trivial notebook, the mean of the runs just before and just after the 2-worker batch; vs",
+        "nbgrader: the 2-worker wall time over it; speed-up: 1 worker over 2 workers in the same",
+        "minutes; drift-corrected: each batch over the mean of the anchors beside it first. CPU s:",
         "one submission's CPU (grader and workers, the table below); CPU / cores vs nbgrader: that",
         f"spread over the {cores} cores, over nbgrader's CPU per notebook beside it. Below 1: cheaper.",
         "",
-        "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | nbgrader s | vs nbgrader | CPU s "
-        "| CPU / cores vs nbgrader |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | drift-corrected | nbgrader s "
+        "| vs nbgrader | CPU s | CPU / cores vs nbgrader |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         *lab_rows,
         "",
-        "Every round: 2 workers over nbgrader (speed-up 1 -> 2 workers).",
+        "Every round: 2 workers over nbgrader (speed-up 1 -> 2 workers, raw and drift-corrected).",
         "",
         "| lab | " + " | ".join(f"round {k + 1}" for k in range(m["rounds"])) + " |",
         "|---|" + "---|" * m["rounds"],
@@ -293,7 +303,8 @@ def markdown(m):
         "## The anchor: nbgrader on a trivial one-cell notebook",
         "",
         f"`nbgrader autograde ps1` of {m['copies']} notebooks (real course, real kernel), before the",
-        "first lab and after each lab of each round: how far the machine's speed drifted.",
+        "first batch and after every batch: how far the machine's speed drifted (slowest over",
+        f"fastest: {max(walls) / min(walls):.2f}x; above about 1.5x the rounds disagree, read them).",
         "",
         "| nbgrader autograde | fastest | slowest | mean |",
         "|---|---|---|---|",
