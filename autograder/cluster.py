@@ -27,6 +27,7 @@ from pathlib import Path
 
 from . import outputs
 from .pipeline import failed_submission, scenario_seed
+from .seeds import folder_code_key
 
 CONNECT_TIMEOUT = "10s"
 _ONE_AT_A_TIME = threading.Lock()
@@ -49,9 +50,11 @@ def pack_folder(folder):
     return buffer.getvalue()
 
 
-def submission_seeds(lab, name, secret):
-    """{scenario: seed} for one submission, so that the course secret never leaves the client."""
-    return {spec.name: scenario_seed(lab, spec, name, secret) for spec in lab.scenarios(True)}
+def submission_seeds(lab, folder, secret):
+    """{scenario: seed} for the staged submission in folder, so that the course secret never
+    leaves the client."""
+    code = folder_code_key(folder)
+    return {spec.name: scenario_seed(lab, spec, code, secret) for spec in lab.scenarios(True)}
 
 
 def grade_packed(lab_name, name, packed, seeds, fingerprint):
@@ -93,7 +96,7 @@ def prepare(lab, name, source, out, secret, fingerprint, force):
     if finished is not None:
         return "done", finished
     try:
-        args = (lab.name, name, pack_folder(staged.folder), submission_seeds(lab, name, secret), fingerprint)
+        args = (lab.name, name, pack_folder(staged.folder), submission_seeds(lab, staged.folder, secret), fingerprint)
         return "submit", (key, args)
     finally:
         staged.cleanup()

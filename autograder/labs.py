@@ -75,6 +75,10 @@ class Lab:
     def points(self, include_hidden=True):
         return sum(s.points for s in self.scenarios(include_hidden))
 
+    def import_module(self, name):
+        """The lab folder's module `name` (e.g. "oracle"), imported as robograde_labs.LAB.name."""
+        return importlib.import_module(f"{_lab_package(self)}.{name}")
+
     def load_reference(self):
         """The reference module, imported in the grader (it is trusted), or None if absent."""
         if not self.reference_file.is_file():

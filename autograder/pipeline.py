@@ -25,9 +25,10 @@ from .worker.sandbox import StudentProcess, start_forkserver
 SUBMISSION_STATUSES = ("success", "failed", "timeout", "error")
 
 
-def scenario_seed(lab, spec, submission_name, secret):
+def scenario_seed(lab, spec, code, secret):
+    """code: seeds.code_key of the graded files (hidden cases follow the code, not the name)."""
     if spec.hidden:
-        return seeds.hidden_seed(secret, lab.name, spec.name, submission_name)
+        return seeds.hidden_seed(secret, lab.name, spec.name, code)
     return seeds.public_seed(lab.name, spec.name)
 
 
@@ -123,22 +124,23 @@ def _plain_metrics(metrics):
 
 
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None,
-                  every_picture=False):
+                  every_picture=False, call_log=None):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
     scenario starts, once the previous one is gone (its threads cannot crowd the next fork)."""
     entries = []
+    code = seeds.folder_code_key(staged.folder)
     missing = missing_module_reason(staged.folder, lab.module)
     shared_failure = ImportFailed(missing) if missing else None
     with Workers(lab, staged) as workers:
         for spec in specs:
-            seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, staged.name, secret)
+            seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, code, secret)
             started = time.monotonic()
             if shared_failure is not None:
                 entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
                                            shared_failure.outcome, shared_failure.details, 0.0, ""))
                 continue
             process = workers.start(spec)
-            ctx = Context(student=Student(process), rng=np.random.default_rng(seed), seed=seed,
+            ctx = Context(student=Student(process, call_log), rng=np.random.default_rng(seed), seed=seed,
                           lab=lab, world_factory=world_factory, reference=reference)
             try:
                 verdict, outcome, details = measure(spec, ctx)
@@ -163,10 +165,11 @@ def submission_status(entries):
 
 
 def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
-                 only=None, seeds_override=None, every_picture=False):
+                 only=None, seeds_override=None, every_picture=False, call_log=None):
     """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
     a report's seed exactly; every_picture: also the pictures of hidden scenarios at full
-    marks (report_pictures)."""
+    marks (report_pictures); call_log: a list that gets (function, args, kwargs) of every call
+    of a student function, as plain data (the bundle's audit samples the contract with it)."""
     if world_factory is None:
         from sim.world import shared_world
         world_factory = shared_world
@@ -176,7 +179,7 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
         secret = seeds.course_secret()
     started = time.monotonic()
     entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override,
-                            every_picture)
+                            every_picture, call_log)
     return {
         "lab": lab.name, "title": lab.title, "name": staged.name,
         "score": round(sum(e["score"] for e in entries), 4),

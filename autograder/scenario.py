@@ -29,6 +29,7 @@ import numpy as np
 
 from .worker.errors import (BadReturnValue, ImportFailed, MissingFunction,  # noqa: F401
                             StudentCodeError, StudentCrashed, StudentRaised, StudentTimeout)
+from .worker.protocol import to_plain
 
 SCENARIO_ATTRIBUTE = "__robograde_scenario__"
 
@@ -69,8 +70,8 @@ class Verdict:
 class Student:
     """The student's module, seen from the grader: ctx.student.f(*args) calls f in the worker."""
 
-    def __init__(self, process):
-        self._process = process
+    def __init__(self, process, call_log=None):
+        self._process, self._call_log = process, call_log
 
     def has(self, name):
         return self._process.has(name)
@@ -78,7 +79,12 @@ class Student:
     def __getattr__(self, name):
         if name.startswith("_"):
             raise AttributeError(name)
-        return lambda *args, **kwargs: self._process.call(name, *args, **kwargs)
+
+        def call(*args, **kwargs):
+            if self._call_log is not None:   # plain copies: what crossed the pipe, as it was then
+                self._call_log.append((name, to_plain(list(args)), to_plain(kwargs)))
+            return self._process.call(name, *args, **kwargs)
+        return call
 
 
 @dataclass
@@ -198,6 +204,18 @@ def expect_scalar(value, what):
     if not np.isfinite(number):
         raise BadReturnValue(f"{what} returned {number}")
     return number
+
+
+def angle_gap(a, b):
+    """How far apart two headings are: |a - b| around the circle, in [0, pi] (radians; arrays
+    elementwise). Unsigned, so that it answers no lab's contract function.
+
+    >>> round(angle_gap(3.0, -3.0), 6)
+    0.283185
+    """
+    difference = np.mod(np.asarray(a, dtype=float) - np.asarray(b, dtype=float), 2 * np.pi)
+    gap = np.minimum(difference, 2 * np.pi - difference)
+    return float(gap) if np.ndim(gap) == 0 else gap
 
 
 def wrap_angle(a):

@@ -1,9 +1,15 @@
 """Scenario seeds. Public ones are the same for everybody; hidden ones mix in the course secret.
 
-hidden seed = first 8 bytes of SHA-256(secret | lab | scenario | submission name): one
-submission always gets the same hidden cases, two students get different ones, and without
-the secret (which no student install holds) nobody can compute them in advance.
+    public seed = first 63 bits of SHA-256("public" | lab | scenario)
+    hidden seed = first 63 bits of SHA-256("hidden" | secret | lab | scenario | code key)
+
+The code key is a digest of the graded source files with comments and layout removed
+(code_key): the same code gets the same hidden cases under any name, on every platform, and
+any change to the code meets new cases, so a submission cannot learn its hidden cases from one
+run and answer them in the next. Without the secret (which no student install holds) nobody
+can compute the cases in advance.
 """
+import ast
 import hashlib
 import os
 import secrets
@@ -12,6 +18,8 @@ from . import PROJECT_ROOT
 
 SECRET_ENV = "ROBOGRADE_SECRET"
 SECRET_FILE = PROJECT_ROOT / "course.secret"
+# Fields that say how a name is used or how the source was spelt, not what the code does.
+_SPELLING_FIELDS = {"ctx", "kind", "type_comment"}
 
 
 class MissingSecret(RuntimeError):
@@ -27,8 +35,61 @@ def public_seed(lab, scenario):
     return _digest("public", lab, scenario)
 
 
-def hidden_seed(secret, lab, scenario, submission_name):
-    return _digest("hidden", secret, lab, scenario, submission_name)
+def hidden_seed(secret, lab, scenario, code):
+    """code: code_key() of the graded files."""
+    return _digest("hidden", secret, lab, scenario, code)
+
+
+def _canonical(node):
+    """The syntax tree as text: node types, fields and constants, nothing of the layout.
+
+    Empty and None fields are left out, so the fields newer Pythons add (type_params, ...)
+    leave the text of older code unchanged: one key on every interpreter.
+    >>> _canonical(ast.parse("x = 1  # one")) == _canonical(ast.parse("x=1"))
+    True
+    """
+    if isinstance(node, ast.AST):
+        parts = []
+        for name in node._fields:
+            value = getattr(node, name, None)
+            if name in _SPELLING_FIELDS or value is None or value == []:
+                continue
+            parts.append(f"{name}={_canonical(value)}")
+        return f"{type(node).__name__}({','.join(parts)})"
+    if isinstance(node, list):
+        return "[" + ",".join(_canonical(item) for item in node) + "]"
+    return repr(node)
+
+
+def source_key(text):
+    """One file's code without comments, blank lines or layout; text that does not parse is
+    taken as it is, less trailing spaces and blank lines."""
+    try:
+        return _canonical(ast.parse(text))
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return "\n".join(line.rstrip() for line in text.splitlines() if line.strip())
+
+
+def code_key(files):
+    """files: {file name: source text} of the graded files -> a hex digest.
+
+    >>> code_key({"ik.py": "x = 1\\n"}) == code_key({"ik.py": "# mine\\nx  =  1\\n"})
+    True
+    """
+    digest = hashlib.sha256()
+    for name in sorted(files):
+        digest.update(name.encode("utf-8", "surrogateescape") + b"\0")
+        digest.update(source_key(files[name]).encode("utf-8", "surrogateescape") + b"\0")
+    return digest.hexdigest()
+
+
+def folder_code_key(folder):
+    """code_key of the .py files at the top of a submission folder (the files graded)."""
+    files = {}
+    for path in sorted(folder.glob("*.py")):
+        if path.is_file():
+            files[path.name] = path.read_bytes().decode("utf-8", "surrogateescape")
+    return code_key(files)
 
 
 def course_secret():

@@ -1,6 +1,7 @@
 """The student bundle (`robograde release LAB --bundle`): what students get holds the template,
 the handout and the public scenarios, runs `robograde check` on its own, and holds no reference
 code, no hidden scenario and no course secret."""
+import ast
 import os
 import subprocess
 import sys
@@ -12,8 +13,10 @@ import pytest
 
 from autograder.commands.release import write_student_bundle
 from autograder.commands.common import CliError
-from autograder.labs import Lab, load_lab
-from autograder.platforms.bundle import audit, bundle_entries, write_bundle
+from autograder.labs import Lab, all_lab_names, load_lab
+from autograder.platforms.bundle import (BundleError, audit, bundle_entries, reference_samples,
+                                         write_bundle)
+from autograder.platforms.behaviour_audit import reproductions
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = "rrt"     # a lab with helper modules beside scenarios.py
@@ -119,3 +122,51 @@ def test_unwritable_bundle_is_one_clear_error(tmp_path):
     (tmp_path / "file").write_text("not a folder")
     with pytest.raises(CliError, match="cannot write"):
         write_student_bundle(load_lab(LAB), tmp_path / "file" / "out.zip")
+
+
+class _Respelt(ast.NodeTransformer):
+    """Another name for the function and for every argument and local: the same behaviour."""
+
+    def __init__(self, names):
+        self.names = names
+
+    def visit_Name(self, node):
+        node.id = self.names.get(node.id, node.id)
+        return node
+
+    def visit_arg(self, node):
+        node.arg = self.names.get(node.arg, node.arg)
+        return node
+
+
+def respelt_copy(reference_file, function, new_name):
+    """The reference function's code under new names, without its comments and markers."""
+    tree = ast.parse(reference_file.read_text())
+    node = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == function)
+    local = {n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+    local |= {a.arg for a in node.args.args}
+    node = _Respelt({name: f"v_{i}" for i, name in enumerate(sorted(local))}).visit(node)
+    node.name = new_name
+    return "\n\nimport numpy as np\n\n\n" + ast.unparse(node) + "\n"
+
+
+def test_behaviour_audit_refuses_a_renamed_copy_of_a_reference_function(tmp_path):
+    lab = load_lab("ik")
+    entries = bundle_entries(lab)
+    scenarios = "ik/robograde/assignments/ik/scenarios.py"
+    entries[scenarios] += respelt_copy(lab.reference_file, "forward_kinematics", "tool_point").encode()
+    assert audit(entries, lab) == []          # no copied line: the text audit cannot see it
+    found = reproductions(lab, entries, reference_samples(lab))
+    assert any(f.startswith("robograde_labs.ik.scenarios.tool_point computes forward_kinematics") for f in found), found
+    with pytest.raises(BundleError, match="tool_point computes forward_kinematics"):
+        write_bundle(lab, tmp_path / "ik.zip", entries=entries)
+    assert not (tmp_path / "ik.zip").exists()
+
+
+@pytest.mark.parametrize("lab_name", all_lab_names())
+def test_every_labs_bundle_ships_no_function_that_computes_an_answer(lab_name, tmp_path):
+    lab = load_lab(lab_name)
+    write_bundle(lab, tmp_path / f"{lab_name}.zip")    # refused (BundleError) if one does
+    with zipfile.ZipFile(tmp_path / f"{lab_name}.zip") as archive:
+        names = archive.namelist()
+    assert not any(Path(n).name in ("hidden.py", "oracle.py") for n in names)

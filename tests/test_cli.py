@@ -156,14 +156,18 @@ def test_rerun_resumes_and_force_regrades_identically(tiny_lab, tmp_path):
     assert [t["score"] for t in regraded["scenarios"]] == [t["score"] for t in first["scenarios"]]
 
 
-def test_hidden_seeds_differ_between_students_and_repeat_for_one(tiny_lab, tmp_path):
-    folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD}, "bob": {"adder.py": GOOD}})
+def test_hidden_seeds_follow_the_code_not_the_name(tiny_lab, tmp_path):
+    restyled = "# my adder\ndef add(a,b):\n\n    return a+b   # sum\n\ndef halve(x):\n    return x/2\n"
+    changed = GOOD.replace("x / 2", "x * 0.5")
+    folder = class_folder(tmp_path, {"alice": {"adder.py": GOOD}, "bob": {"adder.py": restyled},
+                                     "carol": {"adder.py": changed}})
     out = tmp_path / "out"
     assert robograde("grade", "adder", folder, "--out", out).returncode == 0
     seed = lambda name: [s["seed"] for s in json.loads((out / name / "grading.json").read_text())["scenarios"]
                          if s["hidden"]][0]
     alice = seed("alice")
-    assert alice != seed("bob")
+    assert seed("bob") == alice      # comments and layout do not count
+    assert seed("carol") != alice    # a change to the code meets new cases
     assert robograde("grade", "adder", folder, "--out", out, "--force").returncode == 0
     assert seed("alice") == alice
 

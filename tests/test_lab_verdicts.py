@@ -68,6 +68,16 @@ def test_committed_template_is_generated_from_reference(lab_name):
 
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
+def test_committed_expected_answers_are_what_the_oracle_computes(lab_name):
+    from autograder.recorded import GRADER_ONLY_MODULES
+    from autograder.platforms.bundle import public_modules
+    from autograder.recorded import stale_expected
+    lab = load_lab(lab_name)
+    assert stale_expected(lab) == [], f"run: robograde release {lab_name}"
+    assert not public_modules(lab) & set(GRADER_ONLY_MODULES), "public scenarios import grader-only code"
+
+
+@pytest.mark.parametrize("lab_name", all_lab_names())
 def test_grading_is_deterministic(lab_name):
     lab = load_lab(lab_name)
     examples = sorted(lab.examples_dir.glob("*/")) or [lab.reference_file.parent]

@@ -1,5 +1,6 @@
-"""`robograde release LAB [--check] [--bundle ZIP]`: regenerate the student template, verify
-it, and optionally pack the students' bundle (template, handout, public scenarios, checker)."""
+"""`robograde release LAB [--check] [--bundle ZIP]`: regenerate the student template and the
+public scenarios' recorded answers (expected.json, from the grader-side oracle.py), verify them,
+and optionally pack the students' bundle (template, handout, public scenarios, checker)."""
 from .. import PROJECT_ROOT
 from ..labs import load_lab
 from .common import CliError
@@ -15,19 +16,21 @@ def register(sub):
 
 def run(args):
     from ..pipeline import grade_submission
+    from ..recorded import stale_expected, write_expected
     from ..release import stale_templates, verify_release, write_template
 
     lab = load_lab(args.lab)
     if not lab.reference_file.is_file():
         raise CliError(f"{lab.reference_file}: no reference for lab {lab.name}")
     if args.check:
-        stale = stale_templates(lab)
+        stale = stale_templates(lab) + stale_expected(lab)
         if stale:
-            raise CliError(f"template out of date: {', '.join(stale)} (run: robograde release {lab.name})")
-        print(f"{lab.name}: template up to date")
+            raise CliError(f"out of date: {', '.join(stale)} (run: robograde release {lab.name})")
+        print(f"{lab.name}: template and recorded answers up to date")
         return
-    for path in write_template(lab):
-        print(f"wrote {path.relative_to(PROJECT_ROOT)}")
+    for path in write_template(lab) + [write_expected(lab)]:
+        if path is not None:
+            print(f"wrote {_shown(path)}")
     check = verify_release(lab, lambda folder: grade_submission(lab, folder, name="release-check"))
     print(f"reference {check.reference_score:g}/{check.max_score:g}, template {check.template_score:g}, "
           f"solution lines in template: {len(check.leaks)}")
@@ -35,6 +38,13 @@ def run(args):
         raise CliError("release check failed: " + "; ".join(check.problems))
     if args.bundle:
         write_student_bundle(lab, args.bundle)
+
+
+def _shown(path):
+    try:
+        return path.relative_to(PROJECT_ROOT)
+    except ValueError:   # a lab of another course tree
+        return path
 
 
 def write_student_bundle(lab, out):
@@ -50,4 +60,5 @@ def write_student_bundle(lab, out):
     except BundleError as exc:
         raise CliError(str(exc)) from None
     print(f"bundle: {out} ({count} files: template, handout, public scenarios, checker; "
-          "audited: no reference, no hidden scenarios, no secret)")
+          "audited: no reference, no hidden scenarios, no secret, no function that computes "
+          "a graded answer)")

@@ -11,7 +11,7 @@ def register(sub):
     p.add_argument("dir", help="the submission's folder")
     p.add_argument("scenario")
     p.add_argument("--seed", type=int, default=None, help="the seed shown in the report (default: recompute)")
-    p.add_argument("--name", default=None, help="the submission's name, to recompute its hidden seed")
+    p.add_argument("--name", default=None, help="the submission's name in the report (seeds follow the code, not the name)")
     p.add_argument("--out", default=None, help="where to write the replay report")
     p.set_defaults(run=run)
 

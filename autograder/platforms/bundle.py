@@ -14,8 +14,10 @@ import ast
 from pathlib import Path
 
 from .. import PROJECT_ROOT
+from ..recorded import EXPECTED_FILE, GRADER_ONLY_MODULES
 from ..release import BEGIN, END, MIN_LEAK_CHARS
 from .archive import write_zip
+from .behaviour_audit import contract_samples, reproductions
 
 ENGINE_PACKAGES = ("autograder", "sim")
 ENGINE_FILES = ("pyproject.toml",)
@@ -73,7 +75,7 @@ def lab_files(lab, include_hidden):
     if include_hidden:
         return [(f"{prefix}/{p.relative_to(lab.folder)}", p)
                 for p in _tree(lab.folder, suffixes=(".py", ".toml", ".md", ".json", ".csv", ".txt"))]
-    keep = [lab.folder / "lab.toml", lab.folder / "README.md"]
+    keep = [lab.folder / "lab.toml", lab.folder / "README.md", lab.folder / EXPECTED_FILE]
     keep += [lab.folder / f"{name}.py" for name in sorted(public_modules(lab))]
     return [(f"{prefix}/{p.name}", p) for p in keep if p.is_file()]
 
@@ -157,8 +159,11 @@ def audit(entries, lab, secret=None):
     Reference code: no file may hold RUN consecutive lines of a solution region (single lines
     recur by coincidence: `l1, l2 = lengths`, the handout's pseudo-code)."""
     problems = []
-    if any(Path(n).name == "hidden.py" for n in entries):
-        problems.append("it holds hidden.py")
+    grader_only = {f"{m}.py" for m in GRADER_ONLY_MODULES}
+    for name in sorted(n for n in entries if Path(n).name in grader_only):
+        problems.append(f"it holds {Path(name).name}")
+    for module in sorted(public_modules(lab) & set(GRADER_ONLY_MODULES)):
+        problems.append(f"the public scenarios import the grader-only {module}.py")
     hidden_only = {p.name for p in lab.folder.glob("*.py")} - {f"{m}.py" for m in public_modules(lab)}
     for name in entries:
         if f"/assignments/{lab.name}/" in name and Path(name).name in hidden_only:
@@ -175,12 +180,30 @@ def audit(entries, lab, secret=None):
     return problems
 
 
-def write_bundle(lab, out, secret=None):
-    """Write the student zip, after auditing it; returns the number of files."""
+def reference_samples(lab):
+    """contract_samples of the lab: its reference graded on the public scenarios (None without
+    a reference, then nothing can be compared)."""
+    if not lab.reference_file.is_file():
+        return None
+    from ..pipeline import grade_submission
+
+    def grade_reference(call_log):
+        grade_submission(lab, lab.reference_file.parent, name="bundle-audit", include_hidden=False,
+                         call_log=call_log)
+    return contract_samples(lab, grade_reference)
+
+
+def write_bundle(lab, out, secret=None, entries=None):
+    """Write the student zip, after auditing its text (audit) and its behaviour
+    (behaviour_audit: no shipped function computes a contract function's answers); returns
+    the number of files. entries: the bundle's {name: bytes} (default bundle_entries(lab))."""
     if not lab.template_dir.is_dir():
         raise BundleError(f"no template in {lab.template_dir} (run: robograde release {lab.name})")
-    entries = bundle_entries(lab)
+    entries = bundle_entries(lab) if entries is None else entries
     problems = audit(entries, lab, secret)
+    if not problems:
+        samples = reference_samples(lab)
+        problems = [f"it ships {found}" for found in reproductions(lab, entries, samples or {})]
     if problems:
         raise BundleError("bundle not written: " + "; ".join(problems))
     try:

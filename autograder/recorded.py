@@ -1,0 +1,77 @@
+"""Public answers as data. A lab's public scenarios never compute a graded function's answer:
+they compare the student's values with answers recorded at release time, so the students'
+bundle holds the cases and their answers but no code that could produce them.
+
+    assignments/LAB/oracle.py      grader-side, never shipped: the formulas, and
+                                   expected() -> {name: JSON-ready data} (the public cases, their
+                                   answers and the values of the wrong variants the hints name)
+    assignments/LAB/expected.json  what expected() returned, written by `robograde release LAB`
+                                   and shipped in the bundle beside scenarios.py
+
+    from autograder.recorded import expected
+    for case in expected(__file__)["numerical_gradient"]:      # in scenarios.py
+        ...
+
+Hidden scenarios (hidden.py) import oracle.py directly and compute answers for their own cases.
+"""
+import json
+from functools import lru_cache
+from pathlib import Path
+
+EXPECTED_FILE = "expected.json"
+ORACLE_MODULE = "oracle"
+# Modules of a lab folder that only the grader runs: `release --bundle` refuses to pack them,
+# and refuses public scenarios that import them.
+GRADER_ONLY_MODULES = ("hidden", ORACLE_MODULE)
+
+
+class ExpectedMissing(RuntimeError):
+    """A public scenario asked for recorded answers that are not there."""
+
+
+def expected_text(data):
+    """The committed form: sorted keys, one level per line, floats as repr (exact round trip)."""
+    return json.dumps(data, indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+@lru_cache(maxsize=None)
+def _load(path):
+    try:
+        return json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        lab = Path(path).parent.name
+        raise ExpectedMissing(f"{path} is missing: run `robograde release {lab}`") from None
+
+
+def expected(scenarios_file):
+    """The recorded answers beside a lab's scenarios.py (pass its __file__)."""
+    return _load(str(Path(scenarios_file).resolve().parent / EXPECTED_FILE))
+
+
+def compute_expected(lab):
+    """oracle.expected() of the lab, or None for a lab without oracle.py."""
+    if not (lab.folder / f"{ORACLE_MODULE}.py").is_file():
+        return None
+    return lab.import_module(ORACLE_MODULE).expected()
+
+
+def stale_expected(lab):
+    """[path] when expected.json differs from what oracle.py computes now, else []."""
+    data = compute_expected(lab)
+    path = lab.folder / EXPECTED_FILE
+    if data is None:
+        return []
+    if not path.is_file() or path.read_text() != expected_text(data):
+        return [str(path)]
+    return []
+
+
+def write_expected(lab):
+    """Write expected.json from oracle.py; returns its path, or None for a lab without one."""
+    data = compute_expected(lab)
+    if data is None:
+        return None
+    path = lab.folder / EXPECTED_FILE
+    path.write_text(expected_text(data))
+    _load.cache_clear()
+    return path
