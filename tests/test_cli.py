@@ -135,7 +135,8 @@ def test_grade_a_class_with_zips_broken_and_missing_files(tiny_lab, tmp_path):
     erin = json.loads((out / "erin" / "grading.json").read_text())
     assert "rename it to adder.py" in erin["scenarios"][0]["reason"]
     results = json.loads((out / "alice" / "results.json").read_text())
-    assert {"score", "execution_time", "tests"} <= set(results)
+    assert "tests" in results and "score" not in results      # Gradescope sums the tests (outputs.py)
+    assert sum(t["score"] for t in results["tests"]) == 15
     hidden = [t for t in results["tests"] if t["name"] == "add on hidden numbers"][0]
     assert hidden["visibility"] == "after_published" and hidden["status"] == "passed"
     assert {"name", "score", "max_score", "status", "output", "visibility"} <= set(results["tests"][0])

@@ -1,24 +1,35 @@
-"""Gradescope: the autograder.zip, and run_autograder run in a temporary tree laid out like the
-container (/autograder/source, /autograder/submission, submission_metadata.json, results/).
+"""Gradescope: the autograder.zip, run_autograder run in a temporary tree laid out like the
+container (/autograder/source, /autograder/submission, submission_metadata.json, results/), and
+the results.json a student sees: no hidden score or total before publication, HTML tests with
+their pictures within Gradescope's budget, the student's text escaped.
 
 run_autograder is the real script from the zip, run by bash. The engine it runs is the zip's,
 installed the way setup.sh installs it (pip, not editable, outside the source folder); only the
 dependencies (numpy, pybullet...) come from the test's interpreter instead of a fresh venv.
 """
+import base64
+import html
+import io
 import json
 import os
+import re
 import stat
 import subprocess
 import sys
 import tempfile
 import zipfile
+from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 
+from autograder import outputs
 from autograder.batch import grade_batch
 from autograder.labs import load_lab
-from autograder.platforms.gradescope import submission_name
+from autograder.pipeline import grade_submission
+from autograder.platforms.gradescope import submission_name, write_results
 from autograder.seeds import course_secret
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -82,6 +93,66 @@ def run_autograder(root, engine):
                           capture_output=True, text=True, timeout=900)
 
 
+# Gradescope's documented results.json fields (GRADESCOPE_SPECS in autograder/outputs.py)
+SPEC_TOP_KEYS = {"score", "execution_time", "output", "output_format", "test_output_format", "test_name_format",
+                 "visibility", "stdout_visibility", "extra_data", "tests", "leaderboard"}
+SPEC_TEST_KEYS = {"score", "max_score", "status", "name", "name_format", "number", "output", "output_format",
+                  "tags", "visibility", "extra_data"}
+SPEC_FORMATS = {"text", "simple_format", "html", "md", "ansi"}
+SPEC_VISIBILITIES = {"hidden", "after_due_date", "after_published", "visible"}
+DATA_URI = re.compile(r"data:image/[a-z]+;base64,[A-Za-z0-9+/=]*")
+
+
+def visible_before_publication(results):
+    """Every string and number of results.json a student sees before grades are published: the
+    top level and the tests whose visibility (their own, else the top level's) is "visible",
+    with the pictures' data URIs cut out (base64 can spell anything)."""
+    found = []
+
+    def walk(value):
+        if isinstance(value, dict):
+            for item in value.values():
+                walk(item)
+        elif isinstance(value, list):
+            for item in value:
+                walk(item)
+        elif isinstance(value, str):
+            found.append(DATA_URI.sub("", value))
+        elif isinstance(value, (int, float)):
+            found.append(repr(value))
+
+    default = results.get("visibility", "visible")
+    walk({key: value for key, value in results.items() if key != "tests"})
+    walk([t for t in results["tests"] if t.get("visibility", default) == "visible"])
+    return found
+
+
+def assert_reveals_no_hidden_score(results, result):
+    """results (results.json) shows no hidden scenario, no hidden score (those that are not
+    whole numbers, which any count could spell), their sum or the total, in any spelling."""
+    assert "score" not in results and results["stdout_visibility"] == "hidden"
+    hidden = [e for e in result["scenarios"] if e["hidden"]]
+    secrets = [result["score"], sum(e["score"] for e in hidden), *(e["score"] for e in hidden)]
+    spellings = {spell(x) for x in secrets if x != round(x)
+                 for spell in ("{:g}".format, "{:.1f}".format, "{:.2f}".format, "{:.3f}".format, lambda x: str(round(x, 4)))}
+    text = "\n".join(visible_before_publication(results))
+    for spelling in spellings:
+        assert not re.search(rf"(?<![\d.]){re.escape(spelling)}(?!\d)", text), spelling
+    assert not re.search(rf"/\s*{result['max_score']:g}(?!\d)", text)     # "x/100": a total
+    for entry in hidden:
+        assert entry["title"] not in text and entry["name"] not in text
+
+
+def image_sources(output):
+    return re.findall(r'<img alt="[^"]*" src="([^"]*)">', output)
+
+
+def picture(uri):
+    image = Image.open(io.BytesIO(base64.b64decode(uri.partition(";base64,")[2])))
+    image.load()
+    return image
+
+
 def test_zip_holds_the_scripts_the_grader_and_no_reference(autograder_zip):
     with zipfile.ZipFile(autograder_zip) as archive:
         modes = {i.filename: (i.external_attr >> 16) & 0o777 for i in archive.infolist()}
@@ -125,15 +196,19 @@ def test_run_autograder_scores_like_a_plain_batch(autograder_zip, installed_engi
     (batch_in / f"{LAB}.py").write_text(example.read_text())
     grade_batch(lab, batch_in.parent, tmp_path / "graded", jobs=1, progress_stream=open(os.devnull, "w"))
     batch = json.loads((tmp_path / "graded" / EMAIL / "results.json").read_text())
+    grading = json.loads((tmp_path / "graded" / EMAIL / "grading.json").read_text())
 
-    assert 0 < results["score"] < lab.points()
-    assert results["score"] == pytest.approx(batch["score"])
+    total = sum(t["score"] for t in results["tests"])     # no top-level score: Gradescope sums the tests
+    assert 0 < total < lab.points() and "score" not in results
+    assert total == pytest.approx(grading["score"])
     same = lambda r: [(t["name"], t["score"], t["max_score"], t["visibility"]) for t in r["tests"]]
     assert same(results) == same(batch)
     visibility = {t["tags"][1]: t["visibility"] for t in results["tests"]}
     assert {visibility[s.name] for s in lab.hidden_scenarios} == {"after_published"}
     assert {visibility[s.name] for s in lab.public_scenarios} == {"visible"}
     assert EMAIL in results["output"]
+    assert_reveals_no_hidden_score(results, grading)
+    assert "total, hidden checks included" in run.stdout      # instructors' log: stdout stays hidden
 
 
 def test_unreadable_submission_gets_zero_with_the_reason(autograder_zip, installed_engine, tmp_path):
@@ -141,7 +216,7 @@ def test_unreadable_submission_gets_zero_with_the_reason(autograder_zip, install
     run = run_autograder(root, installed_engine)
     assert run.returncode == 0, run.stderr[-3000:]
     results = json.loads((root / "results" / "results.json").read_text())
-    assert results["score"] == 0 and results["tests"]
+    assert results["tests"] and sum(t["score"] for t in results["tests"]) == 0
     assert all(f"no {LAB}.py" in t["output"] for t in results["tests"])
 
 
@@ -206,3 +281,131 @@ def test_bad_input_is_one_line(args, message):
     run = subprocess.run([sys.executable, "-m", "autograder.cli", "gradescope", *args], capture_output=True,
                          text=True, cwd=ROOT, timeout=120)
     assert run.returncode == 2 and message in run.stderr and len(run.stderr.strip().splitlines()) == 1
+
+
+# --- results.json: what a student sees ---------------------------------------------------------
+@pytest.fixture(scope="module")
+def graded_ik(tmp_path_factory):
+    """The partly wrong ik example graded as in the container (hidden cases seeded by the tests'
+    ROBOGRADE_SECRET), and the results.json write_results wrote for it."""
+    root = tmp_path_factory.mktemp("autograder")
+    result = grade_submission(load_lab(LAB), ROOT / "examples" / LAB / "partly_wrong", name=EMAIL,
+                              include_hidden=True, secret=course_secret(), reference=None)
+    write_results(root, result)
+    return result, json.loads((root / "results" / "results.json").read_text())
+
+
+def test_before_publication_nothing_visible_shows_a_hidden_score_or_the_total(graded_ik):
+    result, results = graded_ik
+    hidden = [e for e in result["scenarios"] if e["hidden"]]
+    public = [e for e in result["scenarios"] if not e["hidden"]]
+    # fractional totals, so that the search for them below cannot pass for want of something to find
+    hidden_score = sum(e["score"] for e in hidden)
+    assert result["score"] != round(result["score"]) and hidden_score != round(hidden_score)
+    assert_reveals_no_hidden_score(results, result)
+    assert results["output"].startswith(
+        f"{LAB}: public checks {sum(e['score'] for e in public):g}/{sum(e['points'] for e in public):g} (success); "
+        f"{sum(e['points'] for e in hidden):g} more points from hidden checks are shown when grades are published")
+    assert {t["visibility"] for t in results["tests"]} == {"visible", "after_published"}
+    assert sum(t["score"] for t in results["tests"]) == pytest.approx(result["score"])   # the grade, once published
+
+
+def test_results_follow_gradescopes_schema(graded_ik):
+    _, results = graded_ik
+    assert set(results) <= SPEC_TOP_KEYS and results["tests"]
+    assert results["output_format"] in SPEC_FORMATS and results["visibility"] in SPEC_VISIBILITIES
+    assert results["stdout_visibility"] in SPEC_VISIBILITIES
+    for test in results["tests"]:
+        assert {"score", "max_score", "status", "name", "output", "output_format", "visibility", "tags"} <= set(test)
+        assert set(test) <= SPEC_TEST_KEYS
+        assert isinstance(test["score"], float) and isinstance(test["max_score"], (int, float))
+        assert 0 <= test["score"] <= test["max_score"]
+        assert test["status"] == ("passed" if test["score"] == test["max_score"] else "failed")
+        assert test["output_format"] in SPEC_FORMATS and test["visibility"] in SPEC_VISIBILITIES
+        assert isinstance(test["name"], str) and all(isinstance(tag, str) for tag in test["tags"])
+
+
+def test_tests_are_html_reason_first_with_their_pictures(graded_ik):
+    result, results = graded_ik
+    for entry, test in zip(result["scenarios"], results["tests"], strict=True):
+        output = test["output"]
+        assert test["output_format"] == "html" and len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
+        assert output.startswith(f"<p>{html.escape(entry['reason'])}</p>")
+        sources = image_sources(output)
+        assert sources == entry["plots"] and output.count("<img") == len(sources)     # all fit the budget
+        if not entry["hidden"]:
+            assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
+            assert all(picture(s).format == "PNG" for s in sources)
+        elif entry["score"] == entry["points"]:
+            assert not sources            # a hidden scenario at full marks shows none, as in report.html
+    assert any(e["hidden"] and e["plots"] for e in result["scenarios"])    # a hidden loss shows its picture
+
+
+def noise_gif(width=320, height=240, frames=8):
+    """An animation GIF cannot compress (about 1.1 MB): no smaller copy of it stays readable."""
+    rng = np.random.default_rng(0)
+    images = [Image.fromarray(rng.integers(0, 256, (height, width, 3), dtype=np.uint8)) for _ in range(frames)]
+    buffer = io.BytesIO()
+    images[0].save(buffer, format="gif", save_all=True, append_images=images[1:], duration=100, loop=0)
+    return "data:image/gif;base64," + base64.b64encode(buffer.getvalue()).decode()
+
+
+def test_pictures_beyond_the_budget_are_shrunk_or_left_out_and_said(graded_ik):
+    result, _ = graded_ik
+    entry = next(e for e in result["scenarios"] if not e["hidden"] and e["plots"])
+    figure, animation = entry["plots"][0], noise_gif()
+    crowded = {**entry, "plots": [figure] * 6 + [animation]}       # 6 x 85 kB + 1.1 MB
+    output = outputs.gradescope_test_output(crowded)
+    assert len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
+    sources = image_sources(output)
+    whole = [s for s in sources if s == figure]
+    smaller = [s for s in sources if s != figure]
+    assert sources[:len(whole)] == whole and len(whole) >= 2 and smaller and animation not in sources
+    for source in smaller:
+        assert outputs.MIN_PICTURE_WIDTH <= picture(source).width < picture(figure).width
+    note = f"{len(smaller)} shown smaller and {7 - len(sources)} left out of 7 pictures"
+    assert output.startswith(f"<p>{html.escape(entry['reason'])}</p>") and note in output
+    assert output.index(note) < output.index("<img")
+
+
+HOSTILE = """<img src=x onerror=alert(1)><script>alert("pwned")</script>"""
+HOSTILE_IK = f"""HOSTILE = {HOSTILE!r}
+
+def forward_kinematics(q, lengths):
+    print(HOSTILE)
+    raise ValueError(HOSTILE)
+
+def analytic_ik(target, lengths, elbow_up=True):
+    return [HOSTILE, 1.0]
+"""
+
+
+class Markup(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.tags = []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append((tag, dict(attrs)))
+
+
+def test_the_students_text_is_escaped(write_submission):
+    result = grade_submission(load_lab(LAB), write_submission({f"{LAB}.py": HOSTILE_IK}), name=EMAIL,
+                              include_hidden=True, secret=course_secret(), reference=None)
+    results = outputs.gradescope_results(result)
+    escaped = html.escape(HOSTILE)
+    fk = results["tests"][0]
+    assert escaped in fk["output"].split("</p>")[0]                       # the reason quotes the exception
+    assert f"Your program's output</b></p><pre>{escaped}" in fk["output"]  # and the student printed it
+    for test in results["tests"]:
+        markup = Markup()
+        markup.feed(test["output"])
+        assert {tag for tag, _ in markup.tags} <= {"p", "b", "i", "table", "tr", "td", "img", "pre"}
+        for tag, attrs in markup.tags:
+            assert tag != "img" or (set(attrs) == {"alt", "src"} and DATA_URI.fullmatch(attrs["src"]))
+        text = re.sub(r'</?(p|b|i|table|tr|td|pre)>|<img alt="[^"<>]*" src="data:image/(png|gif);base64,[A-Za-z0-9+/=]*">',
+                      "", test["output"])
+        assert "<" not in text and ">" not in text        # every other bracket is the student's, escaped
+        if test["visibility"] != "visible":
+            assert "Your program's output" not in test["output"]     # its prints could spell hidden cases
+    assert results["output_format"] == "text"        # the top level is not rendered as HTML

@@ -17,6 +17,10 @@ seccomp, and (no namespaces there) with Landlock or, without it, plain permissio
 it reads; /autograder/source is mode 700 root, the venv world-readable because the worker needs
 it; results.json is written by the grader, in a folder only root may write.
 
+results.json (outputs.gradescope_results): a test per scenario, HTML with its pictures; hidden
+scenarios are `after_published` tests, and no top-level score or output shows a total before
+grades are published.
+
 Hidden seeds mix the course secret with the submission's name, here the submitters' e-mail
 addresses (sorted, joined by "+"): a resubmission gets the same hidden cases, and a plain batch
 reproduces the score when its folder has that name. ROBOGRADE_GRADESCOPE_ROOT moves /autograder
@@ -161,7 +165,9 @@ def main(argv=None):
                      json.dumps({"score": 0.0, "output": reason, "tests": [], "visibility": "visible"}, indent=2))
         return 1
     results = write_results(args.root, result)
+    # stdout is for instructors only (stdout_visibility "hidden"): it may hold the total.
     print(results["output"])
+    print(f"total, hidden checks included: {result['score']:g}/{result['max_score']:g} ({result['status']})")
     return 0
 
 
