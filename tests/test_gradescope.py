@@ -191,12 +191,12 @@ def test_run_autograder_scores_like_a_plain_batch(autograder_zip, installed_engi
     assert stat.S_IMODE((root / "source").stat().st_mode) == 0o700   # source locked to root
 
     lab = load_lab(LAB)
-    batch_in = tmp_path / "class" / EMAIL
+    batch_in = tmp_path / "class" / "another-name"   # hidden cases follow the code, not the name
     batch_in.mkdir(parents=True)
     (batch_in / f"{LAB}.py").write_text(example.read_text())
     grade_batch(lab, batch_in.parent, tmp_path / "graded", jobs=1, progress_stream=open(os.devnull, "w"))
-    batch = json.loads((tmp_path / "graded" / EMAIL / "results.json").read_text())
-    grading = json.loads((tmp_path / "graded" / EMAIL / "grading.json").read_text())
+    batch = json.loads((tmp_path / "graded" / batch_in.name / "results.json").read_text())
+    grading = json.loads((tmp_path / "graded" / batch_in.name / "grading.json").read_text())
 
     total = sum(t["score"] for t in results["tests"])     # no top-level score: Gradescope sums the tests
     assert 0 < total < lab.points() and "score" not in results
@@ -206,7 +206,6 @@ def test_run_autograder_scores_like_a_plain_batch(autograder_zip, installed_engi
     visibility = {t["tags"][1]: t["visibility"] for t in results["tests"]}
     assert {visibility[s.name] for s in lab.hidden_scenarios} == {"after_published"}
     assert {visibility[s.name] for s in lab.public_scenarios} == {"visible"}
-    assert EMAIL in results["output"]
     assert_reveals_no_hidden_score(results, grading)
     assert "total, hidden checks included" in run.stdout      # instructors' log: stdout stays hidden
 

@@ -145,7 +145,6 @@ def grade_in_container(lab_name, root):
 def write_results(root, result):
     from ..outputs import atomic_write, gradescope_results
     results = gradescope_results(result)
-    results["output"] += f"\nhidden cases drawn for: {result['name']}"
     atomic_write(Path(root) / "results" / "results.json", json.dumps(results, indent=2))
     return results
 
