@@ -1,4 +1,9 @@
 """The worker: a real subprocess, real pipes, real limits."""
+import importlib.machinery
+import py_compile
+import sys
+import zipfile
+
 import numpy as np
 import pytest
 
@@ -155,3 +160,89 @@ def test_a_worker_that_imported_long_ago_is_ready_even_past_the_import_deadline(
     with start(write_submission, "def f():\n    return 2\n", Limits(import_seconds=0.5)) as p:
         time.sleep(1.0)   # the grader is busy simulating while this worker waits, imported
         assert p.call("f") == 2
+
+
+# --- what the worker imports: the submission's top-level .py sources, nothing else ----------
+HELPERS = {
+    "lab.py": "import helper as h\nfrom helper import twice\nimport numpy as np\n"
+              "def compute(x):\n    return [h.twice(x), twice(x), h.square(x), float(np.sqrt(x))]\n"
+              "def fail():\n    h.boom()\n"
+              "def where():\n    return [h.__file__, h.deep.__name__]\n",
+    "helper.py": "import deep\nfrom deep import square\n\ndef twice(x):\n    return 2 * x\n\n"
+                 "def boom():\n    raise ValueError('from a helper')\n",
+    "deep.py": "def square(x):\n    return x * x\n",
+}
+
+
+def test_helpers_import_helpers_in_every_spelling(write_submission):
+    folder = write_submission(HELPERS)
+    with StudentProcess("lab", folder, FAST) as p:
+        assert p.call("compute", 4.0) == [8.0, 8.0, 16.0, 2.0]
+        path, deep = p.call("where")
+        with pytest.raises(StudentRaised) as info:
+            p.call("fail")
+    assert path.endswith("/helper.py") and deep == "deep"     # __file__ still names the source
+    assert "helper.py, line 8" in info.value.reason and 'File "helper.py", line 8, in boom' in info.value.details
+
+
+ATTEMPTS = '''
+import importlib, os, sys
+HERE = os.path.dirname(os.path.abspath(__file__))
+def attempt(name, folder=None):
+    """Import `name` with `folder` (relative to the submission) first on sys.path."""
+    if folder is not None:
+        sys.path.insert(0, os.path.join(HERE, folder))
+    try:
+        module = importlib.import_module(name)
+    except ImportError as exc:
+        return type(exc).__name__
+    return getattr(module, "ANSWER", "imported")
+def path_entries_inside():
+    return [p for p in sys.path if os.path.realpath(p or ".").startswith(HERE)]
+def own_answer():
+    return ANSWER
+ANSWER = "source"
+'''
+
+
+def test_nothing_but_the_top_level_sources_can_be_imported(write_submission, tmp_path):
+    solution = tmp_path / "solution.py"
+    solution.write_text("ANSWER = 'shadow'\n")
+    # Unchecked: the standard loader would take it for lab.py whatever lab.py holds.
+    pyc = open(py_compile.compile(str(solution), cfile=str(tmp_path / "solution.pyc"), doraise=True,
+                                  invalidation_mode=py_compile.PycInvalidationMode.UNCHECKED_HASH), "rb").read()
+    extension = importlib.machinery.EXTENSION_SUFFIXES[0]
+    folder = write_submission({
+        "lab.py": ATTEMPTS,
+        "lab/__init__.py": "ANSWER = 'package'\n",             # a package named like the module
+        f"__pycache__/lab.{sys.implementation.cache_tag}.pyc": pyc,
+        f"lab{extension}": pyc,
+        "compiled.pyc": pyc,                                    # a helper that is only bytecode
+        "sub/inner.py": "ANSWER = 'subfolder'\n",
+        "pkg/__init__.py": "ANSWER = 'package'\n",
+        "namespace/mod.py": "ANSWER = 'namespace'\n",
+        "lib.pth": "sub\n",
+    })
+    with zipfile.ZipFile(folder / "lib.zip", "w") as archive:
+        archive.writestr("zipped.py", "ANSWER = 'zip'\n")
+    with StudentProcess("lab", folder, FAST) as p:
+        assert p.call("own_answer") == "source"
+        assert p.call("path_entries_inside") == []
+        assert p.call("attempt", "lab") == "source"
+        for name, where in [("compiled", None), ("pkg", None), ("namespace.mod", None),
+                            ("inner", None), ("inner", "sub"), ("compiled", "."), ("pkg", ""),
+                            ("zipped", "lib.zip"), ("namespace.mod", ".")]:
+            assert p.call("attempt", name, where) == "ModuleNotFoundError", (name, where)
+
+
+def test_sources_are_read_when_the_worker_starts(write_submission):
+    folder = write_submission({"lab.py": ATTEMPTS, "helper.py": "ANSWER = 'as staged'\n"})
+    with StudentProcess("lab", folder, FAST) as p:
+        p.wait_ready()
+        # Written into the folder the worker sees (its private copy under a root grader) after
+        # it read its sources: by the grader here, as the student's code may not write.
+        seen = p.server.cell.host_cwd
+        (seen / "helper.py").write_text("ANSWER = 'changed'\n")
+        (seen / "late.py").write_text("ANSWER = 'late'\n")
+        assert p.call("attempt", "helper") == "as staged"
+        assert p.call("attempt", "late") == p.call("attempt", "late", ".") == "ModuleNotFoundError"

@@ -12,7 +12,8 @@ The student's stdout and stderr are the process's own fds 1 and 2, drained by th
 the protocol uses two other fds so that nothing the student prints can corrupt it.
 
 Order matters: jail.enter() (uid, rlimits, parent death) before anything else, numpy imported
-while files can still be opened freely, jail.seal() (Landlock, seccomp), then the student's module.
+while files can still be opened freely, jail.seal() (Landlock, seccomp), then the student's module,
+compiled from the submission's top-level .py files alone (sources.py).
 A forkserver does the first two once; each worker it forks does the rest.
 """
 import importlib.util
@@ -37,6 +38,7 @@ def _load(name):
 
 protocol = _load("protocol")
 jail = _load("jail")
+sources = _load("sources")
 
 MAX_MESSAGE_CHARS = 2000
 MAX_TRACEBACK_FRAMES = 12
@@ -78,8 +80,9 @@ def describe(exc, submission_dir):
 
 
 def serve(in_fd, out_fd, module_name, submission_dir):
-    sys.path.insert(0, submission_dir)
+    """Import the student's module from the submission's own sources alone, then answer calls."""
     try:
+        sources.install(submission_dir)
         module = __import__(module_name)
     except BaseException as exc:  # SyntaxError, SystemExit at import, anything
         protocol.write_frame(out_fd, {"import_error": describe(exc, submission_dir)})
