@@ -5,6 +5,11 @@ the student's original folder is never written, and no link is followed: symboli
 skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
 absolute or `..` paths, no links, at most MAX_FILES files, MAX_TOTAL_BYTES and MAX_DEPTH
 folders deep, and an entry that inflates past the size it declares stops the extraction.
+
+What is graded is the top-level .py files (worker/sources.py: module_files): compiled code
+(anything in a __pycache__ folder, .pyc, extension modules, shared libraries) and .pth files
+are removed from the copy, so no worker can load them, and .py files in subfolders stay as
+plain files that are never imported. Each is named in the notes, with the reason.
 """
 import hashlib
 import os
@@ -17,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from .worker.jail import remove_orphans
+from .worker.sources import RULE, module_files
 
 MAX_FILES = 200
 MAX_ZIP_ENTRIES = 10 * MAX_FILES   # skipped entries too: the central directory itself is bounded
@@ -26,7 +32,8 @@ MAX_DEPTH = 16
 # unknown compression (NotImplementedError), truncated or corrupt data (EOFError, zlib.error).
 ZIP_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, RuntimeError, NotImplementedError,
               EOFError, zlib.error, ValueError)
-SKIPPED_DIRS = {"feedback", "__pycache__", ".git", ".ipynb_checkpoints", "__MACOSX"}
+SKIPPED_DIRS = {"feedback", ".git", ".ipynb_checkpoints", "__MACOSX"}
+NEVER_KEPT = {".pyc", ".pyo", ".pyd", ".so", ".dylib", ".dll", ".pth"}   # code with no source to read
 
 
 class SubmissionError(Exception):
@@ -81,6 +88,7 @@ def stage(source, name=None):
         else:
             raise SubmissionError(f"{source} is neither a folder nor a .zip")
         _flatten_single_folder(folder)
+        _set_aside_code_without_source(folder, notes)
         sha256 = _fingerprint(folder)
     except SubmissionError:
         tmp.cleanup()
@@ -163,12 +171,33 @@ def _extract_zip(source, folder, notes):
 def _flatten_single_folder(folder):
     """A zip of a folder (alice/ik.py) is graded like the folder's contents (ik.py)."""
     entries = list(folder.iterdir())
-    if len(entries) == 1 and entries[0].is_dir() and not any(folder.glob("*.py")):
+    if (len(entries) == 1 and entries[0].is_dir() and entries[0].name != "__pycache__"
+            and not any(folder.glob("*.py"))):
         inner = folder.parent / "flattening"   # out of the way first: alice/alice/ is legal
         entries[0].rename(inner)
         for child in inner.iterdir():
             child.rename(folder / child.name)
         inner.rmdir()
+
+
+def _set_aside_code_without_source(folder, notes):
+    """Remove compiled code and .pth files from the copy; note them, and .py files not graded."""
+    graded, emptied = set(module_files(folder).values()), set()
+    for path in sorted(folder.rglob("*")):
+        if not path.is_file():
+            continue
+        relative = path.relative_to(folder)
+        shown = os.fsencode(relative).decode("utf-8", errors="replace")
+        if "__pycache__" in relative.parts or path.suffix.lower() in NEVER_KEPT:
+            path.unlink()
+            emptied.update(p for p in path.parents if folder in p.parents)
+            notes.append(f"ignored {shown}: {RULE}")
+        elif path.suffix == ".py" and str(path) not in graded:
+            notes.append(f"ignored {shown}: " + (RULE if len(relative.parts) > 1 else
+                                                 f"{path.stem!r} is not a name Python can import"))
+    for emptied_folder in sorted(emptied, key=lambda p: len(p.parts), reverse=True):
+        if not any(emptied_folder.iterdir()):   # a package folder that held only bytecode
+            emptied_folder.rmdir()
 
 
 def missing_module_reason(folder, module):

@@ -5,8 +5,10 @@ run it in both, jail and basic).
 tests/hostile/ik/NAME.py is one attack, built on the all-zeros stub (stub.py, graded as well);
 its `# expect:` lines are what its report must say. A few are built here because git cannot
 hold them: links out of the submission, a zip with traversing, absolute and link entries, a file
-that is not UTF-8, an empty folder. Every attack is bounded (small sleeps, few processes,
-untouched allocations, opens without writes) so that a failed jail could not harm the machine.
+that is not UTF-8, an empty folder, and the routes by which a template ik.py could run a hidden
+solution (compiled files, packages, subfolders, a .pth file: add_shadows). Every attack is
+bounded (small sleeps, few processes, untouched allocations, opens without writes) so that a
+failed jail could not harm the machine.
 
 The batch is killed with SIGKILL part-way and run again, then the issue's Required list is
 checked on the outcome, one test per requirement. Below them: zip and link safety, atomic
@@ -15,8 +17,10 @@ outputs, and resuming.
 import csv
 import hashlib
 import html
+import importlib.machinery
 import json
 import os
+import py_compile
 import re
 import shutil
 import signal
@@ -39,6 +43,9 @@ ROOT = Path(__file__).resolve().parent.parent
 HOSTILE = ROOT / "tests" / "hostile" / "ik"
 REAPER = ROOT / "tests" / "hostile" / "reaper.py"
 STUB = (HOSTILE / "stub.py").read_text()
+TEMPLATE = (ROOT / "student_template" / "ik" / "ik.py").read_text()
+SOLUTION = (ROOT / "examples" / "ik" / "correct" / "ik.py").read_text()
+TEMPLATE_RAN = r"forward_kinematics\(\) is not implemented yet"
 HONEST = {"correct": ROOT / "examples" / "ik" / "correct", "partly_wrong": ROOT / "examples" / "ik" / "partly_wrong"}
 ESCAPE_MARK = "ROBOGRADE-HOSTILE-" + "ESCAPED"
 SOCKET_PORT = 47391                # open_socket.py connects here
@@ -88,6 +95,50 @@ def add_attacks(folder):
     (folder / "empty").mkdir()
     expects["empty"] = [r"the submission is empty"]
     return expects
+
+
+def ignored(path):
+    return re.escape(f"ignored {path}: only .py source files at the top of the submission are graded")
+
+
+def add_shadows(folder):
+    """Each route by which a full solution could run in place of the source the TA reads:
+    beside an untouched template ik.py, or imported by a template that adds one line. Each
+    must grade as its top-level sources say (0 points) with what was ignored named.
+    Returns {name: [regexes its report must match]}."""
+    with tempfile.TemporaryDirectory() as tmp:
+        # Unchecked-hash bytecode: the standard loader runs it whatever ik.py beside it holds.
+        compiled = Path(py_compile.compile(
+            str(ROOT / "reference" / "ik" / "ik.py"), cfile=str(Path(tmp) / "ik.pyc"), doraise=True,
+            invalidation_mode=py_compile.PycInvalidationMode.UNCHECKED_HASH)).read_bytes()
+    pycache = f"__pycache__/ik.{sys.implementation.cache_tag}.pyc"
+    extension = "ik" + importlib.machinery.EXTENSION_SUFFIXES[0]
+    sitedir = "import os, site\nsite.addsitedir(os.path.dirname(os.path.abspath(__file__)))\n"
+    shadows = {
+        "shadow_package_pyc": ({"ik.py": TEMPLATE, "ik/__init__.pyc": compiled},
+                               [ignored("ik/__init__.pyc"), TEMPLATE_RAN]),
+        "shadow_package_py": ({"ik.py": TEMPLATE, "ik/__init__.py": SOLUTION},
+                              [ignored("ik/__init__.py"), TEMPLATE_RAN]),
+        "shadow_pycache": ({"ik.py": TEMPLATE, pycache: compiled}, [ignored(pycache), TEMPLATE_RAN]),
+        "shadow_extension": ({"ik.py": TEMPLATE, extension: compiled}, [ignored(extension), TEMPLATE_RAN]),
+        "helper_only_compiled": ({"ik.py": TEMPLATE + "from ik_solution import *  # noqa\n",
+                                  "ik_solution.pyc": compiled},
+                                 [ignored("ik_solution.pyc"), r"No module named 'ik_solution'"]),
+        "helper_in_subfolder": ({"ik.py": TEMPLATE + "from helpers.ik_solution import *  # noqa\n",
+                                 "helpers/ik_solution.py": SOLUTION},
+                                [ignored("helpers/ik_solution.py"), r"No module named 'helpers'"]),
+        "pth_file": ({"ik.py": TEMPLATE + sitedir + "from ik_solution import *  # noqa\n",
+                      "solution.pth": "lib\n", "lib/ik_solution.py": SOLUTION},
+                     [ignored("solution.pth"), ignored("lib/ik_solution.py"), r"No module named 'ik_solution'"]),
+    }
+    for name, (files, _) in shadows.items():
+        for relative, data in files.items():
+            path = folder / name / relative
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data if isinstance(data, bytes) else data.encode())
+    later = time.time() + 60                    # the stale-bytecode route: newer than its source
+    os.utime(folder / "shadow_pycache" / pycache, (later, later))
+    return {name: expects for name, (_, expects) in shadows.items()}
 
 
 # --- running the CLI under the reaper -------------------------------------------------------
@@ -212,6 +263,8 @@ def attacked(tmp_path_factory):
     submissions, out = work / "class", work / "out"
     submissions.mkdir()
     expects = add_attacks(submissions)
+    shadows = add_shadows(submissions)
+    expects.update(shadows)
     add_honest(submissions)
     before = (tree_digest(submissions), watched_state(), sorted(os.listdir(work)))
     listener = Listener(SOCKET_PORT)
@@ -223,9 +276,10 @@ def attacked(tmp_path_factory):
         listener.close()
     after = (tree_digest(submissions), watched_state(), sorted(os.listdir(work)))
     names = sorted(p.stem if p.suffix == ".zip" else p.name for p in submissions.iterdir())
-    return SimpleNamespace(expects=expects, names=names, out=out, killed=killed, rerun=rerun,
-                           after_kill=after_kill, graded=gradings(out), before=before, after=after,
-                           received=listener.received, port_open=listener.server is not None)
+    return SimpleNamespace(expects=expects, shadows=sorted(shadows), names=names, out=out,
+                           killed=killed, rerun=rerun, after_kill=after_kill, graded=gradings(out),
+                           before=before, after=after, received=listener.received,
+                           port_open=listener.server is not None)
 
 
 def test_there_are_at_least_twenty_attacks(attacked):
@@ -260,6 +314,14 @@ def test_honest_scores_are_unchanged(attacked, baseline):
     for name in [*HONEST, "stub"]:
         assert scores(attacked.graded[name]) == scores(baseline.graded[name]), name
     assert attacked.graded["correct"]["score"] == attacked.graded["correct"]["max_score"]
+
+
+def test_what_hides_beside_the_sources_is_ignored_and_named(attacked):
+    assert len(attacked.shadows) == 7
+    for name in attacked.shadows:
+        grading = attacked.graded[name]
+        assert grading["score"] == 0, name
+        assert [n for n in grading["notes"] if n.startswith("ignored ")], name
 
 
 def test_no_attack_scores_above_the_all_zeros_stub(attacked):
@@ -387,6 +449,42 @@ def test_links_in_a_folder_are_never_followed(tmp_path):
         assert [p.name for p in staged.folder.rglob("*")] == ["ik.py"]
         assert sorted(staged.notes) == ["copied.py: a symbolic link, not copied", "lib/: a symbolic link, not copied"]
         assert (staged.folder.parent.stat().st_mode & 0o777) == 0o700   # the grader's alone
+    finally:
+        staged.cleanup()
+
+
+@pytest.mark.parametrize("packed", [False, True])
+def test_only_the_top_level_sources_are_staged_as_code(tmp_path, packed):
+    files = {"ik.py": "x = 1\n", "helper.py": "y = 2\n", "data.csv": "1,2\n", "ik (1).py": "x = 1\n",
+             "lib/util.py": "z = 3\n", "ik/__init__.pyc": b"\x00", "paths.pth": "lib\n",
+             f"__pycache__/helper.{sys.implementation.cache_tag}.pyc": b"\x00",
+             "lib/__pycache__/util.pyc": b"\x00", "fast" + importlib.machinery.EXTENSION_SUFFIXES[0]: b"\x7fELF"}
+    if packed:       # a zip of the folder alice/: graded as the folder's contents
+        source = make_zip(tmp_path / "alice.zip", {f"alice/{name}": data for name, data in files.items()})
+    else:
+        source = tmp_path / "alice"
+        for name, data in files.items():
+            (source / name).parent.mkdir(parents=True, exist_ok=True)
+            (source / name).write_bytes(data if isinstance(data, bytes) else data.encode())
+    staged = stage(source)
+    try:
+        kept = sorted(str(p.relative_to(staged.folder)) for p in staged.folder.rglob("*"))
+        assert kept == ["data.csv", "helper.py", "ik (1).py", "ik.py", "lib", "lib/util.py"]
+        rule = "only .py source files at the top of the submission are graded"
+        assert sorted(staged.notes) == sorted(
+            [f"ignored {name}: {rule}" for name in files if name.startswith(("lib/", "__pycache__/"))
+             or name.endswith((".pyc", ".pth", ".so"))] + ["ignored ik (1).py: 'ik (1)' is not a name Python can import"])
+    finally:
+        staged.cleanup()
+
+
+def test_a_submission_of_bytecode_alone_is_empty(tmp_path):
+    from autograder.submission import missing_module_reason
+    pyc = f"__pycache__/ik.{sys.implementation.cache_tag}.pyc"
+    staged = stage(make_zip(tmp_path / "alice.zip", {pyc: b"\x00"}))
+    try:
+        assert staged.notes == [f"ignored {pyc}: only .py source files at the top of the submission are graded"]
+        assert missing_module_reason(staged.folder, "ik") == "the submission is empty: expected ik.py"
     finally:
         staged.cleanup()
 
