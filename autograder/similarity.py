@@ -2,9 +2,10 @@
 
 Token fingerprints with winnowing (Schleimer, Wilkerson, Aiken 2003, the idea behind MOSS):
 
-1. Each .py file of a submission becomes a stream of Python tokens with identifiers, strings
-   and comments normalised away (renaming variables or rewording comments changes nothing;
-   keywords, operators, numbers and indentation are kept).
+1. Each graded file of a submission (a .py file at its top: exactly what the worker imports)
+   becomes a stream of Python tokens with identifiers, strings and comments normalised away
+   (renaming variables or rewording comments changes nothing; keywords, operators, numbers
+   and indentation are kept).
 2. Every run of K consecutive tokens is hashed; in each window of W consecutive hashes the
    smallest is kept. Two submissions sharing a run of at least K + W - 1 tokens are
    guaranteed to share a fingerprint.
@@ -27,6 +28,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 from .submission import SubmissionError, stage
+from .worker.sources import module_files
 
 K = 12                 # tokens per hashed run
 WINDOW = 6             # hashes per winnowing window
@@ -75,7 +77,8 @@ def text_fingerprints(texts):
 
 
 def python_texts(folder):
-    return [p.read_text(encoding="utf-8", errors="replace") for p in sorted(Path(folder).rglob("*.py"))]
+    """The texts of the files a worker grades in `folder`, nothing else (worker/sources.py)."""
+    return [Path(p).read_text(encoding="utf-8", errors="replace") for p in module_files(folder).values()]
 
 
 def submission_fingerprints(source):

@@ -210,6 +210,21 @@ def test_untouched_templates_are_not_flagged(tmp_path):
     assert similarity.similar_pairs({n: tmp_path / n for n in ("alice", "bob", "carl")}, lab) == []
 
 
+def test_similarity_reads_exactly_the_files_graded(tmp_path):
+    """A copy counts where the worker imports it (a top-level .py), nowhere else."""
+    lab = load_lab("ik")
+    folders = {"alice": {"vec.py": GOOD}, "frank": {"vec.py": RENAMED},
+               "gina": {"vec.py": DIFFERENT, "lib/vec.py": GOOD, "vec/__init__.py": GOOD,
+                        "vec copy.py": GOOD, "vec.txt": GOOD}}
+    for name, files in folders.items():
+        for relative, text in files.items():
+            (tmp_path / name / relative).parent.mkdir(parents=True, exist_ok=True)
+            (tmp_path / name / relative).write_text(text)
+    assert similarity.submission_fingerprints(tmp_path / "gina") == similarity.text_fingerprints([DIFFERENT])
+    pairs = similarity.similar_pairs({name: tmp_path / name for name in folders}, lab)
+    assert [(p["a"], p["b"]) for p in pairs] == [("alice", "frank")]
+
+
 def test_a_file_that_does_not_tokenize_still_fingerprints_its_start():
     broken = GOOD + '\ndef broken(:\n    s = """never closed\n'
     assert similarity.text_fingerprints([broken]) >= similarity.text_fingerprints([GOOD])
