@@ -13,8 +13,10 @@ import ast
 import hashlib
 import os
 import secrets
+from pathlib import Path
 
 from . import PROJECT_ROOT
+from .worker.sources import module_files
 
 SECRET_ENV = "ROBOGRADE_SECRET"
 SECRET_FILE = PROJECT_ROOT / "course.secret"
@@ -84,12 +86,9 @@ def code_key(files):
 
 
 def folder_code_key(folder):
-    """code_key of the .py files at the top of a submission folder (the files graded)."""
-    files = {}
-    for path in sorted(folder.glob("*.py")):
-        if path.is_file():
-            files[path.name] = path.read_bytes().decode("utf-8", "surrogateescape")
-    return code_key(files)
+    """code_key of the files a worker grades in a submission folder (worker.sources)."""
+    return code_key({f"{name}.py": Path(path).read_bytes().decode("utf-8", "surrogateescape")
+                     for name, path in module_files(folder).items()})
 
 
 def course_secret():
