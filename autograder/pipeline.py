@@ -188,8 +188,9 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
 
 
 def grade_submission(lab, source, name=None, **options):
-    """Stage the folder or zip at `source` and grade it; the staged copy is removed after."""
-    staged = stage(source, name)
+    """Stage the folder or zip at `source` (a notebook one too) and grade it; the staged copy
+    is removed after."""
+    staged = stage(source, name, lab.module)
     try:
         return grade_staged(lab, staged, **options)
     finally:

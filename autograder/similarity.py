@@ -78,10 +78,11 @@ def python_texts(folder):
     return [p.read_text(encoding="utf-8", errors="replace") for p in sorted(Path(folder).rglob("*.py"))]
 
 
-def submission_fingerprints(source):
-    """Fingerprints of a submission folder or zip (staged with the grader's own safe rules)."""
+def submission_fingerprints(source, module=None):
+    """Fingerprints of a submission folder or zip, staged with the grader's own rules (a
+    notebook's then from the module rebuilt from it, given the lab's module name)."""
     try:
-        staged = stage(source)
+        staged = stage(source, module=module)
     except SubmissionError:
         return set()
     try:
@@ -100,7 +101,7 @@ def similar_pairs(submissions, lab, threshold=THRESHOLD):
     """[{"a", "b", "similarity", "shared"}] for the pairs of {name: source} at or above
     threshold, most similar first (at most MAX_PAIRS)."""
     template = text_fingerprints(python_texts(lab.template_dir)) if lab.template_dir.is_dir() else set()
-    prints = {name: submission_fingerprints(source) - template for name, source in submissions.items()}
+    prints = {name: submission_fingerprints(source, lab.module) - template for name, source in submissions.items()}
     owners = defaultdict(list)
     for name, found in prints.items():
         for fingerprint in found:

@@ -5,6 +5,11 @@ the student's original folder is never written, and no link is followed: symboli
 skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
 absolute or `..` paths, no links, at most MAX_FILES files, MAX_TOTAL_BYTES and MAX_DEPTH
 folders deep, and an entry that inflates past the size it declares stops the extraction.
+
+A notebook submission (MODULE.ipynb and no MODULE.py, as nbgrader collects them) is graded as
+the MODULE.py its check cells would grade (platforms/notebook.py): the staged copy then holds
+that file alone, so the fingerprint, the similarity check and the worker all see the rebuilt
+code, never the notebook's outputs or the kernel it ran in.
 """
 import hashlib
 import os
@@ -39,6 +44,7 @@ class StagedSubmission:
     folder: Path                # the grader's copy
     sha256: str
     notes: list = field(default_factory=list)   # files skipped, and why
+    from_notebook: bool = False                 # the module was rebuilt from MODULE.ipynb
     _tmp: object = None
 
     def cleanup(self):
@@ -65,8 +71,9 @@ def _fingerprint(folder):
     return digest.hexdigest()
 
 
-def stage(source, name=None):
-    """Copy a folder or a .zip into a fresh temporary folder; returns a StagedSubmission."""
+def stage(source, name=None, module=None):
+    """Copy a folder or a .zip into a fresh temporary folder; returns a StagedSubmission.
+    module: the lab's module name, for reading a notebook submission (MODULE.ipynb)."""
     source = Path(source)
     remove_orphans("sub")
     tmp = tempfile.TemporaryDirectory(prefix=f"robograde-sub-{os.getpid()}-")
@@ -81,6 +88,7 @@ def stage(source, name=None):
         else:
             raise SubmissionError(f"{source} is neither a folder nor a .zip")
         _flatten_single_folder(folder)
+        from_notebook = module is not None and _rebuild_from_notebook(folder, module, notes)
         sha256 = _fingerprint(folder)
     except SubmissionError:
         tmp.cleanup()
@@ -88,7 +96,7 @@ def stage(source, name=None):
     except (*ZIP_ERRORS, OSError, RecursionError) as exc:
         tmp.cleanup()
         raise SubmissionError(f"cannot read {source.name}: {exc}"[:300]) from None
-    return StagedSubmission(name or source.stem, folder, sha256, notes, tmp)
+    return StagedSubmission(name or source.stem, folder, sha256, notes, from_notebook, _tmp=tmp)
 
 
 def _budget_check(count, total):
@@ -171,14 +179,50 @@ def _flatten_single_folder(folder):
         inner.rmdir()
 
 
+NBGRADER_FILES = {"timestamp.txt"}   # nbgrader's own, beside every submitted notebook
+
+
+def _rebuild_from_notebook(folder, module, notes):
+    """Replace the staged copy of a notebook submission by the MODULE.py its checks grade;
+    returns whether it was one."""
+    from .platforms.notebook import NotebookUnreadable, notebook_file_module
+    notebook = folder / f"{module}.ipynb"
+    if not notebook.is_file():
+        return False
+    if (folder / f"{module}.py").is_file():
+        notes.append(f"{notebook.name}: not graded ({module}.py is)")
+        return False
+    try:
+        text, cell_notes = notebook_file_module(notebook.read_bytes())
+    except NotebookUnreadable as exc:
+        raise SubmissionError(f"{notebook.name} {exc}") from None
+    others = sorted(str(p.relative_to(folder)) for p in folder.rglob("*")
+                    if p.is_file() and p != notebook and p.name not in NBGRADER_FILES)
+    for child in list(folder.iterdir()):
+        if child.is_dir():
+            shutil.rmtree(child)
+        else:
+            child.unlink()
+    (folder / f"{module}.py").write_text(text, encoding="utf-8")
+    notes.append(f"{module}.py rebuilt from {notebook.name}: its code cells, as its check cells grade "
+                 "them (the read-only set-up and check cells left out)")
+    if others:   # the checks grade the notebook alone: nothing beside it is importable there
+        notes.append(f"not graded beside a notebook: {', '.join(others[:5])}"
+                     + (f" and {len(others) - 5} more" if len(others) > 5 else ""))
+    notes.extend(cell_notes)
+    return True
+
+
 def missing_module_reason(folder, module):
     """None when MODULE.py is there, else the one-line reason (with near misses named)."""
     if (folder / f"{module}.py").is_file():
         return None
     present = sorted(p.name for p in folder.rglob("*") if p.is_file())
-    near = [p for p in present if p.lower().startswith(module.lower()) and p.endswith(".py")]
-    if near:
-        return f"no {module}.py in the submission (found {', '.join(near[:3])}: rename it to {module}.py)"
+    for suffix in (".py", ".ipynb"):
+        near = [p for p in present if p.lower().startswith(module.lower()) and p.endswith(suffix)]
+        if near:
+            return (f"no {module}.py in the submission (found {', '.join(near[:3])}: "
+                    f"rename it to {module}{suffix})")
     if not present:
         return f"the submission is empty: expected {module}.py"
     return f"no {module}.py in the submission (it holds {', '.join(present[:5])})"

@@ -12,17 +12,29 @@ scratch cell that calls rrt(...) does not run again at import.
 
 The cell's value is the points earned: nbgrader reads a number as partial credit, so a check
 cell scores in nbgrader what the scenario scores everywhere else.
+
+`robograde grade` rebuilds the same module from a notebook file (notebook_file_module): the
+code cells in order, as IPython's `In` holds them, except the cells `nbgrader autograde` puts
+back from the instructor's copy (read-only and check cells), which hold only the check
+machinery. So a kernel the notebook tampered with cannot change the code that is graded.
 """
 import ast
 import base64
 import contextlib
 import io
+import json
 import os
 import tempfile
 import warnings
 from pathlib import Path
 
 ENGINE_PACKAGE = "autograder"
+CHECK_NAMES = {"checks", "NotebookChecks"}   # the set-up cell's names: student code has no use for them
+MAX_NOTEBOOK_CODE = 1 << 20   # characters of code cells: a whole lab is a few thousand
+
+
+class NotebookUnreadable(ValueError):
+    """A notebook file that cannot be graded: the reason reads after its name ("is not a notebook (...)")."""
 
 
 def _bound_key(node):
@@ -76,6 +88,112 @@ def notebook_module(history):
     imports = [text for (kind, _), text in definitions.items() if kind == "import"]
     others = [text for (kind, _), text in definitions.items() if kind != "import"]
     return "\n".join(imports) + "\n\n\n" + "\n\n\n".join(others) + "\n"
+
+
+def kernel_input(source):
+    """A cell's code as IPython's `In` holds it: magics and shell escapes become calls.
+    Without IPython (a student's install), the same for what a lab's code holds: a cell magic
+    makes the whole cell one call, a line magic or shell escape a statement that defines nothing."""
+    try:
+        from IPython.core.inputtransformer2 import TransformerManager
+    except ImportError:
+        if source.lstrip().startswith("%%"):
+            return ""
+        return "\n".join(line[:len(line) - len(line.lstrip())] + "pass" if line.lstrip()[:1] in ("%", "!")
+                         else line for line in source.splitlines())
+    try:
+        source = TransformerManager().transform_cell(source)
+    except Exception:    # IPython rejects it: the kernel ran nothing, and neither parses here
+        pass
+    return source.rstrip("\n")
+
+
+def _is_grader_cell(cell):
+    """Read-only and check cells: `nbgrader autograde` replaces them with the instructor's copy."""
+    meta = cell.get("metadata")
+    meta = meta.get("nbgrader") if isinstance(meta, dict) else None
+    if not isinstance(meta, dict) or meta.get("solution"):
+        return False
+    return bool(meta.get("locked") or meta.get("grade"))
+
+
+def _cell_source(cell):
+    source = cell.get("source", "")
+    if isinstance(source, list) and all(isinstance(line, str) for line in source):
+        return "".join(source)
+    if not isinstance(source, str):
+        raise NotebookUnreadable("is not a notebook (a code cell's source is neither text nor lines)")
+    return source
+
+
+def _root_name(node):
+    while isinstance(node, (ast.Attribute, ast.Subscript)):
+        node = node.value
+    return node.id if isinstance(node, ast.Name) else None
+
+
+def _module_level(tree):
+    """The nodes of a module outside function and class bodies (what runs as the cell runs)."""
+    pending = list(tree.body)
+    while pending:
+        node = pending.pop()
+        yield node
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+            pending.extend(ast.iter_child_nodes(node))
+
+
+def _touching_checks(code):
+    """The first line of code that rebinds or patches the check machinery, or None: one that
+    assigns to `checks` or `NotebookChecks` (or their attributes) as the cell runs, declares
+    one global, or imports robograde. A hint for the TA, not a defence: the defence is grading
+    the code, not the kernel."""
+    try:
+        tree = ast.parse(code)
+    except (SyntaxError, ValueError, RecursionError):
+        return None
+    found = [node for node in ast.walk(tree)
+             if isinstance(node, (ast.Global, ast.Nonlocal)) and CHECK_NAMES & set(node.names)
+             or isinstance(node, ast.Import) and any(a.name.split(".")[0] == ENGINE_PACKAGE for a in node.names)
+             or isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == ENGINE_PACKAGE]
+    found += [node for node in _module_level(tree)
+              if isinstance(node, (ast.Name, ast.Attribute, ast.Subscript))
+              and isinstance(node.ctx, (ast.Store, ast.Del)) and _root_name(node) in CHECK_NAMES]
+    if not found:
+        return None
+    return code.splitlines()[min(node.lineno for node in found) - 1].strip()[:80]
+
+
+def notebook_file_module(data):
+    """(module text, notes) of a notebook file's bytes: the module its check cells grade.
+
+    The student's code cells, in order, go through notebook_module as the kernel's history
+    would; the cells nbgrader restores from the instructor's copy are left out. A note names
+    each student cell that touches the check machinery (_touching_checks), which is how a
+    notebook tampers with what nbgrader records. NotebookUnreadable when the bytes are not an
+    nbformat 4 notebook, or too large.
+    """
+    try:
+        notebook = json.loads(data)
+    except (ValueError, RecursionError) as exc:   # UnicodeDecodeError is a ValueError
+        raise NotebookUnreadable(f"is not a notebook (not valid JSON: {str(exc)[:80]})") from None
+    if not isinstance(notebook, dict) or not isinstance(notebook.get("cells"), list):
+        raise NotebookUnreadable("is not a notebook (no list of cells, as nbformat 4 has)")
+    history, notes, size = [], [], 0
+    for number, cell in enumerate(notebook["cells"], 1):
+        if not isinstance(cell, dict):
+            raise NotebookUnreadable(f"is not a notebook (its cell {number} is not a cell)")
+        if cell.get("cell_type") != "code" or _is_grader_cell(cell):
+            continue
+        code = kernel_input(_cell_source(cell))
+        size += len(code)
+        if size > MAX_NOTEBOOK_CODE:
+            raise NotebookUnreadable(f"holds more than {MAX_NOTEBOOK_CODE // 2**20} MiB of code")
+        line = _touching_checks(code)
+        if line is not None:
+            notes.append(f"cell {number} touches the check machinery ({line}): nbgrader's score of "
+                         "this notebook comes from a kernel that cell could change")
+        history.append(code)
+    return notebook_module(history), notes
 
 
 def submission_name(environ=os.environ, cwd=None):
