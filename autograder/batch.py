@@ -1,4 +1,5 @@
-"""Grade a class: every subfolder or NAME.zip of SUBMISSIONS is one submission, named NAME.
+"""Grade a class: every subfolder or NAME.zip of SUBMISSIONS is one submission, named NAME;
+in nbgrader's layout (a course, its submitted/ folder), each STUDENT/LAB/ folder, named STUDENT.
 
 Parallel over processes (one pybullet world each) or, with a scheduler address, over a Dask
 cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of both. Resumable
@@ -9,7 +10,8 @@ process dies, the submissions its pool held are graded again one at a time in a 
 process, started again only after a death: only one that kills it too gets an "error"
 result. A class is graded in a pool even with one job. At the end the class
 files are rebuilt from every result: grades.csv, canvas.csv (gradebook.py) and the TA's
-summary.html (summary.py, similarity.py).
+summary.html (summary.py, similarity.py; beside nbgrader's scores, if given:
+platforms/nbgrader_grades.py).
 
 Crash-safe: a batch killed at any moment, even by SIGKILL, takes its grading processes and
 their workers with it (jail.die_with_parent), leaves only whole files (outputs.atomic_write),
@@ -28,6 +30,7 @@ from pathlib import Path
 from . import __version__, outputs, seeds
 from .cores import one_core, pool_cores, take_core
 from .labs import load_lab
+from .platforms import nbgrader_grades
 from .submission import SubmissionError, stage
 from .worker import jail
 
@@ -36,18 +39,28 @@ class BatchError(Exception):
     """Bad input for a whole batch: one line for the TA, nothing graded."""
 
 
-def find_submissions(folder):
+def find_submissions(folder, lab=None):
+    """{name: folder or zip}: each subfolder or NAME.zip. Given the lab, nbgrader's layout too
+    (platforms/nbgrader_grades.py): there each STUDENT/LAB/ folder is STUDENT's submission, and
+    a student without one has not submitted the lab."""
     folder = Path(folder)
     if not folder.is_dir():
         raise BatchError(f"{folder}: no such folder of submissions")
+    nbgrader_layout = False
+    if lab is not None:
+        folder, nbgrader_layout = nbgrader_grades.submissions_folder(folder)
     found = {}
     for path in sorted(folder.iterdir()):
         if path.name.startswith(".") or path.name == "feedback":
             continue
         if path.is_dir() and not path.is_symlink():
-            found[path.name] = path
-        elif path.is_file() and path.suffix == ".zip":
+            assignment = nbgrader_grades.assignment_folder(path, lab, nbgrader_layout) if lab else None
+            if assignment is not None or not nbgrader_layout:
+                found[path.name] = assignment or path
+        elif path.is_file() and path.suffix == ".zip" and not nbgrader_layout:
             found.setdefault(path.stem, path)
+    if not found and nbgrader_layout:
+        raise BatchError(f"{folder}: no submissions of {lab.name} (expected STUDENT/{lab.name}/ folders)")
     if not found:
         raise BatchError(f"{folder}: no submissions (expected one subfolder or NAME.zip per student)")
     return found
@@ -77,16 +90,20 @@ def check_output_folder(out):
 def stage_or_finish(lab, source, name, folder, fingerprint, force):
     """(staged, key, None) when the submission needs grading, else (None, None, triple): it is
     unreadable (its zero result is written to folder, if any) or unchanged since the last run.
+    The module rebuilt from a notebook goes to folder too (OUT/NAME/MODULE.py, beside the report).
     The caller cleans the staged copy up."""
     from .pipeline import failed_submission
     try:
-        staged = stage(source, name)
+        staged = stage(source, name, lab.module)
     except SubmissionError as exc:
         result = failed_submission(lab, name, str(exc))
         if folder is None:
             return None, None, (name, result, False)
         outputs.write_submission(folder, result, key=f"unreadable:{fingerprint}")
         return None, None, (name, outputs.without_plots(result), False)
+    if staged.from_notebook and folder is not None:   # the code graded, for the TA to read
+        rebuilt = (staged.folder / f"{lab.module}.py").read_text(encoding="utf-8")
+        outputs.atomic_write(folder / f"{lab.module}.py", rebuilt)
     key = f"{staged.sha256}:{fingerprint}"
     previous = outputs.read_grading(folder) if folder is not None else None
     if not force and previous is not None and previous.get("key") == key \
@@ -148,13 +165,14 @@ class Progress:
 
 
 def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stream=sys.stderr,
-                scheduler=None, gradebook=None):
+                scheduler=None, gradebook=None, nbgrader=None):
     """Grade every submission; returns the list of results (without plots).
 
     scheduler: a Dask scheduler address (tcp://HOST:PORT) to grade on that cluster instead of
     local processes (autograder/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
+    nbgrader: nbgrader_grades.NbgraderScores, set beside robograde's in summary.html.
     """
-    submissions = find_submissions(submissions_dir)
+    submissions = find_submissions(submissions_dir, lab)
     out = check_output_folder(out)
     try:  # a sandbox that cannot work here fails the batch in one line, before any grading
         jail.choose()
@@ -184,7 +202,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     finally:
         if pool is not None:
             pool.shutdown()
-    write_class_files(lab, out, results.values(), submissions, gradebook)
+    write_class_files(lab, out, results.values(), submissions, gradebook, nbgrader)
     return [results[name] for name in submissions]
 
 
@@ -289,8 +307,9 @@ def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
         raise BatchError(str(exc)) from None
 
 
-def write_class_files(lab, out, results, submissions=None, gradebook=None):
-    """grades.csv, and for the TA: canvas.csv and summary.html (with similarity flags)."""
+def write_class_files(lab, out, results, submissions=None, gradebook=None, nbgrader=None):
+    """grades.csv, and for the TA: canvas.csv and summary.html (with similarity flags, and
+    nbgrader's scores where they differ from robograde's)."""
     from . import gradebook as canvas, similarity, summary
 
     results = list(results)
@@ -299,4 +318,4 @@ def write_class_files(lab, out, results, submissions=None, gradebook=None):
     outputs.atomic_write(Path(out) / canvas.CANVAS_FILE,
                          canvas.canvas_csv(lab, results, gradebook or canvas.CanvasOptions()))
     pairs = similarity.similar_pairs(submissions, lab) if submissions else []
-    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs))
+    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs, nbgrader))

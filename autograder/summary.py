@@ -3,7 +3,9 @@
 One standalone page (no external assets) built from the batch's results (grading.json without
 plots): the score histogram, per-scenario pass rates, the most common failure reasons, the
 submissions that did not succeed (crashed, timed out, grader errors), the slowest ones, the
-similar-submission flags (similarity.py) and a link to every report (NAME/report.html).
+similar-submission flags (similarity.py), the students whose nbgrader score differs from
+robograde's (a kernel the notebook tampered with, a manual grade, a notebook changed since
+autograde) and a link to every report (NAME/report.html).
 Every name and reason is student-controlled text: all of it is escaped.
 """
 import re
@@ -20,6 +22,7 @@ HISTOGRAM_BINS = 10
 TOP_REASONS = 12
 TOP_SLOWEST = 10
 MAX_LISTED = 100   # rows of the "did not succeed" list before "and N more"
+SCORE_TOLERANCE = 0.005   # points: nbgrader shows scores to two decimals
 
 STYLE = REPORT_STYLE + """
 main{max-width:1100px}
@@ -200,14 +203,44 @@ def _similarity_section(pairs):
     return _table(["submission", "similar to", "similarity", "shared fingerprints"], rows, numeric=(2, 3))
 
 
+def nbgrader_differences(results, nbgrader):
+    """[(name, nbgrader score or None, robograde score)] of each submission whose nbgrader
+    score differs by more than SCORE_TOLERANCE, or which nbgrader has not graded; the largest
+    gain under nbgrader first, the ungraded last."""
+    differ = []
+    for r in results:
+        theirs = nbgrader.scores.get(r["name"])
+        if theirs is None or abs(theirs - r["score"]) > SCORE_TOLERANCE:
+            differ.append((r["name"], theirs, r["score"]))
+    return sorted(differ, key=lambda d: (d[1] is None, d[2] - (d[1] or 0.0), d[0]))
+
+
+def _nbgrader_section(results, nbgrader):
+    rows = []
+    for name, theirs, ours in nbgrader_differences(results, nbgrader):
+        if theirs is None:
+            rows.append([report_link(name), "none", f"{ours:g}", "", "nbgrader has not graded it"])
+        else:
+            rows.append([report_link(name), f"{theirs:g}", f"{ours:g}", f"{theirs - ours:+.2f}",
+                         "nbgrader gave more than the code earns" if theirs > ours else "nbgrader gave less"])
+    source = f"nbgrader's scores from {escape(nbgrader.source)}; robograde's from each notebook's code."
+    unseen = sorted(set(nbgrader.scores) - {r["name"] for r in results})
+    if unseen:
+        source += (f" nbgrader also graded {len(unseen)} students not among these submissions: "
+                   f"{', '.join(escape(n) for n in unseen[:8])}{' and more' if len(unseen) > 8 else ''}.")
+    headers = ["submission", "nbgrader", "robograde", "difference", ""]
+    return f'<p class="meta">{source}</p>' + _table(headers, rows, numeric=(1, 2, 3))
+
+
 def _all_section(results):
     rows = [[report_link(r["name"]), f"{r['score']:g} / {r['max_score']:g}", escape(r["status"]),
              f"{r['execution_time']:.1f}"] for r in sorted(results, key=lambda r: r["name"])]
     return _table(["submission", "score", "status", "seconds"], rows, numeric=(1, 3))
 
 
-def render(lab, results, pairs=()):
-    """The whole page. results: the batch's results (plots not needed); pairs: similar_pairs()."""
+def render(lab, results, pairs=(), nbgrader=None):
+    """The whole page. results: the batch's results (plots not needed); pairs: similar_pairs();
+    nbgrader: the course's nbgrader_grades.NbgraderScores, if any."""
     results = list(results)
     max_score = lab.points(include_hidden=True)
     totals = [r["score"] for r in results] or [0.0]
@@ -217,6 +250,8 @@ def render(lab, results, pairs=()):
              *((status, str(statuses[status])) for status in ("success", "failed", "timeout", "error")
                if statuses[status]),
              ("similar pairs", str(len(pairs)))]
+    if nbgrader is not None:
+        tiles.append(("nbgrader differs", str(len(nbgrader_differences(results, nbgrader)))))
     tile_html = "".join(f'<div class="tile"><div class="big">{escape(v)}</div><div class="label">{escape(k)}</div></div>'
                         for k, v in tiles)
     sections = [
@@ -228,6 +263,9 @@ def render(lab, results, pairs=()):
         ("Similar submissions (for the TA only: a reason to read both, not a verdict)", _similarity_section(pairs)),
         ("Every submission", _all_section(results)),
     ]
+    if nbgrader is not None:   # first: a grade nbgrader holds may be one the code never earned
+        sections.insert(0, ("nbgrader disagrees: the score it holds is not the one the notebook's code earns",
+                            _nbgrader_section(results, nbgrader)))
     body = "\n".join(f'<h2 class="section">{escape(title)}</h2>\n{html}' for title, html in sections)
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width,initial-scale=1">

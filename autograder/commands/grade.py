@@ -1,4 +1,5 @@
-"""`robograde grade LAB SUBMISSIONS --out OUT`: TAs grade a whole class, resumably."""
+"""`robograde grade LAB SUBMISSIONS --out OUT`: TAs grade a whole class, resumably (an nbgrader
+course too: its notebooks' code, set beside the scores nbgrader recorded)."""
 from pathlib import Path
 
 from ..labs import load_lab
@@ -8,7 +9,8 @@ from .common import CliError
 def register(sub):
     p = sub.add_parser("grade", help="TAs: grade every submission in a folder")
     p.add_argument("lab")
-    p.add_argument("submissions", help="a folder with one subfolder or NAME.zip per submission")
+    p.add_argument("submissions", help="a folder with one subfolder or NAME.zip per submission, "
+                   "or an nbgrader course (or its submitted/ folder)")
     p.add_argument("--out", required=True, help="where results, reports and grades.csv go")
     p.add_argument("--jobs", type=int, default=None, help="parallel graders (default: cores)")
     p.add_argument("--force", action="store_true", help="regrade submissions already graded")
@@ -18,19 +20,25 @@ def register(sub):
                    help="a gradebook exported from Canvas: canvas.csv then carries its student IDs")
     p.add_argument("--canvas-column", metavar='"NAME (ID)"',
                    help="canvas.csv's assignment column (default: the lab's name; docs/gradebook.md)")
+    p.add_argument("--nbgrader-grades", metavar="FILE",
+                   help="nbgrader's gradebook.db or a grades.csv of `nbgrader export`: summary.html flags "
+                        "every score that differs (default: the course's gradebook.db; docs/instructors.md)")
     p.set_defaults(run=run)
 
 
 def run(args):
     from .. import gradebook
     from ..batch import BatchError, grade_batch
+    from ..platforms import nbgrader_grades
+    from ..summary import nbgrader_differences
 
     lab = load_lab(args.lab)
     try:
         canvas = gradebook.options(args.canvas_column, args.roster)
+        nbgrader = nbgrader_grades.course_scores(args.submissions, lab.name, args.nbgrader_grades)
         results = grade_batch(lab, args.submissions, args.out, jobs=args.jobs, force=args.force,
-                              scheduler=args.scheduler, gradebook=canvas)
-    except (BatchError, gradebook.RosterError) as exc:
+                              scheduler=args.scheduler, gradebook=canvas, nbgrader=nbgrader)
+    except (BatchError, gradebook.RosterError, nbgrader_grades.GradesError) as exc:
         raise CliError(str(exc)) from None
     out = Path(args.out)
     statuses = {}
@@ -40,3 +48,7 @@ def run(args):
     print(f"graded {len(results)} submissions of {lab.name} ({summary}); "
           f"grades: {out / 'grades.csv'}; reports: {out}/NAME/report.html")
     print(f"class summary: {out / 'summary.html'}; {gradebook.describe(out, canvas)}")
+    if nbgrader is not None:
+        differ = nbgrader_differences(results, nbgrader)
+        print(f"nbgrader ({nbgrader.source}): {len(differ)} of {len(results)} submissions differ from "
+              f"robograde's scores or are not graded there" + (" (first in the summary)" if differ else ""))

@@ -18,8 +18,6 @@ import ast
 import json
 from pathlib import Path
 
-import nbformat
-
 from ..release import BEGIN
 
 CONFIG_FILE = "nbgrader_config.py"
@@ -88,6 +86,7 @@ class NotebookError(ValueError):
 
 def lab_notebook(lab):
     """The instructor's source notebook of a lab (nbformat NotebookNode)."""
+    import nbformat   # a second to import: not for the commands that only read a course
     helpers = sorted(p.name for p in lab.reference_file.parent.glob("*.py") if p != lab.reference_file)
     if helpers:   # a notebook is one module: the check cells could not import them
         raise NotebookError(f"the reference of {lab.name} has more modules than {lab.reference_file.name} "
