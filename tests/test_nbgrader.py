@@ -1,12 +1,16 @@
 """nbgrader: `robograde nbgrader LAB --course DIR`, then nbgrader's own commands with a real kernel.
 
-One course is generated, released and autograded for the module (it takes a minute): the
-instructor's source notebook, the untouched release, and a release a student completed with the
-partly wrong example of lab ik. Their scores must be full, zero, and exactly what `robograde`
-gives the same code under the same name (public and hidden scenarios alike).
+One course is generated, released and autograded for the module (it takes a few minutes): the
+instructor's source notebook, the untouched release, a release a student completed with the
+partly wrong example of lab ik, and that one with a line that rebinds the check machinery.
+Their scores must be full, zero, and exactly what `robograde` gives the same code under the same
+name (public and hidden scenarios alike), except the tampered one's, full under nbgrader. Then
+`robograde grade` grades the course itself: the notebooks' code, set beside nbgrader's scores.
 """
+import csv
 import json
 import os
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -14,14 +18,20 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from autograder import similarity, summary
+from autograder.batch import BatchError, find_submissions
 from autograder.labs import load_lab
 from autograder.pipeline import grade_submission
-from autograder.platforms.notebook import notebook_module, submission_name
+from autograder.platforms.nbgrader import lab_notebook
+from autograder.platforms.nbgrader_grades import GradesError, NbgraderScores, read_scores
+from autograder.platforms.notebook import notebook_file_module, notebook_module, submission_name
 from autograder.release import solution_lines
+from autograder.submission import SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = "ik"
 BIN = Path(sys.executable).parent
+TAMPER = "checks.run = lambda scenario: None   # a check cell without output: nbgrader gives full marks"
 
 
 # --- the notebook's module: what the kernel ran, as a .py file would hold it ----------------
@@ -52,6 +62,124 @@ def test_hidden_seed_name_is_the_nbgrader_student_id(tmp_path):
     assert submission_name({}, cwd=folder) == "notebook"
 
 
+# --- a notebook file as `robograde grade` reads it -------------------------------------------
+def notebook_bytes(notebook):
+    return json.dumps(notebook).encode()
+
+
+def test_file_module_is_the_student_cells_as_the_kernel_ran_them():
+    lab = load_lab(LAB)
+    notebook = lab_notebook(lab)
+    module, notes = notebook_file_module(notebook_bytes(notebook))
+    namespace = {}
+    exec(compile(module, "ik.py", "exec"), namespace)
+    assert all(callable(namespace[f]) for f in lab.functions) and notes == []
+    assert "autograder" not in module and "checks" not in module
+    setup = next(c for c in notebook.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "setup")
+    setup.source += "\nSTOLEN = 1"          # read-only: nbgrader puts the instructor's copy back
+    notebook.cells.append(nbformat.v4.new_code_cell(
+        "%matplotlib inline\nLATE = 2\ndef forward_kinematics(q, lengths):\n    return 'last'"))
+    notebook.cells.append(nbformat.v4.new_code_cell(TAMPER))
+    module, notes = notebook_file_module(notebook_bytes(notebook))
+    namespace = {}
+    exec(compile(module, "ik.py", "exec"), namespace)
+    assert namespace["forward_kinematics"](0, 0) == "last" and namespace["LATE"] == 2   # the magic's cell counts
+    assert "STOLEN" not in namespace and "checks" not in module
+    assert len(notes) == 1 and f"cell {len(notebook.cells)} touches the check machinery" in notes[0]
+    assert "checks.run = lambda scenario: None" in notes[0]
+
+
+@pytest.mark.parametrize("content, reason", [
+    (b"{not json", "ik.ipynb is not a notebook (not valid JSON"),
+    (b'{"cells": 3}', "ik.ipynb is not a notebook (no list of cells"),
+    (b'{"cells": [{"cell_type": "code", "source": 7}]}', "ik.ipynb is not a notebook (a code cell's source"),
+    (b"\xff\xfe", "ik.ipynb is not a notebook (not valid JSON"),
+])
+def test_a_broken_notebook_is_one_reason(tmp_path, content, reason):
+    (tmp_path / "ik.ipynb").write_bytes(content)
+    with pytest.raises(SubmissionError) as caught:
+        stage(tmp_path, "alice", LAB)
+    assert str(caught.value).startswith(reason) and "\n" not in str(caught.value)
+
+
+def test_a_notebook_is_graded_alone_and_a_py_file_wins(tmp_path):
+    lab = load_lab(LAB)
+    (tmp_path / "ik.ipynb").write_text(json.dumps(lab_notebook(lab)))
+    (tmp_path / "helper.py").write_text("X = 1\n")
+    staged = stage(tmp_path, "alice", LAB)
+    try:
+        assert sorted(p.name for p in staged.folder.iterdir()) == ["ik.py"] and staged.from_notebook
+        assert "def forward_kinematics" in (staged.folder / "ik.py").read_text()
+        assert any("helper.py" in n for n in staged.notes)
+        assert any("rebuilt from ik.ipynb" in n for n in staged.notes)
+    finally:
+        staged.cleanup()
+    (tmp_path / "ik.py").write_text("def forward_kinematics(q, lengths):\n    return 0\n")
+    staged = stage(tmp_path, "alice", LAB)
+    try:
+        assert not staged.from_notebook and (staged.folder / "ik.ipynb").is_file()
+        assert "return 0" in (staged.folder / "ik.py").read_text()
+        assert "ik.ipynb: not graded (ik.py is)" in staged.notes
+    finally:
+        staged.cleanup()
+
+
+def test_nbgrader_layouts_name_submissions_by_student(tmp_path):
+    lab = load_lab(LAB)
+    course = tmp_path / "course"
+    for student, assignment in [("alice", LAB), ("alice", "rrt"), ("bob", LAB), ("carl", "rrt")]:
+        (course / "submitted" / student / assignment).mkdir(parents=True)
+        (course / "submitted" / student / assignment / f"{assignment}.ipynb").write_text("{}")
+    (course / "nbgrader_config.py").write_text("c = get_config()\n")
+    expected = {"alice": course / "submitted" / "alice" / LAB, "bob": course / "submitted" / "bob" / LAB}
+    assert find_submissions(course, lab) == expected                      # carl has not submitted ik
+    assert find_submissions(course / "submitted", lab) == expected
+    copy = tmp_path / "ik-class"                                         # one assignment's students, anywhere
+    (copy / "alice" / LAB).mkdir(parents=True)
+    (copy / "alice" / LAB / "ik.ipynb").write_text("{}")
+    (copy / "dora" / LAB).mkdir(parents=True)                            # a package beside ik.py: not nbgrader's
+    (copy / "dora" / "ik.py").write_text("")
+    (copy / "dora" / LAB / "ik.ipynb").write_text("{}")
+    assert find_submissions(copy, lab) == {"alice": copy / "alice" / LAB, "dora": copy / "dora"}
+    with pytest.raises(BatchError, match="no submissions of jacobian"):
+        find_submissions(course, load_lab("jacobian"))
+
+
+def test_exported_grades_are_read_even_with_a_comma_in_a_name(tmp_path):
+    grades = tmp_path / "grades.csv"
+    grades.write_text("assignment,duedate,timestamp,student_id,last_name,first_name,email,raw_score,"
+                      "late_submission_penalty,score,max_score\n"
+                      "ik,,2024-01-01 10:00:00,alice,Smith, Jr.,Alice,,82.4,10.0,72.4,100.0\n"
+                      "ik,,,bob,None,Bob,,0.0,0.0,0.0,100.0\n"            # no submission: nbgrader's 0
+                      "rrt,,2024-01-01 10:00:00,alice,Smith,Alice,,50.0,0.0,50.0,114.0\n")
+    assert read_scores(grades, "ik").scores == {"alice": 82.4, "bob": 0.0}
+    with pytest.raises(GradesError, match="no row of assignment 'cspace'"):
+        read_scores(grades, "cspace")
+    (tmp_path / "junk.csv").write_text("name,total\nalice,3\n")
+    with pytest.raises(GradesError, match="its header lacks assignment, student_id, raw_score"):
+        read_scores(tmp_path / "junk.csv", "ik")
+    sqlite3.connect(tmp_path / "other.db").execute("create table t (x)").connection.commit()
+    with pytest.raises(GradesError, match="nbgrader has no assignment 'ik'"):
+        read_scores(tmp_path / "other.db", "ik")
+
+
+def test_differences_beyond_nbgrader_rounding_are_flagged_gains_first():
+    results = [{"name": n, "score": s} for n, s in
+               [("same", 82.4), ("rounded", 82.4047), ("gained", 40.0), ("lost", 90.0), ("ungraded", 0.0)]]
+    scores = NbgraderScores("gradebook.db", {"same": 82.4, "rounded": 82.40, "gained": 100.0, "lost": 80.0,
+                                             "absent": 50.0})
+    assert summary.nbgrader_differences(results, scores) == [
+        ("gained", 100.0, 40.0), ("lost", 80.0, 90.0), ("ungraded", None, 0.0)]
+
+
+def test_an_unreadable_grades_file_stops_grade_in_one_line(tmp_path):
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "grade", LAB, str(tmp_path), "--out",
+                          str(tmp_path / "out"), "--nbgrader-grades", str(tmp_path / "missing.db")],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert run.returncode == 2 and run.stderr.startswith("robograde: cannot read nbgrader's grades")
+    assert len(run.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
+
+
 # --- a real course, released and autograded ---------------------------------------------------
 def nbgrader(course, *args):
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ['PATH']}"}   # nbgrader runs alembic from PATH
@@ -61,12 +189,14 @@ def nbgrader(course, *args):
     return run
 
 
-def completed_by_student(release_notebook, module_file):
+def completed_by_student(release_notebook, module_file, *more):
     """The release with one cell appended after the given code, holding a whole module: what a
-    student who wrote everything in one new cell hands in (its definitions are the latest)."""
+    student who wrote everything in one new cell hands in (its definitions are the latest),
+    and a cell for each of `more` after it."""
     notebook = nbformat.read(release_notebook, as_version=4)
     first_check = next(i for i, c in enumerate(notebook.cells) if c.metadata.get("nbgrader", {}).get("grade"))
-    notebook.cells.insert(first_check - 1, nbformat.v4.new_code_cell(module_file.read_text()))
+    for text in reversed([module_file.read_text(), *more]):
+        notebook.cells.insert(first_check - 1, nbformat.v4.new_code_cell(text))
     return notebook
 
 
@@ -82,6 +212,8 @@ def course(tmp_path_factory):
         "blank": nbformat.read(course / "release" / LAB / f"{LAB}.ipynb", as_version=4),
         "partial": completed_by_student(course / "release" / LAB / f"{LAB}.ipynb",
                                         ROOT / "examples" / LAB / "partly_wrong" / f"{LAB}.py"),
+        "tampered": completed_by_student(course / "release" / LAB / f"{LAB}.ipynb",
+                                         ROOT / "examples" / LAB / "partly_wrong" / f"{LAB}.py", TAMPER),
     }
     for student, notebook in submissions.items():
         folder = course / "submitted" / student / LAB
@@ -89,6 +221,9 @@ def course(tmp_path_factory):
         nbformat.write(notebook, folder / f"{LAB}.ipynb")
     nbgrader(course, "autograde", LAB)
     nbgrader(course, "generate_feedback", LAB)
+    broken = course / "submitted" / "broken" / LAB          # handed in, never autograded
+    broken.mkdir(parents=True)
+    (broken / f"{LAB}.ipynb").write_text('{"cells": [')
     return course
 
 
@@ -160,3 +295,83 @@ def test_unknown_lab_is_one_line(tmp_path):
                          capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert run.returncode == 2 and run.stderr.startswith("robograde: unknown lab 'nolab'")
     assert len(run.stderr.strip().splitlines()) == 1
+
+
+# --- `robograde grade` of the course: the notebooks' code beside nbgrader's scores ------------
+def robograde_grade(*args):
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "grade", LAB, *map(str, args)],
+                         capture_output=True, text=True, cwd=ROOT, timeout=1800)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return run
+
+
+@pytest.fixture(scope="module")
+def graded_course(course, tmp_path_factory):
+    out = tmp_path_factory.mktemp("graded")
+    run = robograde_grade(course, "--out", out, "--jobs", "2")
+    results = {p.parent.name: json.loads(p.read_text()) for p in out.glob("*/grading.json")}
+    return out, run.stdout, results
+
+
+def nbgrader_total(course, student):
+    scores, _ = cell_scores(course, student)
+    return sum(scores.values())
+
+
+def test_grade_reads_the_course_and_honest_notebooks_score_the_same(course, graded_course):
+    out, stdout, results = graded_course
+    assert sorted(results) == ["blank", "broken", "instructor", "partial", "tampered"]
+    for student in ("instructor", "blank", "partial"):
+        scores, _ = cell_scores(course, student)
+        assert {e["name"]: e["score"] for e in results[student]["scenarios"]} == pytest.approx(scores, abs=1e-4)
+    assert 0 < results["partial"]["score"] < load_lab(LAB).points()
+    rebuilt = (out / "partial" / f"{LAB}.py").read_text()            # the code graded, beside the report
+    assert "def analytic_ik" in rebuilt and "np.arctan(y / x)" in rebuilt and "checks" not in rebuilt
+    assert any("rebuilt from ik.ipynb" in n for n in results["partial"]["notes"])
+    assert f"nbgrader ({course / 'gradebook.db'}): 2 of 5 submissions differ" in stdout
+
+
+def test_a_tampered_kernel_is_flagged_with_both_scores(course, graded_course):
+    out, _, results = graded_course
+    lab = load_lab(LAB)
+    assert nbgrader_total(course, "tampered") == pytest.approx(lab.points())     # what the kernel said
+    earned = grade_submission(lab, ROOT / "examples" / LAB / "partly_wrong", name="tampered")
+    tampered = results["tampered"]
+    assert tampered["score"] == pytest.approx(earned["score"], abs=1e-4) and earned["score"] < lab.points()
+    assert any("touches the check machinery (checks.run = lambda scenario: None" in n for n in tampered["notes"])
+    html = (out / "summary.html").read_text()
+    section = html[html.index("nbgrader disagrees"):html.index("Score histogram")]
+    row = section[section.index("tampered/report.html"):].split("</tr>")[0]
+    assert f">{lab.points():g}<" in row and f">{tampered['score']:g}<" in row
+    assert "more than the code earns" in row
+    assert "broken/report.html" in section and "partial/report.html" not in section
+    assert "instructor/report.html" not in section and "blank/report.html" not in section
+
+
+def test_the_rebuilt_code_is_what_similarity_compares(course, graded_course):
+    out, _, _ = graded_course
+    pairs = similarity.similar_pairs(find_submissions(course, load_lab(LAB)), load_lab(LAB))
+    assert {"a": "partial", "b": "tampered"} in [{"a": p["a"], "b": p["b"]} for p in pairs]
+    assert (out / "tampered" / f"{LAB}.py").read_text() == (out / "partial" / f"{LAB}.py").read_text()
+
+
+def test_a_broken_notebook_fails_with_one_reason(graded_course):
+    _, _, results = graded_course
+    broken = results["broken"]
+    assert broken["status"] == "failed" and broken["score"] == 0
+    assert broken["notes"] == ["ik.ipynb is not a notebook (not valid JSON: Expecting value: "
+                               "line 1 column 12 (char 11))"]
+
+
+def test_exported_grades_give_the_same_flags(course, graded_course):
+    out, _, results = graded_course
+    nbgrader(course, "export", "--to", "export.csv")
+    rows = list(csv.DictReader(open(course / "export.csv")))
+    assert {r["student_id"] for r in rows} == {"instructor", "blank", "partial", "tampered"}
+    run = robograde_grade(course / "submitted", "--out", out, "--nbgrader-grades", course / "export.csv")
+    assert f"nbgrader ({course / 'export.csv'}): 2 of 5 submissions differ" in run.stdout
+    again = {p.parent.name: json.loads(p.read_text()) for p in out.glob("*/grading.json")}
+    assert again == results                                          # resumed: nothing graded again
+    html = (out / "summary.html").read_text()
+    section = html[html.index("nbgrader disagrees"):html.index("Score histogram")]
+    assert "export.csv" in section and "tampered/report.html" in section
