@@ -263,9 +263,11 @@ def test_instructor_full_marks_release_zero(course):
     assert sum(blank.values()) == 0 and len(blank) == len(lab.scenarios())
 
 
-def test_same_scores_as_robograde_for_the_same_code_and_name(course):
+def test_same_scores_as_robograde_for_the_same_code(course, tmp_path):
     lab = load_lab(LAB)
-    expected = grade_submission(lab, ROOT / "examples" / LAB / "partly_wrong", name="partial")
+    notebook = course / "submitted" / "partial" / LAB / f"{LAB}.ipynb"
+    (tmp_path / f"{LAB}.py").write_text(notebook_file_module(notebook.read_bytes())[0])
+    expected = grade_submission(lab, tmp_path, name="someone-else")   # seeds follow the code
     scores, _ = cell_scores(course, "partial")
     assert 0 < sum(scores.values()) < lab.points()
     assert scores == pytest.approx({e["name"]: e["score"] for e in expected["scenarios"]}, abs=1e-4)
@@ -335,9 +337,9 @@ def test_a_tampered_kernel_is_flagged_with_both_scores(course, graded_course):
     out, _, results = graded_course
     lab = load_lab(LAB)
     assert nbgrader_total(course, "tampered") == pytest.approx(lab.points())     # what the kernel said
-    earned = grade_submission(lab, ROOT / "examples" / LAB / "partly_wrong", name="tampered")
+    earned = nbgrader_total(course, "partial")       # the same code, honestly graded by nbgrader
     tampered = results["tampered"]
-    assert tampered["score"] == pytest.approx(earned["score"], abs=1e-4) and earned["score"] < lab.points()
+    assert tampered["score"] == pytest.approx(earned, abs=1e-4) and earned < lab.points()
     assert any("touches the check machinery (checks.run = lambda scenario: None" in n for n in tampered["notes"])
     html = (out / "summary.html").read_text()
     section = html[html.index("nbgrader disagrees"):html.index("Score histogram")]
