@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed-stamp
 # The isolation tests and the hostile-submission suite: what `make hostile` runs in each mode.
 SANDBOX_TESTS := tests/test_jail.py tests/test_hostile.py tests/test_worker.py tests/test_forkserver.py
 
-.PHONY: install system-packages sandbox-tests hostile doctor test demo bench release clean browser
+.PHONY: install system-packages sandbox-tests hostile hostile-no-landlock doctor test demo bench release clean browser
 
 install: system-packages $(STAMP)
 
@@ -43,10 +43,17 @@ browser:
 sandbox-tests: install
 	$(PY) -m pytest -q $(SANDBOX_TESTS)
 
-# Both modes, whatever auto would pick here: with namespaces (jail) and without (basic).
+# Every mode, whatever auto would pick here: with namespaces (jail), without (basic), and basic
+# on a kernel without Landlock, where file permissions alone keep workers out.
 hostile:
 	ROBOGRADE_SANDBOX=jail $(MAKE) sandbox-tests
 	ROBOGRADE_SANDBOX=basic $(MAKE) sandbox-tests
+	$(MAKE) hostile-no-landlock
+
+# As on Gradescope and older kernels: tools/no-landlock makes the Landlock syscalls fail with
+# ENOSYS for everything it starts.
+hostile-no-landlock:
+	ROBOGRADE_SANDBOX=basic $(SYSTEM_PYTHON) tools/no-landlock $(MAKE) sandbox-tests
 
 doctor: install
 	$(VENV)/bin/robograde doctor
