@@ -157,10 +157,12 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     submissions = find_submissions(submissions_dir)
     out = check_output_folder(out)
     try:  # a sandbox that cannot work here fails the batch in one line, before any grading
-        jail.choose()
+        isolation = jail.choose()
         jail.shield(submissions_dir, out)
     except jail.SandboxUnavailable as exc:
         raise BatchError(str(exc)) from None
+    if not scheduler and isolation.warning():   # cluster workers have a mode of their own
+        print(isolation.warning(), file=progress_stream, flush=True)
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(submissions)))
     # A class grades in a pool, even a pool of one: a submission that kills its grading
     # process (a grader bug) must not take the batch down with it on every rerun. Started

@@ -270,3 +270,48 @@ def test_an_orphan_swept_by_another_grader_meanwhile_is_no_error(monkeypatch, tm
     monkeypatch.setattr(jail, "_alive", swept_by_the_other_grader)
     jail.remove_orphans("cell")
     assert not any(folder.exists() for folder in orphans)
+
+
+# --- without Landlock: what file permissions cannot hide ---------------------------------------
+NO_LANDLOCK = [sys.executable, str(ROOT / "tools" / "no-landlock")]   # as CI's third run starts
+
+
+def cli(*args, launcher=(), env=None):
+    return subprocess.run([*launcher, sys.executable, "-m", "autograder.cli", *args], capture_output=True,
+                          text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), **(env or {})},
+                          timeout=900)
+
+
+@ROOT_ONLY
+@pytest.mark.skipif("basic" not in MODES, reason="needs basic mode")
+def test_without_landlock_doctor_names_what_permissions_cannot_hide():
+    abi = subprocess.run([*NO_LANDLOCK, sys.executable, "-c", "from autograder.worker import jail\n"
+                          "print(jail.landlock_abi())"], capture_output=True, text=True, cwd=ROOT)
+    assert abi.stdout.strip() == "0", abi.stderr
+    run = cli("doctor", launcher=NO_LANDLOCK, env={jail.SANDBOX_ENV: "basic"})
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "landlock: not in this kernel" in run.stdout
+    assert "kept out of the grader's files by: permissions" in run.stdout
+    listed = [line.strip()[2:] for line in run.stdout.splitlines() if line.startswith("    - ")]
+    assert listed == [f"{what}: {detail}" for what, detail in jail.UNPROTECTED["permissions"]]
+    assert "/proc of every process" in run.stdout and "other copies of the course" in run.stdout
+
+
+@ROOT_ONLY
+@pytest.mark.skipif("basic" not in MODES, reason="needs basic mode")
+def test_grade_warns_in_one_line_where_only_permissions_hide_files(tmp_path):
+    for name in ("a", "b"):
+        (tmp_path / "class" / name).mkdir(parents=True)
+        (tmp_path / "class" / name / "ik.py").write_text("def broken(:\n")
+    cases = [("basic", NO_LANDLOCK, True), ("basic", (), bool(jail.choose("basic").unprotected))]
+    cases += [("jail", (), False)] if "jail" in MODES else []
+    for i, (mode, launcher, warned) in enumerate(cases):
+        run = cli("grade", "ik", str(tmp_path / "class"), "--out", str(tmp_path / f"out{i}"), "--jobs", "2",
+                  launcher=launcher, env={jail.SANDBOX_ENV: mode})
+        assert run.returncode == 0, run.stderr
+        warnings = [line for line in run.stderr.splitlines() if "warning" in line]
+        if warned:
+            assert len(warnings) == 1 and "without Landlock" in warnings[0], run.stderr
+            assert "every world-readable file" in warnings[0] and "/proc of every process" in warnings[0]
+        else:
+            assert warnings == [], (mode, launcher)

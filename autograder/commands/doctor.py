@@ -103,6 +103,9 @@ def describe(isolation):
         "seccomp: libseccomp missing (apt-get install libseccomp2)"
     yield f"landlock: ABI {isolation.landlock}" if isolation.landlock else "landlock: not in this kernel"
     yield f"student code is kept out of the grader's files by: {isolation.filesystem}"
+    if isolation.unprotected:
+        yield "not protected in this mode (grade in a container of its own: docs/instructors.md):"
+        yield from (f"  - {item}" for item in isolation.unprotected)
 
 
 def probe(tmp):

@@ -81,6 +81,33 @@ class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap
             return "landlock"
         return "permissions" if self.root else "none"
 
+    @property
+    def unprotected(self):
+        """What student code can read here although it is not its own: [] where namespaces or
+        Landlock give the worker a filesystem view of its own, else that list (doctor names it,
+        grade warns of it). File permissions shut only this course tree, the submissions, the
+        output folder and the other workers' copies; all else readable by every uid stays so."""
+        return [f"{what}: {detail}" for what, detail in UNPROTECTED.get(self.filesystem, [])]
+
+    def warning(self):
+        """One line for a batch graded here when the worker's view is not its own, else None."""
+        if self.filesystem not in UNPROTECTED:
+            return None
+        what = " and ".join(what for what, _ in UNPROTECTED[self.filesystem])
+        return (f"robograde: warning: {self.mode} mode without Landlock: student code can read {what} "
+                "(robograde doctor); grade in a container of its own, as on Gradescope")
+
+
+UNPROTECTED = {   # by Isolation.filesystem: (what, in detail)
+    "permissions": [
+        ("every world-readable file on this machine",
+         "other copies of the course (their reference, hidden scenarios), home folders, /etc, /tmp"),
+        ("/proc of every process", "command lines, status, mounts (not memory or environment)")],
+    "none": [
+        ("every file the grader's uid can read", "the reference, the course secret, other submissions, the outputs"),
+        ("/proc of every process", "the grader's own included, with its environment")],
+}
+
 
 _chosen = {}
 
