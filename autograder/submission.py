@@ -10,13 +10,12 @@ import hashlib
 import os
 import shutil
 import stat
-import tempfile
 import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from .worker.jail import remove_orphans
+from .worker.jail import TempFolder
 
 MAX_FILES = 200
 MAX_ZIP_ENTRIES = 10 * MAX_FILES   # skipped entries too: the central directory itself is bounded
@@ -68,9 +67,8 @@ def _fingerprint(folder):
 def stage(source, name=None):
     """Copy a folder or a .zip into a fresh temporary folder; returns a StagedSubmission."""
     source = Path(source)
-    remove_orphans("sub")
-    tmp = tempfile.TemporaryDirectory(prefix=f"robograde-sub-{os.getpid()}-")
-    folder = Path(tmp.name) / "submission"   # tmp is mode 700: worker uids make their own copy
+    tmp = TempFolder("sub")             # mode 700: worker uids make their own copy
+    folder = tmp.path / "submission"
     folder.mkdir()
     notes = []
     try:

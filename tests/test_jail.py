@@ -5,6 +5,7 @@ Attempts that could harm the machine if the jail failed are made harmless: signa
 of SIGKILL, opening for append without writing, short sleeps, few threads.
 """
 import fcntl
+import json
 import os
 import shutil
 import signal
@@ -233,45 +234,6 @@ def test_uid_slots_are_exclusive_and_freed():
         os.close(fd)
 
 
-def _cell_folders(monkeypatch, tmp_path, owners):
-    """Private-copy folders robograde-cell-PID-TAG in a fresh temp dir, one per (pid, tag)."""
-    monkeypatch.setattr(jail, "_swept", set())
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    folders = [tmp_path / f"robograde-cell-{pid}-{tag}" for pid, tag in owners]
-    for folder in folders:
-        (folder / "submission").mkdir(parents=True)
-    return folders
-
-
-def _dead_pid():
-    dead = subprocess.Popen(["true"])
-    dead.wait()
-    return dead.pid
-
-
-@ROOT_ONLY
-def test_folders_of_killed_graders_are_removed(monkeypatch, tmp_path):
-    """A SIGKILLed batch leaves its private copies behind: the next grader removes them."""
-    orphan, live = _cell_folders(monkeypatch, tmp_path, [(_dead_pid(), "x"), (os.getpid(), "y")])
-    jail.remove_orphans("cell")
-    assert not orphan.exists() and live.exists()
-
-
-@ROOT_ONLY
-def test_an_orphan_swept_by_another_grader_meanwhile_is_no_error(monkeypatch, tmp_path):
-    """The processes of a batch sweep at once: a folder can vanish between listing and looking."""
-    dead = _dead_pid()
-    orphans = _cell_folders(monkeypatch, tmp_path, [(dead, "a"), (dead, "b")])
-
-    def swept_by_the_other_grader(pid):
-        for folder in orphans:
-            shutil.rmtree(folder, ignore_errors=True)
-        return False
-    monkeypatch.setattr(jail, "_alive", swept_by_the_other_grader)
-    jail.remove_orphans("cell")
-    assert not any(folder.exists() for folder in orphans)
-
-
 # --- without Landlock: what file permissions cannot hide ---------------------------------------
 NO_LANDLOCK = [sys.executable, str(ROOT / "tools" / "no-landlock")]   # as CI's third run starts
 
@@ -315,3 +277,122 @@ def test_grade_warns_in_one_line_where_only_permissions_hide_files(tmp_path):
             assert "every world-readable file" in warnings[0] and "/proc of every process" in warnings[0]
         else:
             assert warnings == [], (mode, launcher)
+
+
+# --- two runs on one machine: the sweep of leftover folders -------------------------------------
+HOLDER = """
+import os, sys
+sys.path.insert(0, {root!r})
+from autograder.worker import jail
+folder = jail.TempFolder(sys.argv[1])
+if sys.argv[2] == "hand-over" and os.fork():
+    os._exit(0)          # the pid in the folder's name dies; its child keeps the folder
+print(folder.name, flush=True)
+sys.stdin.read()         # held until the test closes stdin
+"""
+SWEEP = """
+import json, sys
+sys.path.insert(0, {root!r})
+from autograder.worker import jail
+print(json.dumps([str(path) for kind in sys.argv[1:] for path in jail.remove_orphans(kind)]))
+"""
+
+
+@pytest.fixture
+def sweep_tmp():
+    """A temp dir of its own (TMPDIR) for the runs of one test, traversable like /tmp."""
+    folder = Path(tempfile.mkdtemp(prefix="sweep-test-"))
+    os.chmod(folder, 0o711)
+    yield folder
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def hold(tmpdir, kind, how="stay"):
+    """A real process holding a TempFolder of `kind` until its stdin closes: (process, folder)."""
+    process = subprocess.Popen([sys.executable, "-c", HOLDER.format(root=str(ROOT)), kind, how],
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                               env={**os.environ, "TMPDIR": str(tmpdir)})
+    return process, Path(process.stdout.readline().strip())
+
+
+def pid_namespace():
+    """A command prefix giving its command a pid namespace of its own, where the pids in other
+    runs' folder names name nobody (or somebody else); [] where bubblewrap cannot."""
+    if "jail" not in MODES:
+        return []
+    user = [] if os.geteuid() == 0 else ["--unshare-user"]
+    return [shutil.which("bwrap"), *user, "--unshare-pid", "--dev-bind", "/", "/", "--proc", "/proc",
+            "--die-with-parent", "--"]
+
+
+def sweeper(tmpdir, *kinds, namespace=()):
+    """Another run's sweep of `kinds`, started now: a process printing what it removed (JSON)."""
+    return subprocess.Popen([*namespace, sys.executable, "-c", SWEEP.format(root=str(ROOT)), *kinds],
+                            stdout=subprocess.PIPE, text=True, cwd=ROOT,
+                            env={**os.environ, "TMPDIR": str(tmpdir)})
+
+
+def test_a_sweep_removes_only_what_is_provably_abandoned(sweep_tmp):
+    live, live_folder = hold(sweep_tmp, "sub")
+    handed, handed_folder = hold(sweep_tmp, "sub", "hand-over")
+    killed, killed_folder = hold(sweep_tmp, "sub")
+    killed.kill()
+    killed.wait()
+    handed.wait()                   # the pid its folder is named after is gone, its child holds it
+    assert not is_alive(int(handed_folder.name.split("-")[2]))
+    old, recent = sweep_tmp / "robograde-sub-1-old", sweep_tmp / "robograde-sub-1-recent"   # no lock file
+    for folder in (old, recent):
+        (folder / "submission").mkdir(parents=True)
+    two_days_ago = time.time() - 2 * 86400
+    os.utime(old, (two_days_ago, two_days_ago))
+    try:
+        sweeps = [sweeper(sweep_tmp, "sub"), sweeper(sweep_tmp, "sub", namespace=pid_namespace())]   # at once
+        removed = [path for sweep in sweeps for path in json.loads(sweep.communicate(timeout=120)[0])]
+        assert set(removed) == {str(killed_folder), str(old)}
+        assert removed.count(str(killed_folder)) == 1       # taken by one sweep under its lock
+        assert live_folder.is_dir() and handed_folder.is_dir() and recent.is_dir()
+        assert not killed_folder.exists() and not old.exists()
+    finally:
+        live.stdin.close()
+        handed.stdin.close()
+        live.wait()
+
+
+def test_two_batches_side_by_side_keep_each_others_folders(sweep_tmp, tmp_path):
+    """A batch grading while another run sweeps, from a pid namespace of its own where the
+    batch's pids name nobody, and then a second batch starts there: the sweep removes only the
+    folder of a SIGKILLed run, and both batches grade every submission."""
+    for name in ("correct", "partly_wrong"):
+        shutil.copytree(ROOT / "examples" / "ik" / name, tmp_path / "class" / name)
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(sweep_tmp)}
+
+    def batch(tag, namespace=()):
+        return subprocess.Popen([*namespace, sys.executable, "-m", "autograder.cli", "grade", "ik",
+                                 str(tmp_path / "class"), "--out", str(tmp_path / tag), "--jobs", "1"],
+                                cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = batch("first")
+    # Private copies (a root grader's) are made after staging: both sweeps of its own are done.
+    kind = "cell" if os.geteuid() == 0 else "sub"
+    deadline = time.monotonic() + 600
+    while not (live := list(sweep_tmp.glob(f"robograde-{kind}-*"))) and first.poll() is None \
+            and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert live, "the first batch never had a folder of its own to lose"
+    killed, abandoned = hold(sweep_tmp, kind)
+    killed.kill()
+    killed.wait()
+    swept = sweeper(sweep_tmp, "sub", "cell", namespace=pid_namespace())
+    removed = json.loads(swept.communicate(timeout=300)[0])
+    second = batch("second", pid_namespace())
+    runs = [first.communicate(timeout=1800), second.communicate(timeout=1800)]
+    assert removed == [str(abandoned)]
+    assert [first.returncode, second.returncode] == [0, 0], [stderr[-2000:] for _, stderr in runs]
+    graded = [{name: json.loads((tmp_path / tag / name / "grading.json").read_text()) for name in
+               ("correct", "partly_wrong")} for tag in ("first", "second")]
+    for grading in (g for run in graded for g in run.values()):
+        assert grading["status"] != "error" and grading["score"] > 0, grading["status"]
+        assert not [e["reason"] for e in grading["scenarios"] if "no ik.py" in e["reason"]]
+    assert graded[0]["correct"]["score"] == graded[0]["correct"]["max_score"]
+    assert [{n: [e["score"] for e in g["scenarios"]] for n, g in run.items()} for run in graded] == \
+        [{n: [e["score"] for e in g["scenarios"]] for n, g in graded[0].items()}] * 2
+    assert list(sweep_tmp.iterdir()) == []                  # each run removed its own folders

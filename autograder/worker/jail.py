@@ -241,12 +241,13 @@ class Cell:
     def __init__(self, isolation, submission_dir, limits):
         self.isolation, self.source = isolation, Path(submission_dir).resolve()
         self.slot = UidSlot.acquire() if isolation.root else None
-        self._copy = None
+        self._copy = self._copy_folder = None
         try:
             # The worker's own copy, readable by its uid alone (the original may be unreadable
             # to it, or readable by every other worker).
             if self.slot is not None:
-                self._copy = private_copy(self.source, self.slot.gid) / "submission"
+                self._copy_folder = private_copy(self.source, self.slot.gid)
+                self._copy = self._copy_folder.path / "submission"
             self.host_cwd = self._copy or self.source
             self.submission = SUBMISSION_MOUNT if isolation.mode == "jail" else self.host_cwd
             if isolation.filesystem == "permissions":
@@ -312,10 +313,9 @@ class Cell:
         return code
 
     def close(self):
-        if self._copy is not None:
-            import shutil
-            shutil.rmtree(self._copy.parent, ignore_errors=True)
-            self._copy = None
+        if self._copy_folder is not None:
+            self._copy_folder.cleanup()
+            self._copy = self._copy_folder = None
         if self.slot is not None:
             self.slot.release()
             self.slot = None
@@ -351,13 +351,10 @@ def make_traversable(paths):
 
 def private_copy(source, gid):
     """Copy a submission folder for one worker: readable by group `gid` only, writable by nobody
-    but root, links not followed. Returns the new root folder (holding submission/)."""
+    but root, links not followed. Returns its TempFolder (the copy is its submission/)."""
     import shutil
-    import tempfile
-    remove_orphans("cell")
-    root = Path(tempfile.mkdtemp(prefix=f"robograde-cell-{os.getpid()}-"))
-    os.chmod(root, 0o711)
-    target = root / "submission"
+    root = TempFolder("cell", 0o711)
+    target = root.path / "submission"
     try:
         for folder, dirs, files in os.walk(source, followlinks=False):
             here = target / os.path.relpath(folder, source)
@@ -369,40 +366,106 @@ def private_copy(source, gid):
                     shutil.copyfile(path, here / name, follow_symlinks=False)
                     _owned(here / name, gid, 0o640)
     except BaseException:
-        shutil.rmtree(root, ignore_errors=True)
+        root.cleanup()
         raise
     return root
+
+
+LOCK_FILE = ".robograde-lock"
+OLD_LAYOUT_DAYS = 1
+
+
+class TempFolder:
+    """A fresh folder robograde-KIND-PID-XXXXXXXX in the temp dir (`mode`), live while this
+    object holds it: its LOCK_FILE is flock()ed by this process from before anyone can find it
+    until cleanup() (or garbage collection, or exit) removes the folder. The kernel drops the
+    lock when the process dies, so another run's sweep (remove_orphans) knows a live folder from
+    an abandoned one whatever pid namespace either run is in. name (str) and path (Path): the
+    folder. The first TempFolder of each kind in a process sweeps that kind first."""
+
+    def __init__(self, kind, mode=0o700):
+        import fcntl
+        import shutil
+        import tempfile
+        import weakref
+        remove_orphans(kind)
+        self.name = tempfile.mkdtemp(prefix=f"robograde-{kind}-{os.getpid()}-")
+        self.path = Path(self.name)
+        try:
+            # Locked under another name, then renamed: a sweep never finds the lock file unlocked.
+            fresh = self.path / (LOCK_FILE + ".new")
+            fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX)
+                os.rename(fresh, self.path / LOCK_FILE)
+            except BaseException:
+                os.close(fd)
+                raise
+            os.chmod(self.path, mode)
+        except BaseException:
+            shutil.rmtree(self.path, ignore_errors=True)
+            raise
+        self._finalizer = weakref.finalize(self, _remove_held, self.path, fd, os.getpid())
+
+    def cleanup(self):
+        self._finalizer()
+
+
+def _remove_held(path, fd, owner):
+    import shutil
+    if os.getpid() == owner:     # a forked child exiting leaves its parent's folder alone
+        shutil.rmtree(path, ignore_errors=True)
+    os.close(fd)                 # released only once the folder is gone
 
 
 _swept = set()
 
 
 def remove_orphans(kind):
-    """Remove the temporary folders robograde-KIND-PID-* of processes that are gone, once per
-    process: a batch killed by SIGKILL cannot clean up, and an orphaned private copy would stay
-    readable to the next worker given its slot's uid."""
-    import shutil
+    """Remove the abandoned folders robograde-KIND-* of this uid in the temp dir, once per
+    process and kind; returns the folders removed. A folder is abandoned when its lock file
+    (TempFolder) can be locked: its owner died, even by SIGKILL, and a SIGKILLed batch cannot
+    clean up (an orphaned private copy would stay readable to the next worker given its slot's
+    uid). A folder without a lock file (the layout of older versions) is abandoned once it is
+    more than OLD_LAYOUT_DAYS old. The pid in a name proves nothing: from another pid namespace,
+    or once the pid is reused, a live owner looks dead and a dead one alive."""
     import tempfile
     if kind in _swept:
-        return
+        return []
     _swept.add(kind)
+    removed = []
     for path in Path(tempfile.gettempdir()).glob(f"robograde-{kind}-*-*"):
-        owner = path.name.split("-")[2]
         try:
-            if owner.isdigit() and not _alive(int(owner)) and path.lstat().st_uid == os.geteuid():
-                shutil.rmtree(path, ignore_errors=True)
-        except FileNotFoundError:   # another grading process of the batch swept it first
+            info = path.lstat()
+            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.geteuid() and _remove_if_abandoned(path, info):
+                removed.append(path)
+        except FileNotFoundError:   # another sweep, or its owner, removed it meanwhile
             pass
+    return removed
 
 
-def _alive(pid):
+def _remove_if_abandoned(path, info):
+    import fcntl
+    import shutil
+    import time
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        pass
-    return True
+        fd = os.open(path / LOCK_FILE, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+    except FileNotFoundError:
+        if time.time() - info.st_mtime < OLD_LAYOUT_DAYS * 86400:
+            return False        # an older robograde's, or one being made: maybe live
+        shutil.rmtree(path, ignore_errors=True)
+        return True
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False        # its owner holds it: live
+        if os.stat(path / LOCK_FILE, follow_symlinks=False).st_ino != os.fstat(fd).st_ino:
+            return False        # another sweep removed it while we waited
+        shutil.rmtree(path, ignore_errors=True)   # holding the lock: no other sweep races us
+        return True
+    finally:
+        os.close(fd)
 
 
 def _owned(path, gid, mode):
