@@ -20,13 +20,12 @@ import hashlib
 import os
 import shutil
 import stat
-import tempfile
 import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from .worker.jail import remove_orphans
+from .worker.jail import TempFolder
 from .worker.sources import RULE, module_files
 
 MAX_FILES = 200
@@ -82,9 +81,8 @@ def stage(source, name=None, module=None):
     """Copy a folder or a .zip into a fresh temporary folder; returns a StagedSubmission.
     module: the lab's module name, for reading a notebook submission (MODULE.ipynb)."""
     source = Path(source)
-    remove_orphans("sub")
-    tmp = tempfile.TemporaryDirectory(prefix=f"robograde-sub-{os.getpid()}-")
-    folder = Path(tmp.name) / "submission"   # tmp is mode 700: worker uids make their own copy
+    tmp = TempFolder("sub")             # mode 700: worker uids make their own copy
+    folder = tmp.path / "submission"
     folder.mkdir()
     notes = []
     try:
