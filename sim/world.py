@@ -7,9 +7,9 @@ memory that repeated connect/disconnect leaks; a fresh reset gives bit-identical
 import ctypes
 import functools
 import os
-import tempfile
 from contextlib import contextmanager
-from pathlib import Path
+
+from autograder.worker.jail import TempFolder
 
 DEFAULT_TIME_STEP = 1.0 / 240.0
 DEFAULT_SOLVER_RESIDUAL = 1e-7   # bullet's own default; a model may loosen it until the next reset
@@ -62,8 +62,10 @@ class World:
     def __init__(self):
         with _quiet_stdout():
             self.bullet = _Client(connection_mode=pybullet.DIRECT)
-        self._assets = tempfile.TemporaryDirectory(prefix="robograde-assets-")
-        self.assets = Path(self._assets.name)
+        # Swept by the next run once this process is gone, even if it dies by SIGKILL (as a
+        # batch's grading processes do): a TemporaryDirectory's cleanup never ran then.
+        self._assets = TempFolder("assets")
+        self.assets = self._assets.path
         self.time_step = DEFAULT_TIME_STEP
         self.loaded = {}   # bodies a helper loaded since the last reset, by its own key
 
