@@ -1,6 +1,6 @@
 """Lab gotogoal's own machinery: the episode runner on the real pybullet e-puck, its stopping
 rule, the command-limit bookkeeping, the replay GIF, and the formula helpers the scenarios
-judge with. Controllers here are plain Python objects standing in for the student's worker
+judge with (the grader-side oracle's). Controllers here are plain Python objects standing in for the student's worker
 (the physics is real pybullet; no mocks of the simulator)."""
 import importlib
 import io
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from autograder.labs import load_lab
-from autograder.scenario import wrap_angle
+from autograder.scenario import angle_gap
 from sim.epuck import AXLE_LENGTH, MAX_WHEEL_SPEED, WHEEL_RADIUS, unicycle_prediction
 from sim.world import shared_world
 
@@ -19,6 +19,8 @@ LAB = load_lab("gotogoal")
 LAB.public_scenarios  # noqa: B018  (imports the lab package robograde_labs.gotogoal)
 driving = importlib.import_module("robograde_labs.gotogoal.driving")
 scenarios = importlib.import_module("robograde_labs.gotogoal.scenarios")
+oracle = LAB.import_module("oracle")
+wrap_angle = oracle.wrap
 REFERENCE = LAB.load_reference()
 
 
@@ -44,7 +46,7 @@ def test_constant_commands_follow_the_unicycle_model():
     assert len(episode.commands) == int(math.ceil(2.0 / 0.032))
     predicted = unicycle_prediction(episode.start, 3.0, 5.0, episode.duration)
     assert np.hypot(*(episode.final[:2] - predicted[:2])) < 0.003
-    assert abs(wrap_angle(episode.final[2] - predicted[2])) < 0.02
+    assert angle_gap(episode.final[2], predicted[2]) < 0.02
     assert not episode.reached and not episode.over_limit
 
 
@@ -113,12 +115,12 @@ def test_ghost_path_of_the_reference_reaches_the_goal():
                                           ((0.0, 0.0, -2.0), 0.3, 0.3)])
 def test_odometry_tolerance_admits_euler_and_midpoint_but_not_a_wrong_axle(pose, dl, dr):
     r, d = WHEEL_RADIUS, AXLE_LENGTH
-    exact = scenarios.exact_arc(pose, dl, dr, r, d)
+    exact = oracle.exact_arc(pose, dl, dr, r, d)
     ds, dtheta = r * (dl + dr) / 2, r * (dr - dl) / d
     x, y, theta = pose
     euler = np.array([x + ds * math.cos(theta), y + ds * math.sin(theta)])
     midpoint = np.array([x + ds * math.cos(theta + dtheta / 2), y + ds * math.sin(theta + dtheta / 2)])
-    tolerance = scenarios.odometry_tolerance(dl, dr, r, d)
+    tolerance = oracle.odometry_tolerance(dl, dr, r, d)
     assert np.hypot(*(euler - exact[:2])) <= tolerance
     assert np.hypot(*(midpoint - exact[:2])) <= tolerance
     assert exact[2] == pytest.approx(wrap_angle(theta + dtheta))
@@ -156,3 +158,15 @@ def test_hidden_cases_come_from_the_seed():
     assert a == b
     behind = hidden.random_goal_around(np.random.default_rng(3), (0.0, 0.0, 0.0), behind=True)
     assert abs(math.atan2(behind[1], behind[0])) > 2.2 - 1e-9
+
+
+def test_redrawing_the_hidden_cases_does_not_pay():
+    """The partly wrong example (wrap_angle wraps once, wheel_speeds clips each wheel) loses
+    hidden points in every draw, and about as many: 20 draws of the hidden cases move its
+    hidden total by at most 2% of the lab's points."""
+    from autograder.pipeline import grade_submission
+    hidden = [s for s in LAB.scenarios() if s.hidden]
+    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
+                               only={s.name for s in hidden})["score"] for i in range(20)]
+    assert max(totals) < sum(s.points for s in hidden)
+    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

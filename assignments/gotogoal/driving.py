@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
-from autograder.scenario import BadReturnValue, StudentRaised, expect_vector, wrap_angle
+from autograder.scenario import BadReturnValue, StudentRaised, angle_gap, expect_vector
 from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck, draw_epuck
 
 POSITION_TOLERANCE = 0.02     # m
@@ -32,14 +32,13 @@ def time_bound(start, goal):
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     distance = float(np.hypot(*(goal[:2] - start[:2])))
     bearing = math.atan2(goal[1] - start[1], goal[0] - start[0])
-    turns = abs(wrap_angle(bearing - start[2])) + abs(wrap_angle(goal[2] - bearing))
+    turns = angle_gap(bearing, start[2]) + angle_gap(goal[2], bearing)
     return 3.0 * (distance / TOP_SPEED + turns / TOP_TURN_RATE) + 5.0
 
 
 def pose_error(pose, goal):
     """(distance, |heading error|) of a pose from a goal."""
-    return (float(np.hypot(pose[0] - goal[0], pose[1] - goal[1])),
-            abs(wrap_angle(float(goal[2]) - float(pose[2]))))
+    return float(np.hypot(pose[0] - goal[0], pose[1] - goal[1])), angle_gap(float(goal[2]), float(pose[2]))
 
 
 @dataclass
@@ -116,11 +115,11 @@ def _settled(poses, goal):
         return False
     recent = np.asarray(poses[-window - 1:])
     distance = np.hypot(recent[:, 0] - goal[0], recent[:, 1] - goal[1])
-    heading = np.abs(wrap_angle(goal[2] - recent[:, 2]))
+    heading = angle_gap(goal[2], recent[:, 2])
     if np.any(distance >= POSITION_TOLERANCE) or np.any(heading >= HEADING_TOLERANCE):
         return False
     moved = np.max(np.hypot(*(recent[:, :2] - recent[-1, :2]).T))
-    turned = np.max(np.abs(wrap_angle(recent[:, 2] - recent[-1, 2])))
+    turned = np.max(angle_gap(recent[:, 2], recent[-1, 2]))
     return moved < SETTLE_MOTION and turned < SETTLE_TURN
 
 
@@ -170,8 +169,9 @@ def drive(world, student, start, goal, limit=None, odometry=False):
 
 
 def ghost_path(reference, start, goal, limit):
-    """The reference controller's path on the ideal kinematic model (clamped wheels, 32 ms steps):
-    a grey ghost in the plots, never used for a score."""
+    """The reference controller's path on the ideal kinematic model (clamped wheels, 32 ms steps,
+    the reference's own odometry): a grey ghost in the plots, never used for a score. None
+    without the reference (a student's install)."""
     if reference is None:
         return None
     pose = np.asarray(start, float).copy()
@@ -179,9 +179,7 @@ def ghost_path(reference, start, goal, limit):
     for _ in range(int(math.ceil(limit / CONTROL_PERIOD))):
         left, right = np.clip(np.asarray(reference.go_to_goal(pose, goal), float), -MAX_WHEEL_SPEED,
                               MAX_WHEEL_SPEED)
-        ds = WHEEL_RADIUS * (left + right) / 2 * CONTROL_PERIOD
-        dtheta = WHEEL_RADIUS * (right - left) / AXLE_LENGTH * CONTROL_PERIOD
-        pose = pose + [ds * math.cos(pose[2] + dtheta / 2), ds * math.sin(pose[2] + dtheta / 2), dtheta]
+        pose = np.asarray(reference.odometry_update(pose, left * CONTROL_PERIOD, right * CONTROL_PERIOD), float)
         path.append(pose.copy())
         if left == 0 and right == 0:
             break

@@ -1,10 +1,14 @@
 """Hidden scenarios of lab gotogoal: the public checks on cases drawn from the submission's
-hidden seed (course secret + submission name): random starts, goals, increments and commands.
-Never shipped to students."""
+hidden seed (course secret + the graded code): random starts, goals, increments and commands,
+answered by oracle.py. Never shipped to students.
+
+The formula scenarios draw many cases (calls are cheap): a partly wrong function then loses
+about the same share of points whatever the draw, so resubmitting for other cases does not pay."""
 import math
 
-from autograder.scenario import scenario, wrap_angle
+from autograder.scenario import scenario
 
+from .oracle import errors_case, odometry_case, wheel_case, wrap, wrap_case
 from .scenarios import (SCRIPTS, check_errors, check_odometry, check_wheel_speeds, check_wrap_angle,
                         run_goals)
 
@@ -15,7 +19,7 @@ def random_goal_around(rng, start, distance_range=(0.08, 0.4), behind=False):
     relative = rng.uniform(2.2, math.pi) * rng.choice([-1, 1]) if behind else rng.uniform(-math.pi, math.pi)
     distance = rng.uniform(*distance_range)
     bearing = theta + relative
-    return (x + distance * math.cos(bearing), y + distance * math.sin(bearing), wrap_angle(rng.uniform(-math.pi, math.pi)))
+    return (x + distance * math.cos(bearing), y + distance * math.sin(bearing), wrap(rng.uniform(-math.pi, math.pi)))
 
 
 def random_start(rng):
@@ -26,15 +30,15 @@ def random_start(rng):
 def hidden_wrap_and_errors(ctx):
     """wrap_angle and errors on hidden random angles, poses and goals"""
     rng = ctx.rng
-    wrap = check_wrap_angle(ctx, list(rng.uniform(-15, 15, 10)) + [float(rng.choice([-1, 1])) * (math.pi + 1e-6)],
-                            figure=False)
+    angles = list(rng.uniform(-15, 15, 30)) + [float(rng.choice([-1, 1])) * (math.pi + 1e-6)]
+    wrapped = check_wrap_angle(ctx, [wrap_case(a) for a in angles])
     cases = []
-    for index in range(10):
+    for index in range(20):
         start = random_start(rng)
-        cases.append((start, random_goal_around(rng, start, (0.05, 1.0), behind=index % 2 == 0)))
+        cases.append(errors_case(start, random_goal_around(rng, start, (0.05, 1.0), behind=index % 2 == 0)))
     errors = check_errors(ctx, cases, "Hidden goals seen from the robot")
-    score = (wrap.score + 2 * errors.score) / 3
-    reason = f"wrap_angle: {wrap.reason} | errors: {errors.reason}"
+    score = (wrapped.score + 2 * errors.score) / 3
+    reason = f"wrap_angle: {wrapped.reason} | errors: {errors.reason}"
     errors.score, errors.reason = score, " ".join(reason.split())
     return errors
 
@@ -44,13 +48,15 @@ def hidden_wheel_speeds(ctx):
     """wheel_speeds on hidden random commands, half of them saturated"""
     rng = ctx.rng
     cases = []
-    for index in range(10):
+    for index in range(30):
         scale = 0.6 if index % 2 == 0 else 3.0
         xdot = float(rng.uniform(-0.12, 0.12) * scale)
         thetadot = float(rng.uniform(-4.0, 4.0) * scale)
-        cases.append((xdot, thetadot, None, None, None))
-    cases.append((float(rng.uniform(0.05, 0.2)), float(rng.uniform(-3, 3)), float(rng.uniform(0.02, 0.04)),
-                  float(rng.uniform(0.05, 0.12)), float(rng.uniform(2.0, 5.0))))
+        cases.append(wheel_case(xdot, thetadot))
+    for _ in range(2):   # another robot: r, d and max_speed
+        cases.append(wheel_case(float(rng.uniform(0.05, 0.2)), float(rng.uniform(-3, 3)),
+                                float(rng.uniform(0.02, 0.04)), float(rng.uniform(0.05, 0.12)),
+                                float(rng.uniform(2.0, 5.0))))
     return check_wheel_speeds(ctx, cases, "Hidden wheel-speed commands")
 
 
@@ -59,13 +65,13 @@ def hidden_odometry(ctx):
     """odometry_update on hidden random increments and a hidden dead-reckoning start"""
     rng = ctx.rng
     cases = []
-    for index in range(8):
+    for index in range(16):
         pose = random_start(rng)
         dl, dr = (float(v) for v in rng.uniform(-0.2, 0.2, 2))
-        if index == 7:
-            cases.append((pose, dl, dr, float(rng.uniform(0.02, 0.04)), float(rng.uniform(0.05, 0.12))))
+        if index % 8 == 7:   # another robot: r and d
+            cases.append(odometry_case(pose, dl, dr, float(rng.uniform(0.02, 0.04)), float(rng.uniform(0.05, 0.12))))
         else:
-            cases.append((pose, dl, dr, None, None))
+            cases.append(odometry_case(pose, dl, dr))
     name = sorted(SCRIPTS)[int(rng.integers(len(SCRIPTS)))]
     return check_odometry(ctx, cases, [(random_start(rng), name)])
 

@@ -1,12 +1,15 @@
 """Public scenarios of lab gotogoal.
 
-The formula functions are checked against the handout's formulas, with cases chosen where the
-classic mistakes show (angles across +-pi, goals behind the robot, saturation). The controller
-is judged by outcomes only: the simulated e-puck (pybullet, wheels in velocity control) must
-end within 2 cm and 0.1 rad of each goal within a fair time bound, whatever the gains or the
-switching strategy. One run steers on the student's own odometry and is scored on the true pose.
+The formula functions are checked against answers recorded from the handout's formulas at
+release time (expected.json, written by the grader-side oracle.py: nothing shipped computes a
+graded answer), with cases chosen where the classic mistakes show (angles across +-pi, goals
+behind the robot, saturation). The controller is judged by outcomes only: the simulated e-puck
+(pybullet, wheels in velocity control) must end within 2 cm and 0.1 rad of each goal within a
+fair time bound, whatever the gains or the switching strategy. One run steers on the student's
+own odometry and is scored on the true pose.
 
-The check_* functions take explicit cases; hidden.py feeds them random ones.
+The check_* functions take cases with their answers (oracle.py's plain-data records); hidden.py
+feeds them random ones.
 """
 import math
 from functools import partial
@@ -14,9 +17,10 @@ from functools import partial
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.recorded import expected as recorded
 from autograder.scenario import Tally as BaseTally
-from autograder.scenario import Memo, expect_scalar, expect_vector, scenario, wrap_angle
-from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck
+from autograder.scenario import Memo, angle_gap, expect_scalar, expect_vector, scenario
+from sim.epuck import CONTROL_PERIOD, MAX_WHEEL_SPEED, EPuck
 
 from .driving import (COMMAND_SLACK, HEADING_TOLERANCE, POSITION_TOLERANCE, drive, ghost_path,
                       plot_commands, plot_episodes, plot_errors, replay_gif)
@@ -57,21 +61,20 @@ def wrapped_equal(answer, expected, tolerance=ANGLE_TOLERANCE):
     return abs(answer - expected) < tolerance
 
 
-def check_wrap_angle(ctx, values, figure=True):
-    """values: angles to wrap; figure: also sweep [-3 pi, 3 pi] for the sawtooth picture."""
+def check_wrap_angle(ctx, cases, sweep=None):
+    """cases: {"a", "expected"}; sweep: such cases over [-3 pi, 3 pi] for the sawtooth picture
+    (None: no picture)."""
     tally = Tally()
-    for a in values:
-        expected = wrap_angle(a)
+    for a, expected in ((c["a"], c["expected"]) for c in cases):
         with tally.case(f"wrap_angle({a:.6g})") as case:
             answer = expect_scalar(ctx.student.wrap_angle(float(a)), "wrap_angle")
             case.check(-math.pi - ANGLE_TOLERANCE < answer <= math.pi + ANGLE_TOLERANCE,
                        f"returned {answer:.6f}, outside (-pi, pi]")
             case.check(wrapped_equal(answer, expected), f"returned {answer:.6f}, expected {expected:.6f}")
-    if not figure:
+    if sweep is None:
         return tally.verdict("angles wrapped to (-pi, pi]")
-    sweep = np.linspace(-3 * math.pi + 0.05, 3 * math.pi - 0.05, 41)
     answers = []
-    for a in sweep:
+    for a in (c["a"] for c in sweep):
         try:
             answers.append(expect_scalar(ctx.student.wrap_angle(float(a)), "wrap_angle"))
         except Exception:  # noqa: BLE001  (a crash here is already scored above)
@@ -82,12 +85,13 @@ def check_wrap_angle(ctx, values, figure=True):
 def wrap_figure(sweep, answers):
     """The student's wrap_angle over a sweep of [-3 pi, 3 pi] against the sawtooth."""
     figure, axes = new_figure(6.4, 3.6)
-    dense = np.linspace(sweep[0], sweep[-1], 1200)
-    wrapped = wrap_angle(dense)
-    wrapped[np.abs(np.diff(wrapped, prepend=wrapped[0])) > math.pi] = np.nan
-    axes.plot(dense, wrapped, "-", color=REFERENCE_COLOR, linewidth=2, label="wrap(a), expected")
-    ok = np.array([wrapped_equal(s, wrap_angle(a)) if np.isfinite(s) else False for a, s in zip(sweep, answers)])
-    answers = np.asarray(answers)
+    low, high = sweep[0]["a"], sweep[-1]["a"]
+    for tooth in range(-1, 2):   # the teeth a - 2 pi k on [(2k - 1) pi, (2k + 1) pi]
+        left, right = max((2 * tooth - 1) * math.pi, low), min((2 * tooth + 1) * math.pi, high)
+        axes.plot([left, right], [left - 2 * math.pi * tooth, right - 2 * math.pi * tooth], "-",
+                  color=REFERENCE_COLOR, linewidth=2, label="wrap(a), expected" if tooth == 0 else None)
+    ok = np.array([wrapped_equal(s, c["expected"]) if np.isfinite(s) else False for c, s in zip(sweep, answers)])
+    sweep, answers = np.array([c["a"] for c in sweep]), np.asarray(answers)
     axes.plot(sweep[ok], answers[ok], "o", color=PASS_COLOR, markersize=4, label="yours, right")
     axes.plot(sweep[~ok], answers[~ok], "x", color=FAIL_COLOR, markersize=7, label="yours, wrong")
     for level in (-math.pi, math.pi):
@@ -99,49 +103,31 @@ def wrap_figure(sweep, answers):
     return figure
 
 
-PUBLIC_WRAP_VALUES = [0.0, 0.5, -0.5, 3.0, -3.0, math.pi, -math.pi, 3 * math.pi / 2, -3 * math.pi / 2,
-                      2 * math.pi, 7.0, -7.0, 10 * math.pi + 0.3, -20.5, math.pi + 1e-7, -math.pi - 1e-7]
-
-
 @scenario(points=4)
 def wrap_angle_wraps(ctx):
     """wrap_angle maps any angle to (-pi, pi]"""
-    return check_wrap_angle(ctx, PUBLIC_WRAP_VALUES)
+    answers = recorded(__file__)
+    return check_wrap_angle(ctx, answers["wrap_angle"], answers["wrap_sweep"])
 
 
 # --- odometry ---------------------------------------------------------------------------------
-def exact_arc(pose, dl, dr, r, d):
-    x, y, theta = (float(v) for v in pose)
-    ds, dtheta = r * (dl + dr) / 2, r * (dr - dl) / d
-    if abs(dtheta) < 1e-12:
-        return np.array([x + ds * math.cos(theta), y + ds * math.sin(theta), wrap_angle(theta)])
-    radius = ds / dtheta
-    return np.array([x + radius * (math.sin(theta + dtheta) - math.sin(theta)),
-                     y - radius * (math.cos(theta + dtheta) - math.cos(theta)), wrap_angle(theta + dtheta)])
-
-
-def odometry_tolerance(dl, dr, r, d):
-    """Euler, midpoint and exact arc differ by about |ds dtheta| / 2 in position: all accepted."""
-    ds, dtheta = r * (dl + dr) / 2, r * (dr - dl) / d
-    return 0.6 * abs(ds * dtheta) + 1e-9
-
-
 def check_odometry_formula(tally, ctx, cases):
-    """cases: (pose, dl, dr, r or None, d or None)."""
-    for index, (pose, dl, dr, r, d) in enumerate(cases):
+    """cases: {"pose", "dl", "dr", "r", "d" (None: the default), "expected" (the exact arc),
+    "tolerance" (m, wide enough for Euler and midpoint integration)}."""
+    for index, record in enumerate(cases):
+        pose, dl, dr, r, d = (record[k] for k in ("pose", "dl", "dr", "r", "d"))
         kwargs = {}
         if r is not None:
             kwargs["r"] = r
         if d is not None:
             kwargs["d"] = d
-        rr, dd = r or WHEEL_RADIUS, d or AXLE_LENGTH
-        expected = exact_arc(pose, dl, dr, rr, dd)
+        expected = np.asarray(record["expected"], dtype=float)
         extra = f", r={r}, d={d}" if kwargs else ""
         with tally.case(f"pose {np.round(pose, 3).tolist()}, increments ({dl:g}, {dr:g}) rad{extra}") as case:
             answer = expect_vector(ctx.student.odometry_update(as_input(pose, KINDS[index % 3]), dl, dr, **kwargs),
                                    3, "odometry_update")
             gap = float(np.hypot(*(answer[:2] - expected[:2])))
-            case.check(gap <= odometry_tolerance(dl, dr, rr, dd),
+            case.check(gap <= record["tolerance"],
                        f"position ({answer[0]:.6f}, {answer[1]:.6f}), expected ({expected[0]:.6f}, "
                        f"{expected[1]:.6f}) (ds = r (dl + dr) / 2)")
             case.check(wrapped_equal(answer[2], expected[2], 1e-9),
@@ -204,7 +190,7 @@ def check_odometry(ctx, cases, runs):
         with tally.case(f"dead reckoning, {name} from {np.round(start, 2).tolist()}") as case:
             true_path, estimates = dead_reckoning(ctx, start, SCRIPTS[name])
             gap = float(np.hypot(*(true_path[-1, :2] - estimates[-1, :2])))
-            turn = abs(wrap_angle(true_path[-1, 2] - estimates[-1, 2]))
+            turn = angle_gap(true_path[-1, 2], estimates[-1, 2])
             drawn.append((name, true_path, estimates, gap < DEAD_RECKONING_POSITION and turn < DEAD_RECKONING_HEADING))
             case.check(gap < DEAD_RECKONING_POSITION,
                        f"your estimate ends {100 * gap:.1f} cm from the true pose (allowed "
@@ -232,38 +218,20 @@ def dead_reckoning_figure(drawn):
     return figure
 
 
-PUBLIC_ODOMETRY_CASES = [
-    ((0.0, 0.0, 0.3), 0.2, 0.2, None, None),            # straight ahead
-    ((0.1, -0.2, 2.5), -0.15, -0.15, None, None),       # straight back
-    ((0.0, 0.0, 3.1), -0.1, 0.1, None, None),           # on the spot, across +pi
-    ((0.3, 0.1, -1.0), 0.05, 0.15, None, None),         # arc to the left
-    ((-0.2, 0.4, -3.1), 0.2, 0.1, None, None),          # arc to the right, across -pi
-    ((0.5, 0.5, 0.0), 0.0, 0.0, None, None),            # standing still
-    ((0.0, 0.0, 1.0), 0.3, 0.1, 0.03, 0.1),             # another robot: r and d must be used
-    ((1.0, -1.0, -2.0), -0.05, 0.25, 0.025, 0.08),
-]
-
-
 @scenario(points=8)
 def odometry_update_integrates(ctx):
     """odometry_update: the handout's increments, and dead reckoning on the simulated encoders"""
-    return check_odometry(ctx, PUBLIC_ODOMETRY_CASES, [((0.0, 0.0, 0.0), "S-curve"),
+    return check_odometry(ctx, recorded(__file__)["odometry_update"], [((0.0, 0.0, 0.0), "S-curve"),
                                                        ((0.1, -0.1, 2.8), "spin, then reverse")])
 
 
 # --- errors -----------------------------------------------------------------------------------
-def expected_errors(pose, goal):
-    rho = math.hypot(goal[0] - pose[0], goal[1] - pose[1])
-    return (rho, wrap_angle(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]),
-            wrap_angle(goal[2] - pose[2]))
-
-
 def check_errors(ctx, cases, title):
-    """cases: (pose, goal). rho, alpha, eta against the formulas."""
+    """cases: {"pose", "goal", "expected": (rho, alpha, eta)}."""
     tally, directions = Tally(), []   # (goal direction in the robot frame, errors right)
-    for index, (pose, goal) in enumerate(cases):
-        pose, goal = np.asarray(pose, float), np.asarray(goal, float)
-        expected = expected_errors(pose, goal)
+    for index, record in enumerate(cases):
+        pose, goal = np.asarray(record["pose"], float), np.asarray(record["goal"], float)
+        expected = record["expected"]
         with tally.case(f"pose {np.round(pose, 3).tolist()}, goal {np.round(goal, 3).tolist()}") as case:
             answer = expect_vector(ctx.student.errors(as_input(pose, KINDS[index % 3]),
                                                       as_input(goal, KINDS[(index + 1) % 3])), 3, "errors")
@@ -273,11 +241,8 @@ def check_errors(ctx, cases, title):
                        f"alpha = {answer[1]:.6f}, expected {expected[1]:.6f} (atan2, minus theta, wrapped)")
             case.check(wrapped_equal(answer[2], expected[2]),
                        f"eta = {answer[2]:.6f}, expected {expected[2]:.6f} (theta_g - theta, wrapped)")
-        # the goal as seen from the robot: rotate into the robot frame
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        local = np.array([c * (goal[0] - pose[0]) + s * (goal[1] - pose[1]),
-                          -s * (goal[0] - pose[0]) + c * (goal[1] - pose[1])])
-        directions.append((local / max(np.linalg.norm(local), 1e-9), tally.cases[-1].ok))
+        # the goal as seen from the robot: at the expected bearing alpha
+        directions.append((np.array([math.cos(expected[1]), math.sin(expected[1])]), tally.cases[-1].ok))
     return tally.verdict("(rho, alpha, eta) right", figures=[partial(goal_directions_figure, directions, title)])
 
 
@@ -303,34 +268,20 @@ def goal_directions_figure(directions, title):
     return figure
 
 
-def public_error_cases():
-    cases = []
-    for k in range(8):                     # goals all around a robot heading 0.4 rad
-        bearing = 0.4 + k * math.pi / 4 + 0.1
-        distance = 0.1 + 0.05 * k
-        goal = (0.2 + distance * math.cos(bearing), -0.1 + distance * math.sin(bearing), wrap_angle(1.0 + 0.8 * k))
-        cases.append(((0.2, -0.1, 0.4), goal))
-    cases += [((0.0, 0.0, 3.0), (-0.5, -0.2, -3.0)),     # alpha and eta across +-pi
-              ((0.0, 0.0, -3.0), (-0.4, 0.15, 3.0)),
-              ((0.1, 0.1, 0.0), (0.1, 0.4, -2.0)),        # straight left (dx = 0)
-              ((0.1, 0.1, 1.2), (-0.3, 0.1, 1.2)),        # straight behind-left, dy = 0
-              ((0.3, 0.3, -2.5), (0.0, 0.0, 2.9))]
-    return cases
-
-
 @scenario(points=6)
 def errors_all_around(ctx):
     """errors: rho, alpha, eta for goals all around the robot, across +-pi"""
-    return check_errors(ctx, public_error_cases(), "Goals seen from the robot (x_R forward): "
+    return check_errors(ctx, recorded(__file__)["errors"], "Goals seen from the robot (x_R forward): "
                                                    "are rho, alpha, eta right?")
 
 
 # --- velocity command -------------------------------------------------------------------------
 def check_velocity_command(ctx, cases):
+    """cases: {"rho", "alpha", "eta", "gains", "expected": (xdot, thetadot)}."""
     tally = Tally()
-    for rho, alpha, eta, gains in cases:
-        p1, p2, p3 = gains
-        expected = np.array([p1 * rho, p2 * alpha + p3 * eta])
+    for record in cases:
+        rho, alpha, eta, gains = (record[k] for k in ("rho", "alpha", "eta", "gains"))
+        expected = np.asarray(record["expected"], dtype=float)
         with tally.case(f"rho={rho:g}, alpha={alpha:g}, eta={eta:g}, gains={tuple(gains)}") as case:
             answer = expect_vector(ctx.student.velocity_command(rho, alpha, eta, list(gains)), 2, "velocity_command")
             case.check(np.allclose(answer, expected, rtol=1e-9, atol=1e-12),
@@ -342,26 +293,20 @@ def check_velocity_command(ctx, cases):
 @scenario(points=3)
 def velocity_command_update_rules(ctx):
     """velocity_command follows the update rules"""
-    cases = [(0.5, 0.2, -0.1, (1.0, 2.0, 3.0)), (0.0, -1.0, 0.5, (0.3, 4.0, 1.5)),
-             (1.2, 3.0, -2.9, (2.5, 0.7, 0.2)), (0.05, 0.0, 0.0, (10.0, 1.0, 1.0))]
-    return check_velocity_command(ctx, cases)
+    return check_velocity_command(ctx, recorded(__file__)["velocity_command"])
 
 
 # --- wheel speeds -----------------------------------------------------------------------------
-def inverse_kinematics(xdot, thetadot, r, d):
-    return np.array([(xdot - thetadot * d / 2) / r, (xdot + thetadot * d / 2) / r])
-
-
 def check_wheel_speeds(ctx, cases, title):
-    """cases: (xdot, thetadot, r, d, max_speed), None meaning the default."""
+    """cases: {"xdot", "thetadot", "r", "d", "max_speed" (None: the default), "raw" (the inverse
+    kinematics), "expected" (raw, scaled down to max_speed if a wheel exceeds it)}."""
     tally, drawn = Tally(), []   # the default robot's cases: (raw, expected, answer, saturated, ok)
-    for index, (xdot, thetadot, r, d, top) in enumerate(cases):
+    for record in cases:
+        xdot, thetadot, r, d, top = (record[k] for k in ("xdot", "thetadot", "r", "d", "max_speed"))
         kwargs = {k: v for k, v in (("r", r), ("d", d), ("max_speed", top)) if v is not None}
-        rr, dd, tt = r or WHEEL_RADIUS, d or AXLE_LENGTH, top or MAX_WHEEL_SPEED
-        raw = inverse_kinematics(xdot, thetadot, rr, dd)
-        fastest = float(np.max(np.abs(raw)))
-        expected = raw * (tt / fastest) if fastest > tt else raw
-        saturated = fastest > tt
+        tt = top or MAX_WHEEL_SPEED
+        raw, expected = np.asarray(record["raw"], dtype=float), np.asarray(record["expected"], dtype=float)
+        saturated = float(np.max(np.abs(raw))) > tt
         label = f"xdot={xdot:g} m/s, thetadot={thetadot:g} rad/s" + (f", {kwargs}" if kwargs else "")
         answer = None
         with tally.case(label) as case:
@@ -419,24 +364,10 @@ def wheel_plane_figure(drawn, title):
     return figure
 
 
-PUBLIC_WHEEL_CASES = [
-    (0.05, 0.0, None, None, None),        # straight: both 2.44 rad/s
-    (0.0, 1.0, None, None, None),         # on the spot, counter-clockwise: right wheel forward
-    (0.06, -1.5, None, None, None),       # arc to the right
-    (-0.04, 0.8, None, None, None),       # reversing
-    (0.3, 0.0, None, None, None),         # too fast straight: both at 6.28
-    (0.1, 3.0, None, None, None),         # too fast, turning: scaled, ratio kept
-    (0.0, -10.0, None, None, None),       # spinning too fast
-    (-0.2, -2.0, None, None, None),       # too fast backwards
-    (0.1, 1.0, 0.03, 0.1, 3.0),           # another robot: r, d and max_speed must be used
-    (0.02, -0.3, 0.03, 0.1, 3.0),
-]
-
-
 @scenario(points=7)
 def wheel_speeds_inverse_kinematics(ctx):
     """wheel_speeds: inverse kinematics, saturated by one common factor"""
-    return check_wheel_speeds(ctx, PUBLIC_WHEEL_CASES,
+    return check_wheel_speeds(ctx, recorded(__file__)["wheel_speeds"],
                               "Wheel-speed plane: a saturated command is scaled back along its ray")
 
 
@@ -492,8 +423,7 @@ def public_goals():
     for k in range(8):
         bearing = k * math.pi / 4 + 0.05
         distance = (0.12, 0.3, 0.2, 0.35, 0.15, 0.25, 0.1, 0.3)[k]
-        goals.append(((0.0, 0.0, 0.0), (distance * math.cos(bearing), distance * math.sin(bearing),
-                                        wrap_angle(headings[k]))))
+        goals.append(((0.0, 0.0, 0.0), (distance * math.cos(bearing), distance * math.sin(bearing), headings[k])))
     goals.append(((0.0, 0.0, 0.0), (-0.05, 0.01, math.pi / 2)))     # just behind: turn, creep, turn
     goals.append(((0.1, 0.1, 1.0), (0.1, 0.1, -2.0)))                # the same spot, another heading
     return goals
