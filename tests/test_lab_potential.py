@@ -1,4 +1,5 @@
-"""Lab potential: the grader's own math, its fields and its path follower (real pybullet)."""
+"""Lab potential: the grader's own math (the grader-side oracle), its fields, the hidden
+fields' motions, its path follower (real pybullet), and the hidden scores' stability."""
 import doctest
 import importlib.util
 
@@ -11,6 +12,7 @@ LAB = load_lab("potential")
 LAB.hidden_scenarios   # makes robograde_labs.potential.* importable
 from robograde_labs.potential import fields as F            # noqa: E402
 from robograde_labs.potential import hidden as H            # noqa: E402
+from robograde_labs.potential import oracle as O            # noqa: E402
 from robograde_labs.potential import scenarios as S         # noqa: E402
 from robograde_labs.potential import tracking as T          # noqa: E402
 from sim.epuck import BODY_RADIUS                           # noqa: E402
@@ -23,7 +25,7 @@ OBSTACLES = [(0.3, 0.1, 0.08), (0.5, -0.2, 0.1), (-0.2, 0.3, 0.05)]
 def numeric_force(p, goal):
     """Minus the central-difference gradient of the grader's potential."""
     h = 1e-7
-    grad = [(F.potential(p + e, goal, OBSTACLES, PARAMS) - F.potential(p - e, goal, OBSTACLES, PARAMS)) / (2 * h)
+    grad = [(O.potential(p + e, goal, OBSTACLES, PARAMS) - O.potential(p - e, goal, OBSTACLES, PARAMS)) / (2 * h)
             for e in (np.array([h, 0.0]), np.array([0.0, h]))]
     return -np.array(grad)
 
@@ -31,7 +33,7 @@ def numeric_force(p, goal):
 @pytest.mark.parametrize("p", [(0.42, 0.12), (0.3, 0.25), (0.55, -0.05), (0.0, 0.0), (-0.2, 0.4), (0.62, -0.3)])
 def test_force_is_minus_the_gradient_of_the_potential(p):
     p, goal = np.array(p), np.array([1.0, 0.2])
-    force = F.total(p, goal, OBSTACLES, PARAMS)
+    force = O.total(p, goal, OBSTACLES, PARAMS)
     assert np.allclose(force, numeric_force(p, goal), rtol=1e-5, atol=1e-6)
 
 
@@ -39,11 +41,11 @@ def test_repulsion_has_its_cut_off_at_rho0_on_the_surface():
     cx, cy, r = OBSTACLES[1]
     inside = np.array([cx + r + 0.9 * PARAMS["rho0"], cy])
     outside = np.array([cx + r + 1.01 * PARAMS["rho0"], cy])
-    f_in = F.repulsive(inside, OBSTACLES[1:2], PARAMS["k_rep"], PARAMS["rho0"])
+    f_in = O.repulsive(inside, OBSTACLES[1:2], PARAMS["k_rep"], PARAMS["rho0"])
     assert f_in[0] > 0 and abs(f_in[1]) < 1e-12           # away from the centre, along +x
-    assert np.all(F.repulsive(outside, OBSTACLES[1:2], PARAMS["k_rep"], PARAMS["rho0"]) == 0)
+    assert np.all(O.repulsive(outside, OBSTACLES[1:2], PARAMS["k_rep"], PARAMS["rho0"]) == 0)
     # a known value: rho = 0.05, rho0 = 0.1, k_rep = 1e-3 -> 1e-3 * (20 - 10) / 0.0025 = 4
-    assert F.repulsive(np.array([0.15, 0.0]), [(0.0, 0.0, 0.1)], 1e-3, 0.1) == pytest.approx([4.0, 0.0])
+    assert O.repulsive(np.array([0.15, 0.0]), [(0.0, 0.0, 0.1)], 1e-3, 0.1) == pytest.approx([4.0, 0.0])
 
 
 def test_path_clearance_sees_segments_that_cut_through_an_obstacle():
@@ -71,25 +73,66 @@ def test_long_steps_fail_but_a_last_hop_onto_the_goal_is_allowed():
 
 @pytest.mark.parametrize("f", S.FREE_SPACE[:3] + S.ONE_OBSTACLE + S.CLUTTER + S.NARROW, ids=lambda f: f.name)
 def test_public_fields_lead_every_honest_descent_to_the_goal(f):
-    assert F.reliably_reached(f, margin=0.03)
+    assert O.reliably_reached(f, margin=0.03)
 
 
 @pytest.mark.parametrize("f", S.TRAPS, ids=lambda f: f.name)
 def test_public_traps_catch_every_honest_descent(f):
-    assert F.reliably_trapped(f)
-    path, status = F.descend(f.start, f.goal, f.obstacles, f.params)
+    assert O.reliably_trapped(f)
+    path, status = O.descend(f.start, f.goal, f.obstacles, f.params)
     assert status == "stuck" and len(path) < f.max_steps / 10
 
 
-def test_hidden_fields_are_drawn_deterministically_and_fairly():
-    for seed in range(3):
-        a = H.random_clutter(np.random.default_rng(seed), "a")
-        b = H.random_clutter(np.random.default_rng(seed), "a")
-        assert a.obstacles == b.obstacles and a.start == b.start
-        assert a is not S.CLUTTER[0]                   # a fresh field, not the fallback
-        assert F.reliably_reached(a)
-        trap = H.random_trap(np.random.default_rng(seed), "t")
-        assert trap is not S.TRAPS[0] and F.reliably_trapped(trap)
+@pytest.mark.parametrize("f", H.CLUTTER + [H.PASSAGE] + H.DRIVEN + H.TRAPS, ids=lambda f: f.name)
+def test_hidden_fields_are_fair_to_every_honest_descent(f):
+    assert (O.reliably_trapped if f.expect == "stuck" else O.reliably_reached)(f)
+
+
+def test_a_moved_field_is_the_same_problem_at_other_coordinates():
+    base = H.CLUTTER[1]
+    a, b = (H.moved(np.random.default_rng(5), base, "m") for _ in range(2))
+    assert a.obstacles == b.obstacles and a.start == b.start and a.picture == b.picture
+    assert not np.allclose(a.start, base.start)
+    points = lambda f: np.array([f.start, f.goal] + [o[:2] for o in f.obstacles])   # noqa: E731
+    gaps = lambda xy: np.linalg.norm(xy[:, None] - xy[None], axis=-1)               # noqa: E731
+    assert np.allclose(gaps(points(a)), gaps(points(base)))
+    # the grader's descent meets the same problem: as long a path, the same clearance
+    (path, status), (moved_path, moved_status) = (O.descend(f.start, f.goal, f.obstacles, f.params, f.step_size)
+                                                  for f in (base, a))
+    assert status == moved_status == "reached" and abs(len(path) - len(moved_path)) <= 1
+    assert F.path_clearance(moved_path, a.obstacles)[0] == pytest.approx(F.path_clearance(path, base.obstacles)[0],
+                                                                           abs=1e-3)
+    trap = H.moved(np.random.default_rng(5), H.TRAPS[0], "t")
+    assert trap.minimum is not None and O.reliably_trapped(trap)
+
+
+def test_the_hint_names_a_recorded_wrong_formula():
+    record = O.repulsive_case("rho < rho0", [0.16, 0.0], [(0.0, 0.0, 0.1), (0.6, 0.0, 0.1)], 1e-3, 0.2)
+    expected = np.array(record["expected"])
+    for name, why in S.VARIANT_HINTS:
+        assert why in S.force_hint(np.array(record["variants"][name]), expected, record["variants"])
+    assert "sign is flipped" in S.force_hint(-expected, expected, record["variants"])
+    assert S.force_hint(expected + 1.0, expected, record["variants"]) == ""
+
+
+def test_public_fields_carry_their_recorded_pictures_and_minima():
+    fields = S.recorded_fields(S.CLUTTER + S.TRAPS)
+    assert all(f.picture is not None for f in fields)
+    assert all(f.minimum is not None for f in fields if f.expect == "stuck")
+    figure = S.path_figures([(f, None, True, "-", "") for f in fields[:1]], "t")
+    assert figure.axes[0].collections      # the contours and the arrows were drawn
+
+
+def test_redrawing_the_hidden_cases_does_not_pay():
+    """The partly wrong example (cut-off on the centre distance, no trap detection) loses
+    hidden points in every draw, and about as many: 20 draws of the hidden cases move its
+    hidden total by at most 2% of the lab's points."""
+    from autograder.pipeline import grade_submission
+    hidden = [s for s in LAB.scenarios() if s.hidden]
+    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
+                               only={s.name for s in hidden})["score"] for i in range(20)]
+    assert max(totals) < sum(s.points for s in hidden)
+    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
 
 
 def test_pure_pursuit_follows_an_l_shaped_path_closely():

@@ -1,6 +1,9 @@
 """Feedback figures for lab potential: the potential's contours, the force field as arrows,
 the obstacles (grown: what the planner avoids; physical: what the e-puck must not touch),
-the student's path and, for the pybullet runs, the e-puck's driven trajectory."""
+the student's path and, for the pybullet runs, the e-puck's driven trajectory.
+
+The contours and arrows are a field's picture, data the grader-side oracle computed (public
+fields: expected.json); nothing here evaluates the potential or its force."""
 import textwrap
 
 import numpy as np
@@ -9,7 +12,7 @@ from matplotlib.patches import Circle
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
 from sim.epuck import draw_epuck
 
-from .fields import EPUCK_RADIUS, potential, total
+from .fields import EPUCK_RADIUS
 
 GROWN_COLOR, OBSTACLE_COLOR = "#ef9a9a", "#616161"
 
@@ -28,31 +31,33 @@ def field_extent(f, paths=(), margin=0.12):
     return centre[0] - half[0], centre[0] + half[0], centre[1] - half[1], centre[1] + half[1]
 
 
+def _grid(rows):
+    return np.array([[float(v) for v in row.split()] for row in rows])
+
+
 def draw_field(axes, f, extent, arrows=True):
     """Contours of U (log-spaced, capped so the obstacles' poles don't swamp them), a quiver
-    of the force's direction, the grown and the physical obstacles, start and goal."""
+    of the force's direction (both from f.picture, when the field has one), the grown and the
+    physical obstacles, start and goal."""
     xmin, xmax, ymin, ymax = extent
-    xs, ys = np.linspace(xmin, xmax, 110), np.linspace(ymin, ymax, 85)
-    grid = np.stack(np.meshgrid(xs, ys), axis=-1)
-    u = potential(grid, f.goal, f.obstacles, f.params)
-    finite = u[np.isfinite(u)]
-    low = max(float(finite.min()), 1e-4) if finite.size else 1e-4
-    high = max(float(np.percentile(finite, 97)) if finite.size else 1.0, low * 10)
-    levels = np.geomspace(low, high, 12)
-    axes.contourf(xs, ys, np.clip(np.where(np.isfinite(u), u, high), low, high), levels=levels,
-                  cmap="Blues_r", alpha=0.55)
-    axes.contour(xs, ys, np.where(np.isfinite(u), u, high), levels=levels, colors="#1565c0",
-                 linewidths=0.4, alpha=0.6)
-    if arrows:
-        qx, qy = np.linspace(xmin, xmax, 26), np.linspace(ymin, ymax, 20)
-        qgrid = np.stack(np.meshgrid(qx, qy), axis=-1)
-        force = total(qgrid, f.goal, f.obstacles, f.params)
-        inside = ~np.isfinite(potential(qgrid, f.goal, f.obstacles, f.params))
-        norm = np.linalg.norm(force, axis=-1)
-        direction = force / np.maximum(norm, 1e-12)[..., None]
-        direction[inside] = np.nan
-        axes.quiver(qgrid[..., 0], qgrid[..., 1], direction[..., 0], direction[..., 1], color="#37474f",
-                    alpha=0.55, scale=38, width=0.0025, headwidth=4)
+    if f.picture is not None:
+        pxmin, pxmax, pymin, pymax = f.picture["extent"]
+        u = 10.0 ** _grid(f.picture["log10_u"])
+        xs, ys = np.linspace(pxmin, pxmax, u.shape[1]), np.linspace(pymin, pymax, u.shape[0])
+        seen = (xs[None, :] >= xmin) & (xs[None, :] <= xmax) & (ys[:, None] >= ymin) & (ys[:, None] <= ymax)
+        finite = u[np.isfinite(u) & seen]   # the levels: from what the axes show
+        low = max(float(finite.min()), 1e-4) if finite.size else 1e-4
+        high = max(float(np.percentile(finite, 97)) if finite.size else 1.0, low * 10)
+        levels = np.geomspace(low, high, 12)
+        axes.contourf(xs, ys, np.clip(np.where(np.isfinite(u), u, high), low, high), levels=levels,
+                      cmap="Blues_r", alpha=0.55)
+        axes.contour(xs, ys, np.where(np.isfinite(u), u, high), levels=levels, colors="#1565c0",
+                     linewidths=0.4, alpha=0.6)
+        if arrows:
+            angles = _grid(f.picture["arrows"])
+            qx, qy = np.meshgrid(np.linspace(pxmin, pxmax, angles.shape[1]), np.linspace(pymin, pymax, angles.shape[0]))
+            axes.quiver(qx, qy, np.cos(angles), np.sin(angles), color="#37474f",
+                        alpha=0.55, scale=38, width=0.0025, headwidth=4)
     # add_artist, not add_patch: the limits are the extent (set below), so measuring every
     # circle's outline for the data limits would be wasted
     for index, (cx, cy, r) in enumerate(f.obstacles):

@@ -1,22 +1,27 @@
 """Public scenarios of lab potential.
 
-Forces are checked against the handout's formulas (computed here, in fields.py). Paths are
+Forces are checked against answers recorded from the handout's formulas at release time
+(expected.json, written by the grader-side oracle.py: nothing shipped computes a force or the
+potential), and the hints name the wrong formula a force matches from the same record. Paths are
 judged by what they do: they start at the start, never step farther than step_size, never
 enter a grown obstacle, and end the way the field dictates: at the goal, or stuck near a
 local minimum of U well before max_steps. Finally the simulated e-puck drives the path in
 pybullet among the real (ungrown) cylinders, steered by the grader's own pure-pursuit
 controller, and must not touch any of them.
 
-The check_* functions take explicit cases or fields; hidden.py feeds them random ones.
+The check_* functions take cases with their answers (oracle.py's plain-data records) or fields
+(public ones with their recorded pictures and trap minima: recorded_fields); hidden.py feeds
+them its own.
 """
+from dataclasses import replace
 from functools import partial
 
 import numpy as np
 
+from autograder.recorded import expected as recorded
 from autograder.scenario import BadReturnValue, Tally, expect_array, expect_vector, scenario
 
-from .fields import (PARAMS, Field, attractive, local_minimum, path_clearance,
-                     repulsive, step_lengths, total, trap_obstacles, wall_with_gap)
+from .fields import Field, path_clearance, step_lengths, trap_obstacles, wall_with_gap
 from .plotting import drive_figures, force_figure, overlay_figure, path_figures
 from .tracking import ARRIVED, analytic_clearance, follow
 
@@ -41,23 +46,36 @@ def force_ok(answer, expected):
     return float(np.linalg.norm(answer - expected)) <= FORCE_RTOL * float(np.linalg.norm(expected)) + FORCE_ATOL
 
 
-def force_hint(answer, expected, variants=()):
-    """A short diagnosis of a wrong force: sign flip, or a known wrong formula it matches."""
+# The wrong repulsive formulas students often write, as named in a record's "variants", in the
+# order the hint tries them.
+VARIANT_HINTS = (
+    ("no_cutoff", "nonzero beyond rho0: is the cut-off rho <= rho0 missing?"),
+    ("centre_distance", "this uses the distance to the centre; rho is the distance to the SURFACE, |p - c| - r"),
+    ("no_rho_squared", "the 1/rho^2 factor of the gradient is missing"),
+)
+
+
+def force_hint(answer, expected, variants=None):
+    """A short diagnosis of a wrong force: sign flip, or a known wrong formula it matches
+    (variants: {name: that formula's force}, recorded with the case)."""
     if np.linalg.norm(expected) > 0 and force_ok(-answer, expected):
         return " (the sign is flipped: the force is MINUS the gradient)"
-    for value, why in variants:
-        if force_ok(answer, value) and not force_ok(value, expected):
-            return f" ({why})"
+    for name, why in VARIANT_HINTS:
+        if name in (variants or {}):
+            value = np.asarray(variants[name], dtype=float)
+            if force_ok(answer, value) and not force_ok(value, expected):
+                return f" ({why})"
     return ""
 
 
 # --- forces ---------------------------------------------------------------------------------
 def check_attractive(ctx, cases):
-    """cases: (p, goal, k_att). F_att = -k_att (p - g)."""
+    """cases: {"p", "goal", "k_att", "expected"} (F_att = -k_att (p - g))."""
     tally, points, expected, answers, oks = Tally(), [], [], [], []
-    for index, (p, goal, k_att) in enumerate(cases):
+    for index, record in enumerate(cases):
         kind = ("list", "tuple", "array")[index % 3]
-        want = attractive(p, goal, k_att)
+        p, goal, k_att = record["p"], record["goal"], record["k_att"]
+        want = np.asarray(record["expected"], dtype=float)
         points.append(p), expected.append(want), answers.append(None), oks.append(False)
         with tally.case(f"p={fmt(p)}, goal={fmt(goal)}, k_att={k_att:g}") as case:
             got = expect_vector(ctx.student.attractive_force(as_input(p, kind), as_input(goal, kind), k_att),
@@ -69,33 +87,15 @@ def check_attractive(ctx, cases):
     return tally.verdict("attractive forces match -k_att (p - g)", figures=[figure])
 
 
-def repulsive_variants(p, obstacles, k_rep, rho0):
-    """Wrong formulas students often write, for the hint only (never for the score)."""
-    p = np.asarray(p, dtype=float)
-    no_cut, centre, no_square = np.zeros(2), np.zeros(2), np.zeros(2)
-    for cx, cy, r in obstacles:
-        d = p - np.array([cx, cy])
-        distance = np.linalg.norm(d)
-        rho, n = distance - r, d / distance
-        no_cut += k_rep * (1 / rho - 1 / rho0) / rho ** 2 * n
-        if distance <= rho0:
-            centre += k_rep * (1 / distance - 1 / rho0) / distance ** 2 * n
-        if rho <= rho0:
-            no_square += k_rep * (1 / rho - 1 / rho0) * n
-    return [(no_cut, "nonzero beyond rho0: is the cut-off rho <= rho0 missing?"),
-            (centre, "this uses the distance to the centre; rho is the distance to the SURFACE, |p - c| - r"),
-            (no_square, "the 1/rho^2 factor of the gradient is missing")]
-
-
-def check_repulsive(ctx, cases, title="repulsive_force: direction at each test point"):
-    """cases: (label, p, obstacles, k_rep, rho0)."""
+def check_repulsive(ctx, cases, title="repulsive_force: direction at each test point", shown=None):
+    """cases: {"label", "p", "obstacles", "k_rep", "rho0", "expected", "variants"}; shown: the
+    figure's cases at most (the wrong ones first; None: all)."""
     tally, points, expected, answers, oks = Tally(), [], [], [], []
-    drawn = []
-    for index, (label, p, obstacles, k_rep, rho0) in enumerate(cases):
+    for index, record in enumerate(cases):
         kind = ("list", "tuple", "array")[index % 3]
-        want = repulsive(p, obstacles, k_rep, rho0)
+        label, p, obstacles, k_rep, rho0 = (record[k] for k in ("label", "p", "obstacles", "k_rep", "rho0"))
+        want = np.asarray(record["expected"], dtype=float)
         points.append(p), expected.append(want), answers.append(None), oks.append(False)
-        drawn += [o for o in obstacles if o not in drawn]
         with tally.case(f"{label}: p={fmt(p)}, obstacles={[fmt(o, 3) for o in obstacles]}, "
                         f"k_rep={k_rep:g}, rho0={rho0:g}") as case:
             obstacle_arg = ([list(o) for o in obstacles] if index % 2 == 0 or not obstacles
@@ -104,16 +104,22 @@ def check_repulsive(ctx, cases, title="repulsive_force: direction at each test p
                                 2, "repulsive_force")
             answers[-1] = got
             oks[-1] = case.check(force_ok(got, want), f"returned {fmt(got)}, expected {fmt(want)}"
-                                 + force_hint(got, want, repulsive_variants(p, obstacles, k_rep, rho0)))
-    figure = partial(force_figure, points, expected, answers, oks, drawn, title)
+                                 + force_hint(got, want, record["variants"]))
+    picked = sorted(sorted(range(len(cases)), key=lambda i: oks[i])[:shown])   # the wrong ones first
+    drawn = []
+    for i in picked:
+        drawn += [o for o in cases[i]["obstacles"] if o not in drawn]
+    figure = partial(force_figure, *([values[i] for i in picked] for values in (points, expected, answers, oks)),
+                     drawn, title)
     return tally.verdict("repulsive forces match the formula", figures=[figure])
 
 
 def check_total(ctx, cases):
-    """cases: (p, goal, obstacles, params)."""
+    """cases: {"p", "goal", "obstacles", "params", "expected"}."""
     tally, points, expected, answers, oks, drawn = Tally(), [], [], [], [], []
-    for index, (p, goal, obstacles, params) in enumerate(cases):
-        want = total(p, goal, obstacles, params)
+    for record in cases:
+        p, goal, obstacles, params = (record[k] for k in ("p", "goal", "obstacles", "params"))
+        want = np.asarray(record["expected"], dtype=float)
         points.append(p), expected.append(want), answers.append(None), oks.append(False)
         drawn += [o for o in obstacles if o not in drawn]
         shown = {k: float(f"{v:.3g}") for k, v in params.items()}
@@ -128,59 +134,22 @@ def check_total(ctx, cases):
     return tally.verdict("total forces equal F_att + F_rep with the given params", figures=[figure])
 
 
-def force_points_around(rng, obstacle, rho0, count):
-    """Points at surface distances spread over (0, 1.6 rho0], in all directions."""
-    cx, cy, r = obstacle
-    rho = rng.uniform(0.15, 1.6, count) * rho0
-    bearing = rng.uniform(-np.pi, np.pi, count)
-    return [np.array([cx + (r + s) * np.cos(b), cy + (r + s) * np.sin(b)]) for s, b in zip(rho, bearing)]
-
-
-def repulsive_cases(rng, k_rep=2e-4, rho0=0.1):
-    cases = []
-    single = (0.3, -0.2, 0.08)
-    # rho < rho0 all around the obstacle, at distances where the centre-distance bug differs
-    for bearing in (0.3, 1.9, -2.6, -1.0):
-        rho = rng.uniform(0.25, 0.8) * rho0
-        p = np.array([single[0], single[1]]) + (single[2] + rho) * np.array([np.cos(bearing), np.sin(bearing)])
-        cases.append(("rho < rho0", p, [single], k_rep, rho0))
-    # just beyond the cut-off: zero force
-    for factor, bearing in ((1.08, 2.2), (1.5, -0.4)):
-        p = np.array([single[0], single[1]]) + (single[2] + factor * rho0) * np.array([np.cos(bearing), np.sin(bearing)])
-        cases.append(("rho > rho0 (zero force)", p, [single], k_rep, rho0))
-    # several obstacles, some in range and some not: a sum
-    group = [(0.0, 0.0, 0.06), (0.2, 0.05, 0.05), (-0.1, 0.25, 0.07), (0.6, 0.6, 0.1)]
-    for p in ([0.1, 0.06], [0.0, 0.12], [0.1, -0.05]):
-        cases.append(("summed over obstacles", np.array(p), group, k_rep, rho0))
-    cases.append(("no obstacles", np.array([0.4, 0.1]), [], k_rep, rho0))
-    # other constants (are k_rep and rho0 used?)
-    cases.append(("k_rep=1e-3, rho0=0.25", np.array([0.45, 0.1]), [single], 1e-3, 0.25))
-    return cases
-
-
 @scenario(points=6)
 def attractive_force_matches(ctx):
     """attractive_force is -k_att (p - goal)"""
-    cases = [(ctx.rng.uniform(-1, 1, 2), ctx.rng.uniform(-1, 1, 2), float(k)) for k in (1.0, 0.5, 2.5, 1.0, 0.1)]
-    cases.append((np.array([0.3, 0.3]), np.array([0.3, 0.3]), 1.0))   # at the goal: zero
-    return check_attractive(ctx, cases)
+    return check_attractive(ctx, recorded(__file__)["attractive_force"])
 
 
 @scenario(points=12)
 def repulsive_force_matches(ctx):
     """repulsive_force: cut-off at rho0, distance to the surface, away from the obstacle, summed"""
-    return check_repulsive(ctx, repulsive_cases(ctx.rng))
+    return check_repulsive(ctx, recorded(__file__)["repulsive_force"])
 
 
 @scenario(points=6)
 def total_force_matches(ctx):
     """total_force is the sum of both, with k_att, k_rep and rho0 taken from params"""
-    obstacles = [(0.5, 0.0, 0.1), (0.7, 0.25, 0.08)]
-    cases = []
-    for params in (PARAMS, {"k_att": 0.4, "k_rep": 1e-3, "rho0": 0.2}):
-        for p in ([0.36, 0.05], [0.62, 0.22], [0.2, -0.3]):
-            cases.append((np.array(p), np.array([1.0, 0.1]), obstacles, params))
-    return check_total(ctx, cases)
+    return check_total(ctx, recorded(__file__)["total_force"])
 
 
 # --- planning -------------------------------------------------------------------------------
@@ -229,7 +198,7 @@ def judge_path(case, f, path, status):
                                       f"local minimum in the trap, expected 'stuck' before max_steps")
         case.check(steps_used < f.max_steps, f"'stuck' only after all {f.max_steps} steps: detect the "
                                              f"minimum while steps remain")
-        minimum = local_minimum(path[-1], f.goal, f.obstacles, f.params)
+        minimum = np.asarray(f.minimum, dtype=float)
         settle = float(np.linalg.norm(minimum - path[-1]))
         case.check(settle <= SETTLE_DISTANCE,
                    f"'stuck' at {fmt(path[-1], 3)}, but U still descends {settle:.3f} m from there to the "
@@ -294,34 +263,42 @@ TRAPS = [
 ]
 
 
+def recorded_fields(fields):
+    """The public fields with what the oracle recorded of them (expected.json): their pictures,
+    and a trap's local minimum."""
+    answers = recorded(__file__)
+    return [replace(f, picture=answers["pictures"].get(f.name), minimum=answers["minima"].get(f.name))
+            for f in fields]
+
+
 @scenario(points=8)
 def plan_path_free_space(ctx):
     """plan_path in free space: reaches the goal in steps of at most step_size; 'max_steps' when the budget ends"""
-    return check_plans(ctx, FREE_SPACE, "plan_path in free space", overlay=True)
+    return check_plans(ctx, recorded_fields(FREE_SPACE), "plan_path in free space", overlay=True)
 
 
 @scenario(points=8)
 def plan_path_one_obstacle(ctx):
     """plan_path around one obstacle, never entering it"""
-    return check_plans(ctx, ONE_OBSTACLE, "plan_path past one obstacle")
+    return check_plans(ctx, recorded_fields(ONE_OBSTACLE), "plan_path past one obstacle")
 
 
 @scenario(points=10)
 def plan_path_clutter(ctx):
     """plan_path through clutter to the goal without entering any grown obstacle"""
-    return check_plans(ctx, CLUTTER, "plan_path through clutter")
+    return check_plans(ctx, recorded_fields(CLUTTER), "plan_path through clutter")
 
 
 @scenario(points=8)
 def plan_path_narrow_passage(ctx):
     """plan_path through a narrow passage in a wall"""
-    return check_plans(ctx, NARROW, "plan_path through a narrow passage")
+    return check_plans(ctx, recorded_fields(NARROW), "plan_path through a narrow passage")
 
 
 @scenario(points=10)
 def plan_path_trap_stuck(ctx):
     """plan_path in a U-shaped trap reports 'stuck' at the local minimum, before max_steps"""
-    return check_plans(ctx, TRAPS, "plan_path into a U-shaped trap: the goal is behind the U")
+    return check_plans(ctx, recorded_fields(TRAPS), "plan_path into a U-shaped trap: the goal is behind the U")
 
 
 # --- driving the path in pybullet ------------------------------------------------------------
@@ -358,4 +335,4 @@ def check_drive(ctx, fields):
 @scenario(points=12)
 def epuck_drives_path(ctx):
     """The e-puck follows your paths in pybullet without touching a cylinder"""
-    return check_drive(ctx, [CLUTTER[0], NARROW[0]])
+    return check_drive(ctx, recorded_fields([CLUTTER[0], NARROW[0]]))
