@@ -203,19 +203,6 @@ class EPuck:
         self.time += steps * PHYSICS_STEP
 
 
-def unicycle_prediction(pose, left, right, seconds, r=WHEEL_RADIUS, d=AXLE_LENGTH):
-    """Where ideal kinematics put the robot after `seconds` at constant wheel speeds (exact arc)."""
-    x, y, theta = (float(v) for v in pose)
-    v = r * (left + right) / 2
-    omega = r * (right - left) / d
-    if abs(omega) < 1e-12:
-        return np.array([x + v * seconds * math.cos(theta), y + v * seconds * math.sin(theta), theta])
-    new_theta = theta + omega * seconds
-    return np.array([x + v / omega * (math.sin(new_theta) - math.sin(theta)),
-                     y - v / omega * (math.cos(new_theta) - math.cos(theta)),
-                     math.atan2(math.sin(new_theta), math.cos(new_theta))])
-
-
 def draw_epuck(axes, pose, color="#2e7d32", alpha=1.0, label=None, zorder=3):
     """The robot seen from above: its body circle, wheels and a heading tick."""
     from matplotlib.patches import Circle, Rectangle

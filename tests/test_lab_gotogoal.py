@@ -12,7 +12,8 @@ import pytest
 
 from autograder.labs import load_lab
 from autograder.scenario import angle_gap
-from sim.epuck import AXLE_LENGTH, MAX_WHEEL_SPEED, WHEEL_RADIUS, unicycle_prediction
+from ideal_kinematics import unicycle_prediction
+from sim.epuck import AXLE_LENGTH, MAX_WHEEL_SPEED, WHEEL_RADIUS
 from sim.world import shared_world
 
 LAB = load_lab("gotogoal")

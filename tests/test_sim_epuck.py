@@ -6,9 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from sim.epuck import (AXLE_LENGTH, CONTROL_PERIOD, ENCODER_RESOLUTION, MAX_WHEEL_SPEED, WHEEL_RADIUS,
-                       EPuck, epuck_urdf, unicycle_prediction)
+from ideal_kinematics import unicycle_prediction
 from sim import epuck
+from sim.epuck import (AXLE_LENGTH, CONTROL_PERIOD, ENCODER_RESOLUTION, MAX_WHEEL_SPEED, WHEEL_RADIUS,
+                       EPuck, epuck_urdf)
 from sim.world import shared_world
 
 RAMP_SECONDS = 0.2   # the motors ramp to speed in ~31 ms; measure after that
