@@ -1,12 +1,17 @@
 """Hidden scenarios of lab ik: the public checks on cases drawn from the submission's hidden
-seed (course secret + submission name). Never shipped to students."""
+seed (course secret + the graded code), with answers from the oracle. Never shipped to students.
+
+Re-rolling must not pay: a typical bug costs the same share of a scenario on every draw. The
+analytic targets are spread over equal sectors around the base (atan instead of atan2 fails
+exactly the half behind it), and gradient descent meets a fixed number of problems where a
+missing clip shows whatever the descent's rounding, and others where it cannot."""
 import numpy as np
 
 from autograder.scenario import scenario
 
+from .oracle import gradient_problems, limited_problems, stiff_joint_problems
 from .scenarios import (analytic_problems, check_analytic_ik, check_forward_kinematics,
-                        check_gradient, check_gradient_descent, gradient_cases, limited_problems,
-                        random_fk_cases, unreachable_problems)
+                        check_gradient, check_gradient_descent, random_fk_cases, unreachable_problems)
 
 
 @scenario(points=8)
@@ -19,13 +24,13 @@ def hidden_forward_kinematics(ctx):
 @scenario(points=10)
 def hidden_analytic_ik(ctx):
     """Analytic IK on hidden random arms and targets"""
-    return check_analytic_ik(ctx, analytic_problems(ctx.rng, arms=4, per_arm=3))
+    return check_analytic_ik(ctx, analytic_problems(ctx.rng, arms=4, per_arm=4, sectors=True))
 
 
 @scenario(points=4)
 def hidden_numerical_gradient(ctx):
     """numerical_gradient on hidden random arms"""
-    return check_gradient(ctx, gradient_cases(ctx.rng, 4))
+    return check_gradient(ctx, gradient_problems(ctx.rng, 4))
 
 
 @scenario(points=12)
@@ -34,8 +39,9 @@ def hidden_gradient_descent(ctx):
     lengths = ctx.rng.uniform(0.25, 0.5, 3)   # the public arm's scale: the default step suits it
     low = -ctx.rng.uniform(0.0, 1.0, 3)
     limits = np.stack([low, low + ctx.rng.uniform(1.5, 2.5, 3)], axis=1)
-    return check_gradient_descent(ctx, limited_problems(ctx.rng, lengths, limits, 6, must_leave_unclipped=2),
-                                  "Hidden arm and joint limits")
+    problems = stiff_joint_problems(ctx.rng, lengths, limits, 2)
+    problems += limited_problems(ctx.rng, lengths, limits, 4, others_stay=True)
+    return check_gradient_descent(ctx, problems, "Hidden arm and joint limits")
 
 
 @scenario(points=6)

@@ -1,6 +1,7 @@
 """Public scenarios of lab ik. Every answer is verified in pybullet: the grader sets the
 student's joint angles on a simulated arm and reads the end-effector link, so any valid
-solution passes, not only the reference's.
+solution passes, not only the reference's. The gradient's answers and the screened
+gradient-descent problems are recorded in expected.json (oracle.py, grader-side, makes them).
 
 The check_* functions take explicit cases; hidden.py feeds them random ones. They collect
 what their figures show as plain numbers and hand the verdict a partial of a *_figure
@@ -12,8 +13,8 @@ from functools import partial
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, blank_figure, new_figure
-from autograder.scenario import (Memo, StudentRaised, Tally, expect_scalar, expect_vector, scenario,
-                                 wrap_angle)
+from autograder.recorded import expected
+from autograder.scenario import StudentRaised, Tally, expect_scalar, expect_vector, scenario
 from sim.draw import draw_planar_arm
 from sim.planar_arm import shared_arm
 
@@ -22,26 +23,7 @@ ANALYTIC_TOLERANCE = 1e-6    # m
 NUMERIC_TOLERANCE = 1e-3     # m
 GRADIENT_TOLERANCE = 1e-4    # forward differences at delta = 1e-6 are this close
 ANGLE_SLACK = 1e-9
-
-
-def true_gradient(q, lengths, target):
-    """grad f = J(q)^T (p - t) / |p - t|, the exact gradient of the distance."""
-    theta = np.cumsum(q)
-    p = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
-    jacobian = np.zeros((2, len(q)))
-    for k in range(len(q)):
-        jacobian[0, k] = -np.sum(lengths[k:] * np.sin(theta[k:]))
-        jacobian[1, k] = np.sum(lengths[k:] * np.cos(theta[k:]))
-    error = p - target
-    return jacobian.T @ error / np.linalg.norm(error)
-
-
-def forward_difference(q, lengths, target, delta):
-    def f(x):
-        theta = np.cumsum(x)
-        p = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
-        return np.linalg.norm(p - target)
-    return np.array([(f(q + delta * e) - f(q)) / delta for e in np.eye(len(q))])
+LARGE_DELTA = 0.05           # the delta that shows whether numerical_gradient uses its argument
 
 
 def as_input(values, kind):
@@ -130,11 +112,16 @@ def forward_kinematics_matches_pybullet(ctx):
 
 
 # --- analytic IK ------------------------------------------------------------------------
-def reachable_targets(rng, lengths, count, margin=0.02):
+def reachable_targets(rng, lengths, count, margin=0.02, sectors=False):
+    """count targets inside the arm's reach; sectors: target i at a random bearing in the i-th
+    of count equal sectors around the base (from -pi), so that every draw puts the same share
+    of targets in each quadrant when count is a multiple of 4."""
     l1, l2 = lengths
     low, high = abs(l1 - l2) + margin * (l1 + l2), (l1 + l2) * (1 - margin)
     radius = rng.uniform(low, high, count)
     bearing = rng.uniform(-np.pi, np.pi, count)
+    if sectors:
+        bearing = -np.pi + 2 * np.pi * (np.arange(count) + (bearing + np.pi) / (2 * np.pi)) / count
     return np.stack([radius * np.cos(bearing), radius * np.sin(bearing)], axis=1)
 
 
@@ -176,11 +163,11 @@ def analytic_figure(drawn):
     return figure
 
 
-def analytic_problems(rng, arms=3, per_arm=4):
+def analytic_problems(rng, arms=3, per_arm=4, sectors=False):
     problems = []
     for _ in range(arms):
         lengths = rng.uniform(0.3, 1.2, 2)
-        for target in reachable_targets(rng, lengths, per_arm):
+        for target in reachable_targets(rng, lengths, per_arm, sectors=sectors):
             problems += [(target, lengths, True), (target, lengths, False)]
     return problems
 
@@ -263,26 +250,26 @@ def distance_figure(drawn):
     return figure
 
 
-def check_gradient(ctx, cases, large_delta=0.05):
-    """cases: (q, lengths, target). Default delta: close to the true gradient. A large delta:
-    equal to the forward difference with that delta (the argument must be used)."""
+def check_gradient(ctx, cases):
+    """cases: (q, lengths, target, true gradient, forward difference with delta = LARGE_DELTA).
+    Default delta: close to the true gradient. LARGE_DELTA: equal to the forward difference
+    with that delta (the argument must be used)."""
     tally, errors = Tally(), []
-    for q, lengths, target in cases:
+    for q, lengths, target, truth, _ in cases:
         with tally.case(f"q={np.round(q, 3).tolist()}, delta=1e-6") as case:
             g = expect_vector(ctx.student.numerical_gradient(q.tolist(), lengths.tolist(), target.tolist()),
                               len(q), "numerical_gradient")
-            error = float(np.max(np.abs(g - true_gradient(q, lengths, target))))
+            error = float(np.max(np.abs(g - truth)))
             errors.append(error)
             case.check(error < GRADIENT_TOLERANCE, f"{np.round(g, 5).tolist()}, true gradient "
-                       f"{np.round(true_gradient(q, lengths, target), 5).tolist()}")
-    for q, lengths, target in cases[: max(1, len(cases) // 2)]:
-        with tally.case(f"q={np.round(q, 3).tolist()}, delta={large_delta}") as case:
+                       f"{np.round(truth, 5).tolist()}")
+    for q, lengths, target, _, difference in cases[: max(1, len(cases) // 2)]:
+        with tally.case(f"q={np.round(q, 3).tolist()}, delta={LARGE_DELTA}") as case:
             g = expect_vector(ctx.student.numerical_gradient(q.tolist(), lengths.tolist(), target.tolist(),
-                                                             delta=large_delta), len(q), "numerical_gradient")
-            expected = forward_difference(q, lengths, target, large_delta)
-            case.check(np.max(np.abs(g - expected)) < 1e-8,
-                       f"{np.round(g, 5).tolist()}, but forward differences with delta={large_delta} give "
-                       f"{np.round(expected, 5).tolist()} (is delta used? forward, not central?)")
+                                                             delta=LARGE_DELTA), len(q), "numerical_gradient")
+            case.check(np.max(np.abs(g - difference)) < 1e-8,
+                       f"{np.round(g, 5).tolist()}, but forward differences with delta={LARGE_DELTA} give "
+                       f"{np.round(difference, 5).tolist()} (is delta used? forward, not central?)")
     return tally.verdict("gradients right", figures=[partial(gradient_figure, errors)],
                          metrics={"worst error (delta=1e-6)": max(errors) if errors else float("nan")})
 
@@ -300,23 +287,18 @@ def gradient_figure(errors):
     return figure
 
 
-def gradient_cases(rng, count, n_range=(2, 5)):
-    cases = []
-    while len(cases) < count:
-        n = int(rng.integers(*n_range))
-        q, lengths = rng.uniform(-np.pi, np.pi, n), rng.uniform(0.3, 1.0, n)
-        target = rng.uniform(-1.5, 1.5, 2)
-        theta = np.cumsum(q)
-        p = np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
-        if np.linalg.norm(p - target) > 0.1:  # keep away from the cone's tip, where f has a kink
-            cases.append((q, lengths, target))
-    return cases
+def recorded_cases(name, fields):
+    """The recorded cases of public scenario `name`: per case, its `fields` as arrays (floats
+    as they are)."""
+    return [tuple(np.asarray(case[f]) if isinstance(case[f], list) else case[f] for f in fields)
+            for case in expected(__file__)[name]]
 
 
 @scenario(points=10)
 def numerical_gradient_matches(ctx):
     """numerical_gradient matches the true gradient and uses forward differences of delta"""
-    return check_gradient(ctx, gradient_cases(ctx.rng, 6))
+    return check_gradient(ctx, recorded_cases("numerical_gradient_matches",
+                                        ("q", "lengths", "target", "gradient", "forward_difference")))
 
 
 # --- gradient descent -------------------------------------------------------------------
@@ -340,7 +322,8 @@ def check_gradient_descent(ctx, problems, title):
             if limits is not None:
                 # Limits are in the student's own angle range: compare unwrapped and wrapped.
                 inside = np.all((q >= limits[:, 0] - 1e-9) & (q <= limits[:, 1] + 1e-9))
-                inside_wrapped = np.all((wrap_angle(q) >= limits[:, 0] - 1e-9) & (wrap_angle(q) <= limits[:, 1] + 1e-9))
+                wrapped = np.mod(q + np.pi, 2 * np.pi) - np.pi
+                inside_wrapped = np.all((wrapped >= limits[:, 0] - 1e-9) & (wrapped <= limits[:, 1] + 1e-9))
                 case.check(inside or inside_wrapped,
                            f"q = {np.round(q, 3).tolist()} leaves the joint limits {np.round(limits, 3).tolist()}")
             drawn.append((points, target, case.ok))
@@ -362,120 +345,6 @@ def descent_figure(drawn, reach, title):
     return figure
 
 
-def _batch_fk(q, lengths):
-    theta = np.cumsum(q, axis=1)
-    return np.stack([(lengths * np.cos(theta)).sum(axis=1), (lengths * np.sin(theta)).sum(axis=1)], axis=1)
-
-
-def _screen(targets, lengths, q0, limits, count, must_leave, iterations=5000, free_iterations=2000):
-    """The three descents limited_problems screens with, run in one loop for the m candidate
-    rows of targets and q0: a fixed-step and an adaptive projected descent (up to `iterations`
-    each) and a fixed-step descent without clipping (up to `free_iterations`, for "leaves").
-    Each step is q <- clip(q - s J^T (p - t) / |p - t|, limits), s starting at 0.1; the adaptive
-    descent accepts a step only if |p - t| falls, then s *= 1.2, else s *= 0.5. Each iteration computes only the rows still running (a row
-    stops when f <= 1e-4 or at its cap), and the loop ends once the finished candidates give
-    `count` solvable ones, `must_leave` of them leaving (or no unfinished one could still
-    leave). Returns (solvable, leaves), (m,) bool: solvable only for candidates decided by then."""
-    m, n = q0.shape
-    low = np.concatenate([np.tile(limits[:, 0], (2 * m, 1)), np.full((m, n), -np.inf)])
-    high = np.concatenate([np.tile(limits[:, 1], (2 * m, 1)), np.full((m, n), np.inf)])
-    adaptive = np.repeat([False, True, False], m)
-    cap = np.repeat([iterations, iterations, free_iterations], m)
-    rows, goal = np.arange(3 * m), np.tile(targets, (3, 1))
-    step = np.full(3 * m, 0.1)
-
-    def evaluate(q):   # the tool's error and, for the gradient, l_k cos / sin of the link angles
-        theta = np.cumsum(q, axis=1)
-        c, s = lengths * np.cos(theta), lengths * np.sin(theta)
-        ex, ey = c.sum(axis=1) - goal[:, 0], s.sum(axis=1) - goal[:, 1]
-        return c, s, ex, ey, np.hypot(ex, ey)
-
-    q = np.clip(np.tile(q0, (3, 1)), low, high)
-    c, s, ex, ey, f = evaluate(q)
-    final_f, final_q, done = np.full(3 * m, np.inf), np.zeros((3 * m, n)), np.zeros(3 * m, bool)
-
-    def verdicts():
-        wrapped = wrap_angle(final_q[2 * m:])
-        leaves = np.any((wrapped < limits[:, 0] - 1e-6) | (wrapped > limits[:, 1] + 1e-6), axis=1)
-        solvable = done[:m] & done[m:2 * m] & done[2 * m:] & (final_f[:m] < 3e-4) & (final_f[m:2 * m] < 3e-4)
-        return solvable, leaves
-
-    iteration = 0
-    while True:
-        finished = (f <= 1e-4) | (iteration >= cap)
-        if finished.any():
-            final_f[rows[finished]], final_q[rows[finished]], done[rows[finished]] = f[finished], q[finished], True
-            keep = ~finished
-            rows, goal, low, high, adaptive, cap, step = (a[keep] for a in (rows, goal, low, high, adaptive, cap, step))
-            q, c, s, ex, ey, f = (a[keep] for a in (q, c, s, ex, ey, f))
-            solvable, leaves = verdicts()
-            pending = ~(done[:m] & done[m:2 * m] & done[2 * m:])
-            could_leave = pending & (~done[2 * m:] | leaves)   # might still add a leaving one
-            if not len(rows) or (solvable.sum() >= count and
-                                 ((solvable & leaves).sum() >= must_leave or not could_leave.any())):
-                return solvable, leaves
-        dx = -np.cumsum(s[:, ::-1], axis=1)[:, ::-1]   # dx/dq_k
-        dy = np.cumsum(c[:, ::-1], axis=1)[:, ::-1]    # dy/dq_k
-        gradient = (dx * ex[:, None] + dy * ey[:, None]) / np.maximum(f, 1e-12)[:, None]
-        candidate = np.clip(q - step[:, None] * gradient, low, high)
-        new = evaluate(candidate)
-        accept = ~adaptive | (new[4] < f)
-        if accept.all():
-            q, (c, s, ex, ey, f) = candidate, new
-        else:
-            q = np.where(accept[:, None], candidate, q)
-            c, s = np.where(accept[:, None], new[0], c), np.where(accept[:, None], new[1], s)
-            ex, ey, f = (np.where(accept, a, b) for a, b in zip(new[2:], (ex, ey, f)))
-        step = np.where(adaptive & accept, step * 1.2, np.where(adaptive, step * 0.5, step))
-        iteration += 1
-
-
-_SCREENED = Memo(16)   # (rng state, inputs) -> (problems, rng state after): see limited_problems
-
-
-def _memo_key(rng, *inputs):
-    parts = [repr(rng.bit_generator.state)]
-    for value in inputs:
-        parts.append(repr(np.asarray(value).tolist()) if value is not None else "None")
-    return "|".join(parts)
-
-
-def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread=0.8,
-                     must_leave_unclipped=0, candidates=40):
-    """Targets made from joint angles inside the limits (a margin away from them), so they are
-    reachable without leaving them; the first `must_leave_unclipped` are ones where descent
-    without clipping would end outside them (those catch a missing clip). The start is `start`
-    (clipped into the limits) or a random perturbation of the goal angles. Only problems that
-    both a fixed-step and an adaptive descent of the grader's own solve are kept: many
-    methods must pass, not one.
-
-    The screening depends only on the inputs and the generator's state: a public scenario
-    (same seed for every submission) screens once per grading process, later submissions
-    reuse its problems and the generator continues from the same state."""
-    key = _memo_key(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped, candidates)
-
-    def screen():
-        found = _limited_problems(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped,
-                                  candidates)
-        return found, rng.bit_generator.state
-
-    problems, state = _SCREENED.get(key, screen)
-    rng.bit_generator.state = state     # on a hit, as if it had been screened again
-    return [tuple(np.copy(v) if isinstance(v, np.ndarray) else v for v in p) for p in problems]
-
-
-def _limited_problems(rng, lengths, limits, count, start, margin, spread, must_leave_unclipped, candidates):
-    span = limits[:, 1] - limits[:, 0]
-    q_goal = rng.uniform(limits[:, 0] + margin * span, limits[:, 1] - margin * span, (candidates, len(lengths)))
-    targets = _batch_fk(q_goal, lengths)
-    guess = q_goal + rng.uniform(-spread, spread, q_goal.shape) if start is None else np.tile(start, (candidates, 1))
-    q0 = np.clip(guess, limits[:, 0], limits[:, 1])
-    solvable, leaves = _screen(targets, lengths, q0, limits, count, must_leave_unclipped)
-    leaving = [i for i in np.flatnonzero(solvable & leaves)][:must_leave_unclipped]
-    others = [i for i in np.flatnonzero(solvable) if i not in leaving][:count - len(leaving)]
-    return [(targets[i], lengths, q0[i], limits, 0.0) for i in leaving + others]
-
-
 def unreachable_problems(rng, lengths, count):
     reach = float(np.sum(lengths))
     problems = []
@@ -486,19 +355,14 @@ def unreachable_problems(rng, lengths, count):
     return problems
 
 
-# Joints 2 and 3 may only bend counter-clockwise: starting straight, the unconstrained descent
-# often bends the other way, so skipping the clipping shows up in the answer.
 PUBLIC_LENGTHS = np.array([0.5, 0.4, 0.3])
-PUBLIC_LIMITS = np.array([[-np.pi / 2, np.pi / 2], [0.0, 2.2], [0.0, 2.2]])
 
 
 @scenario(points=12)
 def gradient_descent_reaches_targets(ctx):
     """Gradient-descent IK reaches 3-link targets within 1 mm, inside the joint limits"""
-    problems = limited_problems(ctx.rng, PUBLIC_LENGTHS, PUBLIC_LIMITS, 5, start=np.zeros(3),
-                                must_leave_unclipped=3)
-    free = np.array([[-np.pi, np.pi]] * 3)
-    problems += limited_problems(ctx.rng, PUBLIC_LENGTHS, free, 2, start=np.zeros(3))
+    problems = recorded_cases("gradient_descent_reaches_targets",
+                              ("target", "lengths", "q0", "joint_limits", "best"))
     return check_gradient_descent(ctx, problems, "Your gradient-descent IK, in pybullet (limits: joints 2, 3 in [0, 2.2])")
 
 
