@@ -1,18 +1,22 @@
-"""Lab jacobian: the grader's own kinematics, paths, motor model and closed loop, against known
-values. Real pybullet, no mocks. The submissions in tests/submissions/jacobian/ are graded by
-the generic tests/test_lab_verdicts.py; this file checks the pieces those verdicts rest on.
+"""Lab jacobian: the grader's own kinematics (the grader-side oracle), paths, motor model and
+closed loop, against known values. Real pybullet, no mocks. The submissions in
+tests/submissions/jacobian/ are graded by the generic tests/test_lab_verdicts.py; this file
+checks the pieces those verdicts rest on, and that re-rolling hidden cases does not pay.
 """
+import json
+
 import numpy as np
 import pytest
 
 from autograder.labs import load_lab
-from autograder.pipeline import run_scenarios
+from autograder.pipeline import grade_submission, run_scenarios
+from autograder.recorded import expected
 from autograder.submission import stage
 
 LAB = load_lab("jacobian")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package
 
-from robograde_labs.jacobian import hidden, scenarios, tracking  # noqa: E402
+from robograde_labs.jacobian import hidden, oracle, scenarios, tracking  # noqa: E402
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm, clip_joint_speeds  # noqa: E402
 from sim.world import shared_world  # noqa: E402
 
@@ -22,7 +26,7 @@ ROOT = LAB.folder.parent.parent
 # --- kinematics the grader trusts ---------------------------------------------------------------
 def test_true_jacobian_known_value():
     # q = (0, pi/2), l = (1, 1): tool at (1, 1); joint 1 -> tool is (1, 1), joint 2 -> tool (0, 1)
-    J = tracking.true_jacobian(np.array([0.0, np.pi / 2]), np.array([1.0, 1.0]))
+    J = oracle.true_jacobian(np.array([0.0, np.pi / 2]), np.array([1.0, 1.0]))
     assert J == pytest.approx(np.array([[-1.0, -1.0], [1.0, 0.0]]))
 
 
@@ -31,9 +35,9 @@ def test_true_jacobian_is_the_derivative_of_fk():
     for n in (1, 2, 3, 5):
         q, lengths = rng.uniform(-np.pi, np.pi, n), rng.uniform(0.2, 1.0, n)
         h = 1e-6
-        numeric = np.column_stack([(tracking.fk(q + h * e, lengths) - tracking.fk(q - h * e, lengths)) / (2 * h)
+        numeric = np.column_stack([(oracle.fk(q + h * e, lengths) - oracle.fk(q - h * e, lengths)) / (2 * h)
                                    for e in np.eye(n)])
-        assert tracking.true_jacobian(q, lengths) == pytest.approx(numeric, abs=1e-8)
+        assert oracle.true_jacobian(q, lengths) == pytest.approx(numeric, abs=1e-8)
 
 
 def test_pybullet_jacobian_and_pose_agree_with_the_formulas():
@@ -42,34 +46,34 @@ def test_pybullet_jacobian_and_pose_agree_with_the_formulas():
     for n in (2, 3, 4):
         q, lengths = rng.uniform(-np.pi, np.pi, n), rng.uniform(0.2, 1.0, n)
         arm = PlanarArm(world, lengths)
-        assert arm.linear_jacobian(q) == pytest.approx(tracking.true_jacobian(q, lengths), abs=1e-9)
-        assert arm.end_effector() == pytest.approx(tracking.fk(q, lengths), abs=1e-6)   # float32 link state
+        assert arm.linear_jacobian(q) == pytest.approx(oracle.true_jacobian(q, lengths), abs=1e-9)
+        assert arm.end_effector() == pytest.approx(oracle.fk(q, lengths), abs=1e-6)   # float32 link state
 
 
 def test_control_law_known_value_and_its_limits():
     q, lengths = np.array([0.0, np.pi / 2]), np.array([1.0, 1.0])
     # on the path (p_d = p = (1, 1)), v_d = (0, 1): J^-1 v_d = (1, -1)
-    assert tracking.control_law(q, lengths, [1.0, 1.0], [0.0, 1.0], 2.0) == pytest.approx([1.0, -1.0])
+    assert oracle.control_law(q, lengths, [1.0, 1.0], [0.0, 1.0], 2.0) == pytest.approx([1.0, -1.0])
     # square J, no damping: the plain inverse
-    v = np.array([0.3, -0.2]) + 4.0 * (np.array([1.1, 0.9]) - tracking.fk(q, lengths))
-    expected = np.linalg.solve(tracking.true_jacobian(q, lengths), v)
-    assert tracking.control_law(q, lengths, [1.1, 0.9], [0.3, -0.2], 4.0) == pytest.approx(expected)
+    v = np.array([0.3, -0.2]) + 4.0 * (np.array([1.1, 0.9]) - oracle.fk(q, lengths))
+    expected = np.linalg.solve(oracle.true_jacobian(q, lengths), v)
+    assert oracle.control_law(q, lengths, [1.1, 0.9], [0.3, -0.2], 4.0) == pytest.approx(expected)
     # redundant arm: the minimum-norm solution (numpy's pinv), and the damped form equals the SVD form
     q3, l3 = np.array([0.3, -0.8, 1.1]), np.array([0.5, 0.4, 0.3])
-    J = tracking.true_jacobian(q3, l3)
+    J = oracle.true_jacobian(q3, l3)
     v = np.array([0.2, 0.1])
-    p = tracking.fk(q3, l3)
-    assert tracking.control_law(q3, l3, p, v, 5.0) == pytest.approx(np.linalg.pinv(J) @ v)
+    p = oracle.fk(q3, l3)
+    assert oracle.control_law(q3, l3, p, v, 5.0) == pytest.approx(np.linalg.pinv(J) @ v)
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    assert tracking.control_law(q3, l3, p, v, 5.0, damping=0.1) == pytest.approx(Vt.T @ (s / (s ** 2 + 0.01) * (U.T @ v)))
+    assert oracle.control_law(q3, l3, p, v, 5.0, damping=0.1) == pytest.approx(Vt.T @ (s / (s ** 2 + 0.01) * (U.T @ v)))
 
 
 def test_damping_bounds_the_rates_at_the_stretched_pose():
     q, lengths = np.array([0.4, 1e-6]), np.array([0.5, 0.4])
-    p = tracking.fk(q, lengths)
+    p = oracle.fk(q, lengths)
     target = p * 1.2                      # straight along the arm: the direction J cannot move
-    undamped = tracking.control_law(q, lengths, target, [0.0, 0.0], 5.0)
-    damped = tracking.control_law(q, lengths, target, [0.0, 0.0], 5.0, damping=0.1)
+    undamped = oracle.control_law(q, lengths, target, [0.0, 0.0], 5.0)
+    damped = oracle.control_law(q, lengths, target, [0.0, 0.0], 5.0, damping=0.1)
     assert np.max(np.abs(undamped)) > 1e4
     assert np.linalg.norm(damped) <= 5.0 * np.linalg.norm(target - p) / (2 * 0.1) + 1e-9
 
@@ -102,11 +106,11 @@ def test_polyline_corners_holds_and_end():
 def test_feasible_rejects_a_path_through_the_singularity_and_accepts_the_public_ones():
     lengths, q0 = np.array([0.5, 0.4]), np.array([0.2, 1.4])
     far = 1.2 * np.array([np.cos(0.9), np.sin(0.9)])
-    out = tracking.Polyline([tracking.fk(q0, lengths), far], 0.3)
-    assert not tracking.feasible(lengths, q0, out, out.duration + 0.5, 5.0)
+    out = tracking.Polyline([oracle.fk(q0, lengths), far], 0.3)
+    assert not oracle.feasible(lengths, q0, out, out.duration + 0.5, 5.0)
     for run in scenarios.circle_runs() + scenarios.line_runs() + scenarios.square_runs():
         horizon = getattr(run.path, "duration", run.duration)
-        assert tracking.feasible(run.lengths, run.q0, run.path, min(run.duration, horizon), run.gain), run.label
+        assert oracle.feasible(run.lengths, run.q0, run.path, min(run.duration, horizon), run.gain), run.label
 
 
 # --- the motors ------------------------------------------------------------------------------------
@@ -128,20 +132,58 @@ def test_velocity_motors_deliver_the_clipped_command_and_integrate_it():
 # --- diagnostics -------------------------------------------------------------------------------------
 def test_hints_name_the_classic_mistakes():
     q, lengths = np.array([0.4, -0.9, 1.2]), np.array([0.5, 0.4, 0.3])
-    J = tracking.true_jacobian(q, lengths)
-    assert "cumulative" in scenarios.jacobian_hint(scenarios.true_jacobian_no_cumsum(q, lengths), q, lengths)
-    assert "sign of the x row" in scenarios.jacobian_hint(J * np.array([[-1.0], [1.0]]), q, lengths)
-    assert scenarios.jacobian_hint(J, q, lengths) == ""
-    p = tracking.fk(q, lengths)
+    J = oracle.true_jacobian(q, lengths)
+    variants = oracle.jacobian_variants(q, lengths)
+    assert "cumulative" in scenarios.jacobian_hint(oracle.true_jacobian_no_cumsum(q, lengths), J, variants)
+    assert "link k" in scenarios.jacobian_hint(np.vstack([-lengths * np.sin(np.cumsum(q)),
+                                                          lengths * np.cos(np.cumsum(q))]), J, variants)
+    assert "sign of the x row" in scenarios.jacobian_hint(J * np.array([[-1.0], [1.0]]), J, variants)
+    assert "transposed" in scenarios.jacobian_hint(J.T, J, variants)
+    assert scenarios.jacobian_hint(J, J, variants) == ""
+    p = oracle.fk(q, lengths)
     p_d, v_d, K, lam = p + np.array([0.05, -0.02]), np.array([0.2, 0.1]), 4.0, 0.1
     v = v_d + K * (p_d - p)
-    hint = lambda answer: scenarios.rate_hint(answer, q, lengths, p_d, v_d, K, lam)  # noqa: E731
-    assert "feed-forward" in hint(tracking.control_law(q, lengths, p_d, [0, 0], K, lam))
+    rate_variants = oracle.rate_variants(q, lengths, p_d, v_d, K, lam)
+    hint = lambda answer: scenarios.rate_hint(answer, rate_variants)  # noqa: E731
+    assert "feed-forward" in hint(oracle.control_law(q, lengths, p_d, [0, 0], K, lam))
     assert "feedback term" in hint(J.T @ np.linalg.solve(J @ J.T + lam ** 2 * np.eye(2), v_d))
     assert "J^T" in hint(J.T @ v)
     assert "lambda^2" in hint(J.T @ np.linalg.solve(J @ J.T + lam * np.eye(2), v))
     assert "ignored" in hint(np.linalg.pinv(J) @ v)
-    assert hint(tracking.control_law(q, lengths, p_d, v_d, K, lam)) == ""
+    assert hint(oracle.control_law(q, lengths, p_d, v_d, K, lam)) == ""
+    # on the path the feed-forward-only variant is the law itself: never named
+    on_path = oracle.rate_variants(q, lengths, p, v_d, K, 0.0)
+    assert "the feedback term K (p_d - p) is missing" not in dict(on_path)
+
+
+def test_recorded_public_answers_agree_with_pybullet():
+    """What expected.json holds for the public cases is what pybullet measures."""
+    world = shared_world()
+    recorded = expected(scenarios.__file__)
+    for case in recorded["resolved_rate_matches_formula"]:
+        J = PlanarArm(world, case["lengths"]).linear_jacobian(case["q"])
+        p = oracle.fk(case["q"], case["lengths"])
+        v = np.asarray(case["v_d"]) + case["gain"] * (np.asarray(case["p_d"]) - p)
+        damped = J @ J.T + case["damping"] ** 2 * np.eye(2)
+        assert J @ np.asarray(case["qdot"]) == pytest.approx(J @ J.T @ np.linalg.solve(damped, v), abs=1e-9)
+    assert len(recorded["tool_at_start"]) == 7      # two circles, two lines, two squares, the reach
+    for key, tool in recorded["tool_at_start"].items():
+        lengths, q0 = json.loads(key)
+        arm = PlanarArm(world, lengths)
+        arm.set_joint_angles(q0)
+        assert arm.end_effector() == pytest.approx(tool, abs=1e-6)   # float32 link state
+
+
+@pytest.mark.parametrize("submission, scenario_name, hint", [
+    ("jacobian_no_cumulative_angle", "jacobian_matches_derivative", "it uses q_i instead of the cumulative angle"),
+    ("jacobian_own_link_only", "jacobian_matches_derivative", "column k only holds link k"),
+    ("jacobian_sign_flipped", "jacobian_matches_derivative", "the sign of the x row is flipped"),
+    ("no_feedforward", "resolved_rate_matches_formula", "the feed-forward term v_d is missing"),
+    ("damping_not_squared", "resolved_rate_matches_formula", "lambda is used where lambda^2 belongs"),
+])
+def test_public_hints_come_from_the_recorded_variants(submission, scenario_name, hint):
+    entry = _grade_one(ROOT / "tests" / "submissions" / "jacobian" / submission, scenario_name)
+    assert entry["score"] < entry["points"] and f"(looks like {hint}" in entry["reason"], entry["reason"]
 
 
 def test_hidden_generators_find_feasible_runs():
@@ -150,7 +192,7 @@ def test_hidden_generators_find_feasible_runs():
     for make in (hidden.random_circle(2), hidden.random_circle(3), hidden.random_line(3), hidden.random_square(2)):
         run = hidden.draw_feasible(rng, make)
         horizon = getattr(run.path, "duration", run.duration)
-        assert tracking.feasible(run.lengths, run.q0, run.path, min(run.duration, horizon + 0.2), run.gain)
+        assert oracle.feasible(run.lengths, run.q0, run.path, min(run.duration, horizon + 0.2), run.gain)
 
 
 # --- closed loop, end to end ---------------------------------------------------------------------------
@@ -188,3 +230,12 @@ def test_a_crash_in_the_loop_is_the_students_failure_with_its_time(write_submiss
     entry = _grade_one(folder, "damping_bounds_speed_at_singularity")
     assert entry["outcome"] == "ok" and entry["score"] == 0
     assert "at t = " in entry["reason"] and "ZeroDivisionError" in entry["reason"]
+
+
+def test_rerolling_the_hidden_cases_does_not_pay():
+    """The partly wrong example (no feed-forward, lambda for lambda^2) over 20 secrets."""
+    folder = ROOT / "examples" / "jacobian" / "partly_wrong"
+    hidden_names = {s.name for s in LAB.hidden_scenarios}
+    totals = [grade_submission(LAB, folder, secret=f"secret-{i}", only=hidden_names)["score"] for i in range(20)]
+    assert 0 < min(totals) and max(totals) < LAB.points(include_hidden=True) - LAB.points(include_hidden=False)
+    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

@@ -1,20 +1,28 @@
 """Hidden scenarios of lab jacobian: the public checks on arms, paths and cases drawn from the
-submission's hidden seed (course secret + submission name). Never shipped to students.
+submission's hidden seed (course secret + the graded code), with answers from the oracle.
+Never shipped to students.
 
 Random paths are kept only when the contract's own law (kinematics alone, no pybullet) follows
 them with every joint below 70% of the motor's limit and away from singular poses, so a hidden
 case is never harder than the public ones for a correct controller.
+
+Re-rolling must not pay: a typical bug costs about the same on every draw. A hidden line is
+held LINE_TAIL after its end whatever its length (a missing feed-forward's lag then decays by
+the same factor), and the reach past the workspace's edge is one shape, turned and mirrored at
+random, on arms of nearly equal links (how far a wrongly damped arm falls short hangs on the
+arm's proportions).
 """
 import numpy as np
 
 from autograder.scenario import scenario
 
+from .oracle import feasible, fk, jacobian_case, rate_case, rate_problem
 from .scenarios import (CIRCLE_LIMITS, LINE_LIMITS, LINE_SETTLE, SQUARE_LIMITS, check_jacobian,
-                        check_resolved_rate, check_singularity, check_tracking, jacobian_cases, rate_case,
-                        reach_run)
-from .tracking import Circle, Polyline, Run, feasible, fk
+                        check_resolved_rate, check_singularity, check_tracking, jacobian_cases, reach_run)
+from .tracking import Circle, Polyline, Run
 
 MAX_TRIES = 200
+LINE_TAIL = 0.5   # s after a hidden line's end: the final error is measured that long after
 
 
 def random_arm(rng, n):
@@ -51,8 +59,9 @@ def random_line(n):
         offset = rng.uniform(0.04, 0.08) * unit(rng.uniform(-np.pi, np.pi))
         start = fk(q0, lengths) + offset
         end = start + rng.uniform(0.3, 0.45) * unit(rng.uniform(-np.pi, np.pi))
-        return Run(f"{n}-link, {np.linalg.norm(offset) * 100:.0f} cm off", lengths, q0,
-                   Polyline([start, end], 0.2, "line"), 2.5, 5.0, 0.0, settle=LINE_SETTLE)
+        path = Polyline([start, end], 0.2, "line")
+        return Run(f"{n}-link, {np.linalg.norm(offset) * 100:.0f} cm off", lengths, q0, path,
+                   path.duration + LINE_TAIL, 5.0, 0.0, settle=LINE_SETTLE)
     return make
 
 
@@ -74,7 +83,8 @@ def unit(angle):
 @scenario(points=6)
 def hidden_jacobian(ctx):
     """The Jacobian on hidden random arms, n = 2..5"""
-    return check_jacobian(ctx, jacobian_cases(ctx.rng, counts=(2, 3, 4, 5), per_count=3))
+    return check_jacobian(ctx, [jacobian_case(q, lengths) for q, lengths in
+                                jacobian_cases(ctx.rng, counts=(2, 3, 4, 5), per_count=3)])
 
 
 @scenario(points=6)
@@ -88,7 +98,7 @@ def hidden_resolved_rate(ctx):
               for _ in range(3)]
     lengths = rng.uniform(0.3, 0.6, 2)
     cases.append(rate_case(rng, 2, damping=0.1, q=[rng.uniform(-np.pi, np.pi), 0.0], lengths=lengths, far=True))
-    return check_resolved_rate(ctx, cases)
+    return check_resolved_rate(ctx, [rate_problem(case) for case in cases])
 
 
 @scenario(points=8)
@@ -116,11 +126,12 @@ def hidden_square_corners(ctx):
 def hidden_singularity(ctx):
     """Damping bounds joint speeds on a hidden reach past the workspace's edge"""
     rng = ctx.rng
-    lengths = rng.uniform(0.35, 0.55, 2)
-    q0 = np.array([rng.uniform(-np.pi, np.pi), rng.choice([-1.0, 1.0]) * rng.uniform(1.2, 1.6)])
+    lengths = rng.uniform(0.42, 0.48, 2)
+    rotation, mirror = rng.uniform(-np.pi, np.pi), rng.choice([-1.0, 1.0])
+    q0 = np.array([rotation, mirror * 1.4])
     start_bearing = float(np.arctan2(*fk(q0, lengths)[::-1]))
-    bearing = start_bearing + rng.choice([-1.0, 1.0]) * rng.uniform(0.2, 0.6)
-    back = rng.uniform(0.6, 0.8) * np.sum(lengths) * unit(bearing + rng.choice([-1.0, 1.0]) * rng.uniform(0.2, 0.5))
-    run = reach_run(lengths, q0, bearing, overshoot=rng.uniform(0.1, 0.15) * np.sum(lengths), back_point=back,
-                    damping=float(np.round(rng.uniform(0.09, 0.12), 3)))
+    bearing = start_bearing + mirror * 0.4
+    back = 0.7 * np.sum(lengths) * unit(bearing + mirror * 0.35)
+    run = reach_run(lengths, q0, fk(q0, lengths), bearing, overshoot=0.125 * np.sum(lengths), back_point=back,
+                    damping=0.1)
     return check_singularity(ctx, run)

@@ -2,24 +2,28 @@
 
 Function checks compare the student's forward kinematics and Jacobian with pybullet's own
 (the tool link's pose and pybullet's calculateJacobian), and resolved_rate with the contract's
-formula. The closed-loop checks run the student's resolved_rate at 100 Hz on a simulated arm
-whose joints are in velocity control with a 3 rad/s speed limit, and score what the arm did:
-tracking error of pybullet's tool link against the desired path, and joint speeds.
+formula's answers, recorded in expected.json with the typical wrong variants the hints name
+(the grader-side oracle.py computes them; nothing shipped does). The closed-loop checks run
+the student's resolved_rate at 100 Hz on a simulated arm whose joints are in velocity control
+with a 3 rad/s speed limit, and score what the arm did: tracking error of pybullet's tool link
+against the desired path, and joint speeds. The public paths start at the tool, whose
+position at each start pose is recorded too.
 
 The check_* functions take explicit cases or runs; hidden.py feeds them random ones.
 """
+import json
 from functools import partial
 
 import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR
+from autograder.recorded import expected
 from autograder.scenario import Tally, Verdict, expect_array, expect_vector, linear_credit, scenario
-from sim.draw import draw_planar_arm, planar_arm_points
-from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
+from sim.draw import draw_planar_arm
+from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm, shared_arm
 
-from .tracking import (Circle, Polyline, Run, Thresholds, control_law, drop_repeated_legends, fk, mm,
-                       panel_figure, quiet_corner, run_loop, run_metrics, tracking_credit, tracking_figure,
-                       true_jacobian)
+from .tracking import (Circle, Polyline, Run, Thresholds, drop_repeated_legends, mm, panel_figure, quiet_corner,
+                       run_loop, run_metrics, tracking_credit, tracking_figure)
 
 FK_TOLERANCE = 1e-6          # m: pybullet's link states are float32, ~3e-8 m from exact FK here
 JACOBIAN_TOLERANCE = 1e-6    # m/rad: calculateJacobian is double precision (agrees to 1e-9)
@@ -51,6 +55,16 @@ def random_arms(rng, counts, per_count, low=0.2, high=1.0):
     return [(rng.uniform(-np.pi, np.pi, n), rng.uniform(low, high, n)) for n in counts for _ in range(per_count)]
 
 
+def recorded_cases(name):
+    """The recorded cases of public scenario `name`, lists as arrays and [why, value] pairs as
+    (why, array) (floats as they are)."""
+    def value(v):
+        if isinstance(v, list) and v and isinstance(v[0], list) and isinstance(v[0][0], str):
+            return [(why, np.asarray(x)) for why, x in v]
+        return np.asarray(v) if isinstance(v, list) else v
+    return [{k: value(v) for k, v in case.items()} for case in expected(__file__)[name]]
+
+
 # --- forward kinematics -----------------------------------------------------------------
 def check_forward_kinematics(ctx, cases):
     """cases: (q, lengths). The student's (x, y) must match pybullet's tool link."""
@@ -78,36 +92,24 @@ def forward_kinematics_matches_pybullet(ctx):
 
 
 # --- the Jacobian -------------------------------------------------------------------------
-def jacobian_hint(answer, q, lengths):
-    """Name the classic mistake an answer matches, if any."""
-    q, lengths = np.asarray(q), np.asarray(lengths)
-    J = true_jacobian(q, lengths)
-    suspects = {"the sign of the x row is flipped": J * np.array([[-1.0], [1.0]]),
-                "the sign of the y row is flipped": J * np.array([[1.0], [-1.0]]),
-                "rows swapped (x and y)": J[::-1],
-                "J is transposed: it must be (2, n), one row per coordinate x, y": J.T,
-                "it uses q_i instead of the cumulative angle q_1 + ... + q_i":
-                    true_jacobian_no_cumsum(q, lengths),
-                "column k only holds link k (joint k moves every link after it too)":
-                    np.vstack([-lengths * np.sin(np.cumsum(q)), lengths * np.cos(np.cumsum(q))])}
-    for why, candidate in suspects.items():
+def jacobian_hint(answer, truth, variants):
+    """Name the classic mistake an answer matches, if any: truth is pybullet's Jacobian, variants
+    [(why, J)] the recorded wrong ones that need the formula."""
+    suspects = [("the sign of the x row is flipped", truth * np.array([[-1.0], [1.0]])),
+                ("the sign of the y row is flipped", truth * np.array([[1.0], [-1.0]])),
+                ("rows swapped (x and y)", truth[::-1]),
+                ("J is transposed: it must be (2, n), one row per coordinate x, y", truth.T)] + list(variants)
+    for why, candidate in suspects:
         if answer.shape == candidate.shape and np.allclose(answer, candidate, atol=1e-6):
             return f" (looks like {why})"
     return ""
 
 
-def true_jacobian_no_cumsum(q, lengths):
-    J = np.zeros((2, len(q)))
-    for k in range(len(q)):
-        J[0, k] = -np.sum(lengths[k:] * np.sin(q[k:]))
-        J[1, k] = np.sum(lengths[k:] * np.cos(q[k:]))
-    return J
-
-
 def check_jacobian(ctx, cases):
-    """cases: (q, lengths). J must equal pybullet's calculateJacobian of the tool link, (2, n)."""
+    """cases: (q, lengths, variants), variants as jacobian_hint takes them. J must equal
+    pybullet's calculateJacobian of the tool link, (2, n)."""
     tally, worst, drawn = Tally(), 0.0, []
-    for index, (q, lengths) in enumerate(cases):
+    for index, (q, lengths, variants) in enumerate(cases):
         kind = ("list", "array", "tuple")[index % 3]
         n = len(q)
         with tally.case(f"{n} links, q={np.round(q, 3).tolist()}, lengths={np.round(lengths, 3).tolist()}") as case:
@@ -119,7 +121,7 @@ def check_jacobian(ctx, cases):
             worst = max(worst, error)
             case.check(error < JACOBIAN_TOLERANCE,
                        f"J = {np.round(answer, 4).tolist()}, but pybullet's Jacobian is "
-                       f"{np.round(truth, 4).tolist()}{jacobian_hint(answer, q, lengths)}")
+                       f"{np.round(truth, 4).tolist()}{jacobian_hint(answer, truth, variants)}")
             if not case.ok or all(len(d[0]) != n for d in drawn):
                 drawn.append((q, lengths, arm.joint_positions(), answer, truth, case.ok))
     drawn = sorted(drawn, key=lambda d: d[-1])[:3]   # failures first, else one arm per n
@@ -164,40 +166,27 @@ def jacobian_cases(rng, counts=(2, 3, 4), per_count=4):
 @scenario(points=10)
 def jacobian_matches_derivative(ctx):
     """The Jacobian equals pybullet's d(x, y)/dq, n = 2..4"""
-    return check_jacobian(ctx, jacobian_cases(ctx.rng))
+    return check_jacobian(ctx, [(c["q"], c["lengths"], c["variants"])
+                                for c in recorded_cases("jacobian_matches_derivative")])
 
 
 # --- resolved_rate against the formula ------------------------------------------------------
-def rate_hint(answer, q, lengths, p_d, v_d, gain, damping):
-    """Name the classic mistake a qdot matches, if any (formula variants, the grader's own)."""
-    q, lengths = np.asarray(q, dtype=float), np.asarray(lengths, dtype=float)
-    J = true_jacobian(q, lengths)
-    error = np.asarray(p_d) - fk(q, lengths)
-
-    def damped(v, lam2):
-        return J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(2), v)
-
-    v = np.asarray(v_d) + gain * error
-    suspects = {"the feed-forward term v_d is missing": damped(gain * error, damping ** 2),
-                "the feedback term K (p_d - p) is missing": damped(np.asarray(v_d), damping ** 2),
-                "the feedback's sign is flipped (use p_d - p)": damped(np.asarray(v_d) - gain * error, damping ** 2),
-                "J^T is used instead of the (pseudo-)inverse": J.T @ v,
-                "the damping is ignored": damped(v, 0.0) if np.linalg.cond(J @ J.T) < 1e12 else None,
-                "lambda is used where lambda^2 belongs": damped(v, damping)}
-    for why, candidate in suspects.items():
-        if candidate is not None and np.allclose(answer, candidate, rtol=1e-6, atol=1e-9) \
-                and not np.allclose(candidate, control_law(q, lengths, p_d, v_d, gain, damping), rtol=1e-6, atol=1e-9):
+def rate_hint(answer, variants):
+    """Name the classic mistake a qdot matches, if any: variants [(why, qdot)] are the recorded
+    wrong rates that differ from the law's."""
+    for why, candidate in variants:
+        if np.allclose(answer, candidate, rtol=1e-6, atol=1e-9):
             return f" (looks like {why})"
     return ""
 
 
 def check_resolved_rate(ctx, cases):
-    """cases: (label, q, lengths, p_d, v_d, gain, damping). qdot must equal the contract's formula."""
+    """cases: (label, q, lengths, p_d, v_d, gain, damping, qdot, variants): qdot the contract's
+    formula gives, variants as rate_hint takes them. The student's rates must equal qdot."""
     tally, worst, drawn = Tally(), 0.0, []
-    for index, (label, q, lengths, p_d, v_d, gain, damping) in enumerate(cases):
+    for index, (label, q, lengths, p_d, v_d, gain, damping, expected, variants) in enumerate(cases):
         kind = ("list", "tuple", "array")[index % 3]
         with tally.case(label) as case:
-            expected = control_law(q, lengths, p_d, v_d, gain, damping)
             kwargs = {"damping": damping} if damping else {}
             answer = expect_vector(ctx.student.resolved_rate(as_input(q, kind), as_input(lengths, kind),
                                                              as_input(p_d, kind), as_input(v_d, kind),
@@ -207,9 +196,11 @@ def check_resolved_rate(ctx, cases):
             worst = max(worst, relative)
             case.check(relative < RATE_TOLERANCE,
                        f"qdot = {np.round(answer, 4).tolist()}, the formula gives {np.round(expected, 4).tolist()}"
-                       f"{rate_hint(answer, q, lengths, p_d, v_d, gain, damping)}")
+                       f"{rate_hint(answer, variants)}")
             if len(drawn) < 3 and (index % 3 == 0 or not case.ok):
-                drawn.append((label, q, lengths, p_d, v_d, gain, damping, answer, case.ok))
+                arm = shared_arm(ctx.world, lengths)   # the figure's arm and J, measured
+                J = arm.linear_jacobian(q)
+                drawn.append((label, arm.joint_positions(), J, p_d, v_d, gain, answer, case.ok))
     return tally.verdict("rates match qdot = J^T (J J^T + lambda^2 I)^-1 (v_d + K (p_d - p))",
                          metrics={"cases": len(cases), "worst relative error": worst},
                          figures=[partial(rate_figure, drawn)])
@@ -220,12 +211,9 @@ def rate_figure(drawn):
     figure, grid = panel_figure(len(drawn), [3.4], "The tool velocity J qdot your rates produce vs "
                                 "v = v_d + K (p_d - p)", column_width=3.6, panel_title_lines=2)
     axes = grid[0]
-    for ax, (label, q, lengths, p_d, v_d, gain, damping, answer, ok) in zip(axes, drawn):
-        q, lengths = np.asarray(q), np.asarray(lengths)
-        points = planar_arm_points(q, lengths)
+    for ax, (label, points, J, p_d, v_d, gain, answer, ok) in zip(axes, drawn):
         draw_planar_arm(ax, points)
         p = points[-1]
-        J = true_jacobian(q, lengths)
         v = np.asarray(v_d) + gain * (np.asarray(p_d) - p)
         scale = 0.3 / max(np.linalg.norm(v), 1e-9)
         ax.plot(*p_d, "*", color="black", markersize=9, label="p_d")
@@ -244,33 +232,12 @@ def rate_figure(drawn):
     return figure
 
 
-def rate_case(rng, n, *, feed_forward=True, feedback=True, damping=0.0, q=None, lengths=None, far=False):
-    """A random resolved_rate problem; p_d is near (or, far=True, beyond) the end effector."""
-    lengths = rng.uniform(0.3, 0.8, n) if lengths is None else np.asarray(lengths, dtype=float)
-    q = rng.uniform(-np.pi, np.pi, n) if q is None else np.asarray(q, dtype=float)
-    p = fk(q, lengths)
-    offset = rng.uniform(-0.1, 0.1, 2) if feedback else np.zeros(2)
-    p_d = p + offset if not far else p * (1 + 0.2 / np.linalg.norm(p)) + offset
-    v_d = rng.uniform(-0.4, 0.4, 2) if feed_forward else np.zeros(2)
-    gain = float(np.round(rng.uniform(2.0, 8.0), 2))
-    terms = "v_d and feedback" if feed_forward and feedback else "v_d only, p_d = p" if feed_forward \
-        else "feedback only, v_d = 0"
-    label = f"{n} links, {terms}, K = {gain:g}" + (f", damping = {damping:g}" if damping else "") + \
-        (", arm stretched (singular)" if far else "")
-    return (label, q, lengths, p_d, v_d, gain, damping)
-
-
-def rate_cases(rng):
-    return [rate_case(rng, 2, feedback=False), rate_case(rng, 2, feed_forward=False), rate_case(rng, 2),
-            rate_case(rng, 3), rate_case(rng, 4, feedback=False), rate_case(rng, 3, feed_forward=False),
-            rate_case(rng, 2, damping=0.1), rate_case(rng, 3, damping=0.05),
-            rate_case(rng, 2, damping=0.1, q=[0.4, 0.0], lengths=[0.5, 0.4], far=True)]
-
-
 @scenario(points=8)
 def resolved_rate_matches_formula(ctx):
     """resolved_rate computes J^+ (v_d + K (p_d - p)), damped and undamped"""
-    return check_resolved_rate(ctx, rate_cases(ctx.rng))
+    fields = ("label", "q", "lengths", "p_d", "v_d", "gain", "damping", "qdot", "variants")
+    cases = recorded_cases("resolved_rate_matches_formula")
+    return check_resolved_rate(ctx, [tuple(case[f] for f in fields) for case in cases])
 
 
 # --- closed loop: tracking -------------------------------------------------------------------
@@ -299,12 +266,22 @@ ARM2 = np.array([0.6, 0.45])
 ARM3 = np.array([0.45, 0.35, 0.3])
 
 
-def circle_runs():
+def start_key(q0, lengths):
+    """The key of a public run's start pose in expected.json's "tool_at_start"."""
+    return json.dumps([np.asarray(lengths, dtype=float).tolist(), np.asarray(q0, dtype=float).tolist()])
+
+
+def recorded_tool(q0, lengths):
+    """Where the tool is when the arm starts at q0: the public paths start there."""
+    return np.asarray(expected(__file__)["tool_at_start"][start_key(q0, lengths)])
+
+
+def circle_runs(tool=recorded_tool):
     """Fast circles (0.59 m/s): a missing feed-forward lags by |v_d| / K = 7 cm."""
     q2, q3 = np.array([-0.4, 1.4]), np.array([0.3, -1.2, -0.9])
-    return [Run("2-link arm", ARM2, q2, Circle.through(fk(q2, ARM2), 0.15, 1.6, phase=np.pi / 2 + 0.3),
+    return [Run("2-link arm", ARM2, q2, Circle.through(tool(q2, ARM2), 0.15, 1.6, phase=np.pi / 2 + 0.3),
                 1.8, 8.0, 0.0),
-            Run("3-link arm", ARM3, q3, Circle.through(fk(q3, ARM3), 0.15, 1.6, phase=-2.0, direction=-1),
+            Run("3-link arm", ARM3, q3, Circle.through(tool(q3, ARM3), 0.15, 1.6, phase=-2.0, direction=-1),
                 1.8, 8.0, 0.0)]
 
 
@@ -315,12 +292,12 @@ def tracks_fast_circle(ctx):
                           "Fast circle, starting on the path: feedback alone would lag", "circles")
 
 
-def line_runs():
+def line_runs(tool=recorded_tool):
     """Start 5-6 cm off a slow line: feed-forward alone keeps the offset for ever."""
     q3 = np.array([0.6, -1.3, -0.8])
-    start3 = fk(q3, ARM3) + np.array([-0.04, 0.05])
+    start3 = tool(q3, ARM3) + np.array([-0.04, 0.05])
     q2 = np.array([1.6, -1.7])
-    start2 = fk(q2, ARM2) + np.array([0.05, 0.0])
+    start2 = tool(q2, ARM2) + np.array([0.05, 0.0])
     return [Run("3-link, 6 cm off", ARM3, q3, Polyline([start3, start3 + [0.05, 0.4]], 0.2, "line"),
                 2.5, 5.0, 0.0, settle=LINE_SETTLE),
             Run("2-link, 5 cm off", ARM2, q2, Polyline([start2, start2 + [0.35, -0.25]], 0.2, "line"),
@@ -334,10 +311,10 @@ def tracks_line_from_off_path(ctx):
                           "Line, starting off the path: feedback must pull the arm onto it", "lines")
 
 
-def square_runs():
+def square_runs(tool=recorded_tool):
     """Squares at 0.3 m/s: v_d turns by 90 degrees at every corner."""
     q2, q3 = np.array([0.3, -1.6]), np.array([0.9, -1.0, -1.1])
-    p2, p3 = fk(q2, ARM2), fk(q3, ARM3)
+    p2, p3 = tool(q2, ARM2), tool(q3, ARM3)
     side = 0.2
     square2 = [p2, p2 + [-side, 0], p2 + [-side, side], p2 + [0, side], p2]
     turn = np.array([[np.cos(0.5), -np.sin(0.5)], [np.sin(0.5), np.cos(0.5)]])
@@ -401,20 +378,23 @@ def singular_figure(run):
     return tracking_figure([run], singular_title(run), speed_panel=True, speed_bound=SINGULAR_SPEED_FULL)
 
 
-def reach_run(lengths, q0, bearing, overshoot, back_point, damping, gain=5.0, speed=0.3, hold=0.8, tail=1.2,
-              label="2-link arm"):
-    """Out from the arm's start to a point `overshoot` beyond its reach along `bearing`, a pause
-    there, then back to `back_point` inside the workspace."""
+def reach_run(lengths, q0, start, bearing, overshoot, back_point, damping, gain=5.0, speed=0.3, hold=0.8,
+              tail=1.2, label="2-link arm"):
+    """Out from the arm's start (the tool at `start`) to a point `overshoot` beyond its reach
+    along `bearing`, a pause there, then back to `back_point` inside the workspace."""
     lengths = np.asarray(lengths, dtype=float)
-    start = fk(np.asarray(q0, dtype=float), lengths)
     far = (np.sum(lengths) + overshoot) * np.array([np.cos(bearing), np.sin(bearing)])
     path = Polyline([start, far, back_point], speed, "reach out and back", holds=[0.0, hold, 0.0])
     return Run(label, lengths, np.asarray(q0, dtype=float), path, path.duration + tail, gain, damping)
 
 
+def singular_run(tool=recorded_tool):
+    lengths, q0 = [0.5, 0.4], [0.2, 1.4]
+    return reach_run(lengths, q0, tool(q0, lengths), bearing=0.9, overshoot=0.135,
+                     back_point=0.7 * np.array([np.cos(1.3), np.sin(1.3)]), damping=0.1)
+
+
 @scenario(points=8)
 def damping_bounds_speed_at_singularity(ctx):
     """Damping keeps joint speeds bounded when the arm stretches past a singular pose"""
-    run = reach_run([0.5, 0.4], [0.2, 1.4], bearing=0.9, overshoot=0.135,
-                    back_point=0.7 * np.array([np.cos(1.3), np.sin(1.3)]), damping=0.1)
-    return check_singularity(ctx, run)
+    return check_singularity(ctx, singular_run())

@@ -7,7 +7,8 @@ The loop (one control period = 10 ms of simulated time):
     clip each joint rate to the motor's speed limit and send it to the velocity motors
     step the physics for 10 ms
 Scores come from what pybullet's arm did (tool link position), never from the joint angles the
-student computed, so any honest implementation of the control law gets the same marks.
+student computed, so any honest implementation of the control law gets the same marks. Nothing
+here computes a contract function's answer: the formulas live in the grader-side oracle.py.
 """
 from dataclasses import dataclass, field
 
@@ -20,33 +21,6 @@ from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
 
 CONTROL_PERIOD = 0.01        # s: the controller runs at 100 Hz
 PHYSICS_SUBSTEPS = 2         # physics at 1/200 s, two steps per control period
-
-
-# --- kinematics the grader trusts (its own, never the reference module) ----------------------
-def fk(q, lengths):
-    theta = np.cumsum(q)
-    return np.array([np.sum(lengths * np.cos(theta)), np.sum(lengths * np.sin(theta))])
-
-
-def true_jacobian(q, lengths):
-    """Column k is the tip's velocity per unit rate of joint k: J_k = sum_{i>=k} l_i (-sin th_i,
-    cos th_i), th_i = q_1 + ... + q_i; the sums over i >= k are reversed cumulative sums."""
-    theta = np.cumsum(q)
-    return np.array([-_sums_from_each_joint_out(lengths * np.sin(theta)),
-                     _sums_from_each_joint_out(lengths * np.cos(theta))])
-
-
-def _sums_from_each_joint_out(terms):
-    """[sum(terms[k:]) for each k], in one pass: [3, 2, 1] -> [6, 3, 1]."""
-    return np.cumsum(terms[::-1])[::-1]
-
-
-def control_law(q, lengths, p_desired, v_desired, gain, damping=0.0):
-    """The contract's formula, written out: qdot = J^T (J J^T + lambda^2 I)^-1 (v_d + K (p_d - p))."""
-    q, lengths = np.asarray(q, dtype=float), np.asarray(lengths, dtype=float)
-    J = true_jacobian(q, lengths)
-    v = np.asarray(v_desired, dtype=float) + gain * (np.asarray(p_desired, dtype=float) - fk(q, lengths))
-    return J.T @ np.linalg.solve(J @ J.T + damping ** 2 * np.eye(2), v)
 
 
 # --- desired paths: t -> (p_d, v_d) -----------------------------------------------------------
@@ -245,24 +219,6 @@ def run_metrics(run, prefix=""):
             f"{prefix}max error (m)": run.max_error,
             f"{prefix}peak requested joint speed (rad/s)": run.peak_requested,
             f"{prefix}peak delivered joint speed (rad/s)": run.peak_delivered}
-
-
-def feasible(lengths, q0, path, duration, gain, damping=0.0, speed_limit=JOINT_SPEED_LIMIT,
-             min_singular=0.08):
-    """Does the contract's own law (kinematics only, no pybullet) follow this path with every joint
-    below 70% of the speed limit and J's smallest singular value above min_singular (m)?
-    Used to keep random hidden paths away from singularities and saturation."""
-    q = np.asarray(q0, dtype=float).copy()
-    lengths = np.asarray(lengths, dtype=float)
-    for k in range(int(round(duration / CONTROL_PERIOD))):
-        p_d, v_d = path(k * CONTROL_PERIOD)
-        if np.linalg.svd(true_jacobian(q, lengths), compute_uv=False)[-1] < min_singular:
-            return False
-        qdot = control_law(q, lengths, p_d, v_d, gain, damping)
-        if np.max(np.abs(qdot)) > 0.7 * speed_limit:
-            return False
-        q = q + CONTROL_PERIOD * qdot
-    return True
 
 
 # --- plots -------------------------------------------------------------------------------
