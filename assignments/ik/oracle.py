@@ -200,9 +200,9 @@ def limited_problems(rng, lengths, limits, count, start=None, margin=0.1, spread
     without clipping would end outside them (those catch a missing clip). The start is `start`
     (clipped into the limits) or a random perturbation of the goal angles. Only problems that
     both a fixed-step and an adaptive descent of the grader's own solve are kept: many
-    methods must pass, not one. others_stay: the descent without clipping converges outside
-    the limits on the leaving ones and inside them on the others (see _screen's strict), so a
-    missing clip fails the same share of the problems on every draw.
+    methods must pass, not one. others_stay: no descent without clipping solves a leaving one
+    inside the limits, and every one solves the others inside them (see _screen's strict), so
+    a missing clip fails the same share of the problems on every draw.
 
     The screening depends only on the inputs and the generator's state: the same code meets
     the same hidden cases, so a batch screens them once per grading process, and the
@@ -239,9 +239,8 @@ def stiff_joint_problems(rng, lengths, limits, count, spread=0.8, candidates=40)
     """Problems on which a descent without clipping ends outside the joint limits whatever its
     rounding: the arm's limits with one joint narrowed to a band around its goal angle (a stiff
     joint), which the unclipped descent, bouncing along the target's solutions, leaves behind.
-    Kept only where every descent without clipping of _screen's strict screening converges
-    outside the limits and both clipped descents solve the problem; memoized like
-    limited_problems."""
+    Kept only where both clipped descents of _screen's strict screening solve the problem and
+    none without clipping ends inside the limits; memoized like limited_problems."""
     return _memoized(rng, _stiff_joint_problems, lengths, limits, count, spread, candidates)
 
 
