@@ -2,13 +2,6 @@
 import numpy as np
 
 
-def planar_arm_points(q, lengths):
-    """(n + 1, 2) joint positions of a planar arm, base first: the FK of every prefix."""
-    angles = np.cumsum(np.asarray(q, dtype=float))
-    steps = np.stack([np.asarray(lengths) * np.cos(angles), np.asarray(lengths) * np.sin(angles)], axis=1)
-    return np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
-
-
 def draw_planar_arm(axes, points, color="#1565c0", alpha=1.0, label=None, linewidth=3):
     """Links as thick segments, joints as dots, the tool as a ring."""
     points = np.asarray(points)

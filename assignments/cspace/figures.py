@@ -6,7 +6,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon  # noqa: F401 (Patch is used by scenarios)
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
-from sim.draw import draw_planar_arm, planar_arm_points
+from sim.arm_points import planar_arm_points
+from sim.draw import draw_planar_arm
 
 from .geometry import joint_grid, split_at_wraps
 

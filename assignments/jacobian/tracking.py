@@ -16,7 +16,7 @@ import numpy as np
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from autograder.scenario import BadReturnValue, StudentRaised, expect_vector, linear_credit
-from sim.draw import draw_planar_arm, planar_arm_points
+from sim.draw import draw_planar_arm
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
 
 CONTROL_PERIOD = 0.01        # s: the controller runs at 100 Hz
@@ -118,6 +118,8 @@ class Run:
     requested: list = field(default_factory=list)   # the student's qdot (before the motor's clip)
     delivered: list = field(default_factory=list)   # measured joint rates after the step
     final_q: np.ndarray = None
+    start_points: np.ndarray = None          # pybullet's joint positions at the start and the end
+    final_points: np.ndarray = None
     failure: str = ""                        # the student's function raised / returned junk
 
     @property
@@ -157,6 +159,7 @@ def run_loop(ctx, run, speed_limit=JOINT_SPEED_LIMIT):
     world = ctx.world.reset(time_step=CONTROL_PERIOD / PHYSICS_SUBSTEPS)
     arm = PlanarArm(world, run.lengths)
     arm.set_joint_angles(run.q0)
+    run.start_points = arm.joint_positions()
     arm.command_velocities(np.zeros(arm.n), speed_limit)
     lengths = run.lengths.tolist()
     kwargs = {"damping": run.damping} if run.damping else {}   # damping=0: the default is used
@@ -181,6 +184,7 @@ def run_loop(ctx, run, speed_limit=JOINT_SPEED_LIMIT):
         run.requested.append(qdot)
         run.delivered.append(arm.joint_velocities())
     run.final_q = arm.joint_angles()
+    run.final_points = arm.joint_positions()
     return run
 
 
@@ -291,10 +295,10 @@ def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=Non
         color = PASS_COLOR if ok else FAIL_COLOR
         top = grid[0][column]
         desired, actual = np.asarray(run.desired), np.asarray(run.actual)
-        draw_planar_arm(top, planar_arm_points(run.q0, run.lengths), color=REFERENCE_COLOR, alpha=0.7,
+        draw_planar_arm(top, run.start_points, color=REFERENCE_COLOR, alpha=0.7,
                         linewidth=2, label="arm at the start")
         if run.final_q is not None:
-            draw_planar_arm(top, planar_arm_points(run.final_q, run.lengths), color="#1565c0", alpha=0.9,
+            draw_planar_arm(top, run.final_points, color="#1565c0", alpha=0.9,
                             linewidth=2, label="arm at the end")
         top.plot(actual[:, 0], actual[:, 1], "-", color=color, linewidth=3, alpha=0.75, label="actual (pybullet)")
         top.plot(desired[:, 0], desired[:, 1], "--", color="black", linewidth=1.2, label="desired p_d(t)")
@@ -304,7 +308,7 @@ def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=Non
         reach = float(np.sum(run.lengths))
         circle = np.linspace(0, 2 * np.pi, 200)
         top.plot(reach * np.cos(circle), reach * np.sin(circle), ":", color="grey", linewidth=1, label="reach")
-        span = np.vstack([desired, actual, planar_arm_points(run.q0, run.lengths), [[0, 0]]])
+        span = np.vstack([desired, actual, run.start_points, [[0, 0]]])
         spread = np.ptp(span, axis=0).max() / 2 + 0.08
         middle = (span.max(axis=0) + span.min(axis=0)) / 2
         top.set_xlim(middle[0] - spread, middle[0] + spread)
@@ -314,8 +318,8 @@ def tracking_figure(runs, title, limits=None, speed_panel=False, speed_bound=Non
                       + (f", lambda = {run.damping:g}" if run.damping else ""), fontsize=10)
         top.set_xlabel("x (m)")
         top.set_ylabel("y (m)")
-        drawn = np.vstack([desired, actual, planar_arm_points(run.q0, run.lengths)]
-                          + ([planar_arm_points(run.final_q, run.lengths)] if run.final_q is not None else []))
+        drawn = np.vstack([desired, actual, run.start_points]
+                          + ([run.final_points] if run.final_q is not None else []))
         top.legend(loc=quiet_corner(top, drawn), fontsize=7)
 
         bottom = grid[1][column]

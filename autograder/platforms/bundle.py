@@ -20,6 +20,7 @@ from .archive import write_zip
 from .behaviour_audit import contract_samples, reproductions
 
 ENGINE_PACKAGES = ("autograder", "sim")
+SIMULATOR = "sim"
 ENGINE_FILES = ("pyproject.toml",)
 SKIPPED = {"__pycache__", "feedback"}
 PROJECT = "robograde"
@@ -35,12 +36,52 @@ def _tree(folder, suffixes=(".py",)):
             yield path
 
 
-def engine_files():
-    """(path inside the project, file) for everything `robograde` needs to run."""
+def engine_files(lab=None):
+    """(path inside the project, file) for everything `robograde` needs to run; for a lab's
+    students' bundle, of the simulator only the modules that lab's public side and the engine
+    import (sim_modules): a model one lab draws may be another lab's graded answer."""
     files = [(name, PROJECT_ROOT / name) for name in ENGINE_FILES]
     for package in ENGINE_PACKAGES:
-        files += [(str(p.relative_to(PROJECT_ROOT)), p) for p in _tree(PROJECT_ROOT / package)]
+        paths = list(_tree(PROJECT_ROOT / package))
+        if package == SIMULATOR and lab is not None:
+            needed = sim_modules(lab)
+            paths = [p for p in paths if p.stem in needed]
+        files += [(str(p.relative_to(PROJECT_ROOT)), p) for p in paths]
     return files
+
+
+def _simulator_imports(path):
+    """Modules of sim/ a file imports (from sim.x import ..., import sim.x, from sim import x)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            parts = node.module.split(".")
+            if parts[0] == SIMULATOR:
+                names.update([parts[1]] if len(parts) > 1 else [a.name for a in node.names])
+        elif isinstance(node, ast.Import):
+            names.update(a.name.split(".")[1] for a in node.names
+                         if a.name.startswith(SIMULATOR + ".") and len(a.name.split(".")) > 1)
+        elif isinstance(node, ast.ImportFrom) and node.level == 1 and path.parent.name == SIMULATOR:
+            names.update([node.module.split(".")[0]] if node.module else [a.name for a in node.names])
+    return names
+
+
+def sim_modules(lab):
+    """Stems of the sim/ modules the lab's public modules and the engine import, transitively
+    (and __init__)."""
+    sources = [lab.folder / f"{m}.py" for m in public_modules(lab)]
+    sources += list(_tree(PROJECT_ROOT / "autograder"))
+    found, todo = {"__init__"}, set()
+    for path in sources:
+        todo |= _simulator_imports(path)
+    while todo:
+        name = todo.pop()
+        path = PROJECT_ROOT / SIMULATOR / f"{name}.py"
+        if name in found or not path.is_file():
+            continue
+        found.add(name)
+        todo |= _simulator_imports(path)
+    return found
 
 
 def _relative_imports(path):
@@ -117,7 +158,7 @@ def bundle_entries(lab):
                f"{top}/{PROJECT}/README.md": f"The checker of lab {lab.name}: see ../README.md.\n".encode()}
     for path in sorted(lab.template_dir.glob("*.py")):
         entries[f"{top}/{top}/{path.name}"] = path.read_bytes()
-    for relative, path in engine_files() + lab_files(lab, include_hidden=False):
+    for relative, path in engine_files(lab) + lab_files(lab, include_hidden=False):
         entries[f"{top}/{PROJECT}/{relative}"] = path.read_bytes()
     return entries
 
