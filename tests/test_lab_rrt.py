@@ -11,36 +11,47 @@ def lab_module(name):
     return importlib.import_module(f"{PACKAGE_PREFIX}.rrt.{name}")
 
 
-def blocked(problem, geometry):
-    edge = geometry.edge_configurations(problem.start, problem.goal, 0.01)
-    return geometry.clearance(edge, problem.lengths, problem.circles).min() < 0
+def blocked(problem, oracle):
+    edge = oracle.edge_configurations(problem.start, problem.goal, 0.01)
+    return problem.scene.clearance(edge).min() < 0
 
 
 def test_public_problems_are_solvable_and_need_planning():
-    problems, geometry = lab_module("problems"), lab_module("geometry")
-    for problem in problems.public_problems():
-        assert problems.solvable(problem), problem.label
-        assert blocked(problem, geometry), problem.label
+    oracle = lab_module("oracle")
+    for problem in oracle.public_problems(oracle.public_scenes()):
+        assert oracle.solvable(problem), problem.label
+        assert blocked(problem, oracle), problem.label
 
 
 def test_round_the_back_problems_are_solvable_only_through_the_seam():
-    problems, checks = lab_module("problems"), lab_module("planning_checks")
-    for problem in checks.round_the_back_problems():
-        assert problems.only_round_the_back(problem), problem.label
+    oracle = lab_module("oracle")
+    for problem in oracle.round_the_back_problems():
+        assert oracle.only_round_the_back(problem), problem.label
 
 
 def test_failure_problems_have_no_answer():
-    problems, geometry = lab_module("problems"), lab_module("geometry")
-    goal_in, start_in, walled = problems.failure_problems()
-    assert geometry.clearance(goal_in.goal, goal_in.lengths, goal_in.circles) < 0
-    assert geometry.clearance(start_in.start, start_in.lengths, start_in.circles) < 0
-    assert problems.unsolvable(walled)
+    oracle = lab_module("oracle")
+    goal_in, start_in, walled = oracle.failure_problems(oracle.public_scenes())
+    assert goal_in.scene.clearance(goal_in.goal) < 0
+    assert start_in.scene.clearance(start_in.start) < 0
+    assert oracle.unsolvable(walled)
 
 
 def test_the_no_path_control_is_solvable_on_the_plain_square_and_needs_a_detour():
-    problems, geometry = lab_module("problems"), lab_module("geometry")
-    control = problems.control_problem()
-    margin = geometry.safe_margin(control.lengths, problems.GRID)
-    assert problems.solvable(control) and blocked(control, geometry)
-    assert geometry.connected(problems.labels(control, margin, wrap_around=False), control.start, control.goal)
+    oracle = lab_module("oracle")
+    control = oracle.control_problem(oracle.public_scenes())
+    margin = oracle.safe_margin(control.lengths, oracle.GRID)
+    assert oracle.solvable(control) and blocked(control, oracle)
+    assert oracle.connected(oracle.labels(control, margin, wrap_around=False), control.start, control.goal)
     assert not np.allclose(control.start, control.goal)
+
+
+def test_recorded_scenes_and_problems_read_back_as_the_oracle_made_them():
+    oracle, scenarios = lab_module("oracle"), lab_module("scenarios")
+    made = oracle.public_problems(oracle.public_scenes())
+    read = scenarios.recorded_problems(scenarios.expected(scenarios.__file__)["rrt_finds_collision_free_paths"])
+    assert [p.label for p in read] == [p.label for p in made]
+    for mine, theirs in zip(made, read):
+        assert np.array_equal(mine.start, theirs.start) and np.array_equal(mine.goal, theirs.goal)
+        assert np.array_equal(mine.circles, theirs.circles) and mine.kwargs() == theirs.kwargs()
+        assert np.array_equal(mine.scene.cspace_image(), theirs.scene.cspace_image())

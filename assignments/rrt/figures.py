@@ -8,7 +8,7 @@ from matplotlib.patches import Circle
 from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from sim.draw import draw_planar_arm, planar_arm_points
 
-from . import geometry
+from .geometry import path_configurations
 
 C_OBSTACLE = ListedColormap(["white", "#757575"])
 PATH_COLOR = "#1565c0"
@@ -28,9 +28,9 @@ def grid_of_axes(columns, rows=1, size=3.4, title=None):
     return figure, axes
 
 
-def draw_cspace(axes, lengths, circles):
-    """The C-obstacles (grey) on the square [-pi, pi)^2, q1 across, q2 up."""
-    occupied = ~geometry.free_grid(lengths, circles, IMAGE_CELLS, 0.0)
+def draw_cspace(axes, scene):
+    """The scene's C-obstacles (grey) on the square [-pi, pi)^2, q1 across, q2 up."""
+    occupied = scene.cspace_image()
     axes.imshow(occupied.T.astype(int), origin="lower", extent=(-np.pi, np.pi, -np.pi, np.pi),
                 cmap=C_OBSTACLE, vmin=0, vmax=1, interpolation="nearest", aspect="equal")
     axes.set_xlim(-np.pi, np.pi)
@@ -42,7 +42,7 @@ def draw_cspace(axes, lengths, circles):
 def torus_polyline(path, max_step=0.05):
     """A path's edges, taken the short way, as pieces of polyline inside the square: a piece
     ends where the path leaves one side and comes back on the other."""
-    points = geometry.path_configurations(path, max_step)
+    points = path_configurations(path, max_step)
     if len(points) == 0:
         return []
     jumps = np.flatnonzero(np.any(np.abs(np.diff(points, axis=0)) > np.pi, axis=1)) + 1
@@ -60,15 +60,16 @@ def draw_ends(axes, start, goal):
     axes.plot(*goal, "*", color="black", markersize=13, label="goal")
 
 
-def draw_workspace(axes, lengths, circles, path=None, start=None, goal=None, color=PATH_COLOR, poses=7):
+def draw_workspace(axes, scene, path=None, start=None, goal=None, color=PATH_COLOR, poses=7):
     """Circles, the arm at a few configurations along the path (fading in), its tip's trace."""
-    for cx, cy, r in np.asarray(circles, dtype=float).reshape(-1, 3):
+    lengths = scene.lengths
+    for cx, cy, r in scene.circles:
         axes.add_patch(Circle((cx, cy), r, color="#757575", alpha=0.8))
     reach = float(np.sum(lengths))
     axes.add_patch(Circle((0, 0), reach, fill=False, linestyle=":", color=REFERENCE_COLOR))
     if path is not None and len(path):
-        dense = geometry.path_configurations(path, 0.05)
-        tips = geometry.arm_points(dense, lengths)[1]
+        dense = path_configurations(path, 0.05)
+        tips = np.array([planar_arm_points(q, lengths)[-1] for q in dense])
         axes.plot(tips[:, 0], tips[:, 1], "-", color=color, linewidth=1, alpha=0.8)
         for k, index in enumerate(np.linspace(0, len(dense) - 1, poses).astype(int)):
             draw_planar_arm(axes, planar_arm_points(dense[index], lengths), color=color,
@@ -95,7 +96,7 @@ def path_legend(axes):
 
 def draw_problem(axes_cspace, axes_work, problem, path, ok, bad_edges=()):
     """One planning problem: the path on the C-space (bad edges thick red) and in the workspace."""
-    draw_cspace(axes_cspace, problem.lengths, problem.circles)
+    draw_cspace(axes_cspace, problem.scene)
     color = PASS_COLOR if ok else FAIL_COLOR
     if path is not None and len(path):
         draw_torus_path(axes_cspace, path, color=color)
@@ -103,24 +104,21 @@ def draw_problem(axes_cspace, axes_work, problem, path, ok, bad_edges=()):
             draw_torus_path(axes_cspace, path[k:k + 2], color=FAIL_COLOR, linewidth=4)
     draw_ends(axes_cspace, problem.start, problem.goal)
     axes_cspace.set_title(problem.label, fontsize=9)
-    draw_workspace(axes_work, problem.lengths, problem.circles, path, problem.start, problem.goal, color=color)
+    draw_workspace(axes_work, problem.scene, path, problem.start, problem.goal, color=color)
     axes_work.set_title("in the workspace", fontsize=9)
 
 
 def edge_figure(cases, title):
     """Configuration or edge checks on their scene's C-space: right answers green, wrong red;
     an edge is drawn the short way, a configuration as a dot (o free, x in collision)."""
-    def same(a, b):
-        return all(np.array_equal(x, y) for x, y in zip(a, b))
-
     scenes = []
     for case in cases:
-        if not any(same(s, case["scene"]) for s in scenes):
+        if not any(s is case["scene"] for s in scenes):
             scenes.append(case["scene"])
     figure, axes = grid_of_axes(len(scenes), title=title)
     for ax, scene in zip(axes[0], scenes):
-        draw_cspace(ax, *scene)
-        for case in (c for c in cases if same(c["scene"], scene)):
+        draw_cspace(ax, scene)
+        for case in (c for c in cases if c["scene"] is scene):
             color = PASS_COLOR if case["ok"] else FAIL_COLOR
             if case.get("edge") is not None:
                 draw_torus_path(ax, case["edge"], color=color, linewidth=2)

@@ -1,15 +1,16 @@
-"""Hidden scenarios of lab rrt: the public checks on random scenes and problems drawn from the
-submission's hidden seed (course secret + submission name). Never shipped to students."""
+"""Hidden scenarios of lab rrt: the public checks on random scenes and problems drawn by
+oracle.py from the submission's hidden seed (course secret + graded code). Never shipped to
+students."""
 from autograder.scenario import Verdict, scenario
 
-from . import problems
-from .collision_checks import check_configurations, check_edges, configuration_cases, edge_cases
+from . import oracle
+from .collision_checks import check_configurations, check_edges
 from .planning_checks import check_planning
-from .torus_checks import check_nearest, check_steer, nearest_cases, steer_cases
+from .torus_checks import check_nearest, check_steer
 
 
 def hidden_scenes(rng, count):
-    return [problems.random_scene(rng) for _ in range(count)]
+    return [oracle.random_scene(rng) for _ in range(count)]
 
 
 def both(first, second, first_label, second_label):
@@ -22,32 +23,32 @@ def both(first, second, first_label, second_label):
 def hidden_collision_checks(ctx):
     """collision_free() and collision_free_segment() on hidden random scenes"""
     scenes = hidden_scenes(ctx.rng, 2)
-    return both(check_configurations(ctx, configuration_cases(ctx, ctx.rng, scenes, 10)),
-                check_edges(ctx, edge_cases(ctx.rng, scenes, 3, 3, 1)), "configurations", "edges")
+    return both(check_configurations(ctx, oracle.configuration_cases(ctx.world, ctx.rng, scenes, 10)),
+                check_edges(ctx, oracle.edge_cases(ctx.rng, scenes, 3, 3, 1)), "configurations", "edges")
 
 
 @scenario(points=6)
 def hidden_nearest_and_steer(ctx):
     """nearest() and steer() on hidden random trees and targets"""
-    return both(check_nearest(ctx, nearest_cases(ctx.rng, 6)), check_steer(ctx, steer_cases(ctx.rng, 12)),
+    return both(check_nearest(ctx, oracle.nearest_cases(ctx.rng, 6)), check_steer(ctx, oracle.steer_cases(ctx.rng, 12)),
                 "nearest", "steer")
 
 
 @scenario(points=16)
 def hidden_rrt_paths(ctx):
     """rrt() on hidden random scenes, start and goal, and step sizes"""
-    cases = [problems.random_problem(ctx.rng, f"hidden problem {k + 1}",
-                                     step_size=float(ctx.rng.uniform(0.15, 0.3))) for k in range(3)]
+    cases = [oracle.random_problem(ctx.rng, f"hidden problem {k + 1}",
+                                   step_size=float(ctx.rng.uniform(0.15, 0.3))) for k in range(3)]
     return check_planning(ctx, cases, "Your RRT on hidden problems")
 
 
 def hidden_round_the_back(rng, tries=20):
     for _ in range(tries):
-        problem = problems.round_the_back(rotation=rng.uniform(-0.8, 0.8),
-                                          lengths=(rng.uniform(0.7, 0.95), rng.uniform(0.45, 0.7)),
-                                          spread=rng.uniform(0.95, 1.25),
-                                          q2=rng.uniform(-1.2, 1.2, 2))
-        if problems.only_round_the_back(problem):
+        problem = oracle.round_the_back(rotation=rng.uniform(-0.8, 0.8),
+                                        lengths=(rng.uniform(0.7, 0.95), rng.uniform(0.45, 0.7)),
+                                        spread=rng.uniform(0.95, 1.25),
+                                        q2=rng.uniform(-1.2, 1.2, 2))
+        if oracle.only_round_the_back(problem):
             return problem
     raise RuntimeError("no hidden round-the-back problem")
 

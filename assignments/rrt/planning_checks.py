@@ -1,15 +1,18 @@
 """Checks of rrt(): a returned path is judged on its own merits (start, goal, step size, every
-edge collision free by exact geometry and in pybullet), whatever tree produced it."""
+edge collision free by exact geometry and in pybullet), whatever tree produced it. The problems
+are recorded (public) or drawn by oracle.py (hidden), each proven to be what it claims."""
 from functools import partial
 
 import numpy as np
 
-from autograder.scenario import BadReturnValue, StudentRaised, Tally, expect_array
+from autograder.scenario import BadReturnValue, StudentRaised, Tally, angle_gap, expect_array
 
-from . import figures, geometry, problems
+from . import figures
 from .answers import END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, wrapped
-from .collision_checks import GRADER_STEP, bullet_clearance
+from .collision_checks import bullet_clearance
+from .geometry import path_configurations
 
+GRADER_STEP = 0.002           # rad between configurations the grader checks along an edge
 PENETRATION_TOLERANCE = 0.005  # m: what an edge checked every `resolution` = 0.02 rad can miss
 BULLET_STEP = 0.01            # rad between configurations pybullet checks along a path
 ATTEMPTS = 3                  # rrt() calls with different seeds before "no path" counts
@@ -20,14 +23,14 @@ def judge_path(ctx, problem, path):
     metrics = {"configurations": len(path)}
     if not wrapped(path):
         return False, "the path holds angles that are not wrapped to (-pi, pi]", [], metrics
-    start_gap = float(geometry.torus_distance(path[0], problem.start))
-    goal_gap = float(geometry.torus_distance(path[-1], problem.goal))
+    start_gap = float(np.linalg.norm(angle_gap(path[0], problem.start)))
+    goal_gap = float(np.linalg.norm(angle_gap(path[-1], problem.goal)))
     if start_gap > END_TOLERANCE:
         return False, f"the path starts at {fmt(path[0])}, {start_gap:.3f} rad from the start", [], metrics
     if goal_gap > END_TOLERANCE:
         return (False, f"the path ends at {fmt(path[-1])}, {goal_gap:.3f} rad from the goal (does the goal "
                        "join the tree?)", [], metrics)
-    steps = geometry.torus_distance(path[:-1], path[1:]) if len(path) > 1 else np.zeros(0)
+    steps = np.linalg.norm(angle_gap(path[:-1], path[1:]), axis=-1) if len(path) > 1 else np.zeros(0)
     metrics["longest step (rad)"] = float(steps.max()) if len(steps) else 0.0
     long_steps = np.flatnonzero(steps > problem.step_size + TURN_TOLERANCE)
     if len(long_steps):
@@ -35,20 +38,18 @@ def judge_path(ctx, problem, path):
         return (False, f"step {k} is {steps[k]:.3f} rad, more than step_size {problem.step_size:g} "
                        f"({len(long_steps)} such steps)", list(long_steps), metrics)
     # every edge's configurations in one clearance call, then the minimum edge by edge
-    dense = [geometry.edge_configurations(a, b, GRADER_STEP) for a, b in zip(path[:-1], path[1:])]
+    dense = [path_configurations(path[k:k + 2], GRADER_STEP) for k in range(len(path) - 1)]
     edge_low = []
     if dense:
-        low = geometry.clearance(np.concatenate(dense), problem.lengths, problem.circles)
+        low = problem.scene.clearance(np.concatenate(dense))
         starts = np.cumsum([0] + [len(d) for d in dense[:-1]])
         edge_low = [float(v) for v in np.minimum.reduceat(low, starts)]
-    metrics["smallest clearance (m)"] = min(edge_low, default=float(geometry.clearance(path[0], problem.lengths,
-                                                                                        problem.circles)))
+    metrics["smallest clearance (m)"] = min(edge_low, default=float(problem.scene.clearance(path[0])))
     bad = [k for k, low in enumerate(edge_low) if low < -PENETRATION_TOLERANCE]
     if bad:
         return (False, f"edge {bad[0]} ({fmt(path[bad[0]])} -> {fmt(path[bad[0] + 1])}) passes "
                        f"{-edge_low[bad[0]]:.3f} m deep through a circle ({len(bad)} such edges)", bad, metrics)
-    bullet = bullet_clearance(ctx, (problem.lengths, problem.circles),
-                              geometry.path_configurations(path, BULLET_STEP))
+    bullet = bullet_clearance(ctx.world, problem.scene, path_configurations(path, BULLET_STEP))
     metrics["pybullet smallest clearance (m)"] = float(bullet.min())
     if bullet.min() < -PENETRATION_TOLERANCE:
         return False, f"in pybullet the arm enters a cylinder by {-bullet.min():.3f} m", [], metrics
@@ -104,10 +105,6 @@ def planning_figure(drawn, title, legend=True):
     if legend:
         figures.path_legend(axes[0, 0])
     return figure
-
-
-def round_the_back_problems():
-    return [problems.round_the_back(), problems.round_the_back(0.6, (0.8, 0.6), 1.0, (0.3, -1.0))]
 
 
 def check_failures(ctx, cases, control):

@@ -1,34 +1,35 @@
 """Checks of the torus pieces: angle_difference and configuration_distance, nearest, steer,
-sample_configuration. Each takes explicit cases; the public and hidden scenarios feed them."""
+sample_configuration. Each takes explicit cases that carry their answers: the public scenarios
+read them recorded in expected.json, the hidden ones draw them from oracle.py. The student's own
+configurations are measured with angle_gap (unsigned, so that it answers no contract function)."""
 from functools import partial
 
 import numpy as np
 from matplotlib.patches import Rectangle
 
 from autograder.plots import FAIL_COLOR, PASS_COLOR
-from autograder.scenario import Tally, expect_scalar, expect_vector
+from autograder.scenario import Tally, angle_gap, expect_scalar, expect_vector
 
-from . import figures, geometry
+from . import figures
 from .answers import ANGLE_SLACK, END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, wrapped
 
 
-def check_angles(ctx, pairs):
-    """pairs: (q_from, q_to). angle_difference = wrap(q_to - q_from); distance = its norm."""
+def check_angles(ctx, cases):
+    """cases: dicts q_from, q_to, turn (wrap(q_to - q_from)) and distance (its norm)."""
     tally, worst, drawn = Tally(), 0.0, []
-    for index, (a, b) in enumerate(pairs):
+    for index, c in enumerate(cases):
+        a, b, expected, norm = c["q_from"], c["q_to"], np.asarray(c["turn"], dtype=float), c["distance"]
         with tally.case(f"from {fmt(a)} to {fmt(b)}") as case:
-            expected = geometry.turn(a, b)
             turn = expect_vector(ctx.student.angle_difference(as_input(a, index), as_input(b, index + 1)),
                                  2, "angle_difference")
             distance = expect_scalar(ctx.student.configuration_distance(as_input(a, index + 2), as_input(b, index)),
                                      "configuration_distance")
             error = float(np.max(np.abs(turn - expected)))
-            worst = max(worst, error, abs(distance - np.linalg.norm(expected)))
+            worst = max(worst, error, abs(distance - norm))
             case.check(error < TURN_TOLERANCE, f"angle_difference gives {fmt(turn)}, the shortest turn is "
                                                f"{fmt(expected)}")
-            case.check(abs(distance - np.linalg.norm(expected)) < TURN_TOLERANCE,
-                       f"configuration_distance gives {distance:.4f}, the torus distance is "
-                       f"{np.linalg.norm(expected):.4f}")
+            case.check(abs(distance - norm) < TURN_TOLERANCE,
+                       f"configuration_distance gives {distance:.4f}, the torus distance is {norm:.4f}")
             drawn.append((a, b, case.ok))
     return tally.verdict("turns and distances right", metrics={"worst error (rad)": worst},
                          figures=[partial(angles_figure, drawn)])
@@ -49,42 +50,12 @@ def angles_figure(drawn):
     return figure
 
 
-def seam_pairs(rng, count):
-    """Pairs whose shortest turn crosses q1 = pi, q2 = pi or both, and a few that do not."""
-    pairs = [((3.0, 0.0), (-3.0, 0.5)), ((-3.1, 3.1), (3.1, -3.1)), ((0.5, -2.9), (0.2, 2.8)),
-             ((1.0, 1.0), (1.0, 1.0))]
-    while len(pairs) < count:
-        a = rng.uniform(-np.pi, np.pi, 2)
-        shift = rng.uniform(-1.2, 1.2, 2) + (np.pi * rng.choice([-1, 1], 2) if rng.random() < 0.7 else 0)
-        pairs.append((a, geometry.wrap(a + shift)))
-    return pairs
-
-
-def nearest_cases(rng, count, across_seam=0.75):
-    """(tree (n, 2), query): most queries sit near a seam with their nearest node just across it,
-    where the distance on the square would pick another node."""
-    cases = []
-    while len(cases) < count:
-        tree = rng.uniform(-np.pi, np.pi, (int(rng.integers(20, 60)), 2))
-        query = rng.uniform(-np.pi, np.pi, 2)
-        if rng.random() < across_seam:
-            axis = int(rng.integers(2))
-            query[axis] = rng.choice([-1, 1]) * rng.uniform(np.pi - 0.15, np.pi)
-            neighbour = query.copy()
-            neighbour[axis] = geometry.wrap(query[axis] + np.sign(query[axis]) * rng.uniform(0.1, 0.25))
-            neighbour[1 - axis] = geometry.wrap(query[1 - axis] + rng.uniform(-0.1, 0.1))
-            tree[int(rng.integers(len(tree)))] = neighbour
-        distances = geometry.torus_distance(tree, query)
-        best, second = np.sort(distances)[:2]
-        if second - best > 1e-3:   # no near-ties: one right answer
-            cases.append((tree, query))
-    return cases
-
-
 def check_nearest(ctx, cases):
+    """cases: dicts tree (n, 2), query, nearest (the index nearest on the torus) and distances
+    (every node's torus distance to the query)."""
     tally, drawn = Tally(), []
-    for index, (tree, query) in enumerate(cases):
-        expected = int(np.argmin(geometry.torus_distance(tree, query)))
+    for index, c in enumerate(cases):
+        tree, query, expected, distances = np.asarray(c["tree"], dtype=float), c["query"], c["nearest"], c["distances"]
         chosen = None
         with tally.case(f"a tree of {len(tree)} nodes, query {fmt(query)}") as case:
             value = expect_scalar(ctx.student.nearest(as_input(tree, index), as_input(query, index)), "nearest")
@@ -92,9 +63,9 @@ def check_nearest(ctx, cases):
                        f"returned {value:g}, not an index of the tree (0..{len(tree) - 1})")
             chosen = int(value) if case.ok else expected
             case.check(chosen == expected,
-                       f"returned node {chosen} at {fmt(tree[chosen])}, {geometry.torus_distance(tree[chosen], query):.3f}"
+                       f"returned node {chosen} at {fmt(tree[chosen])}, {distances[chosen]:.3f}"
                        f" rad away; node {expected} at {fmt(tree[expected])} is "
-                       f"{geometry.torus_distance(tree[expected], query):.3f} rad away on the torus")
+                       f"{distances[expected]:.3f} rad away on the torus")
         if index < 4:
             drawn.append((tree, query, expected, chosen, case.ok))
     return tally.verdict("nearest nodes right (distance on the torus)", figures=[partial(nearest_figure, drawn)])
@@ -116,45 +87,25 @@ def nearest_figure(drawn):
     return figure
 
 
-def steer_cases(rng, count):
-    """(q_from, q_to, step_size): far targets, near ones (steer must stop on them), across seams."""
-    cases = [((0.0, 0.0), (1.0, 0.5), 0.2), ((0.0, 0.0), (0.1, -0.05), 0.2), ((3.0, -3.0), (-3.0, 3.0), 0.2),
-             ((3.1, 0.0), (-3.1, 0.05), 0.3), ((-1.0, 2.0), (-1.0, 2.0), 0.2), ((2.9, 2.9), (-2.0, -2.5), 0.5)]
-    while len(cases) < count:
-        a = rng.uniform(-np.pi, np.pi, 2)
-        step = rng.uniform(0.1, 0.4)
-        reach = step * (rng.uniform(0.3, 0.95) if rng.random() < 0.4 else rng.uniform(1.5, 8.0))
-        direction = rng.normal(size=2)
-        cases.append((a, geometry.wrap(a + reach * direction / np.linalg.norm(direction)), step))
-    return cases
-
-
-def expected_steer(a, b, step):
-    delta = geometry.turn(a, b)
-    distance = np.linalg.norm(delta)
-    if distance <= step:
-        return geometry.wrap(b)
-    return geometry.wrap(np.asarray(a, dtype=float) + delta * step / distance)
-
-
 def check_steer(ctx, cases):
+    """cases: dicts q_from, q_to, step_size, steered (the answer) and distance (from q_from to
+    q_to on the torus)."""
     tally, drawn = Tally(), []
-    for index, (a, b, step) in enumerate(cases):
+    for index, c in enumerate(cases):
+        a, b, step, expected, reach = c["q_from"], c["q_to"], c["step_size"], c["steered"], c["distance"]
         with tally.case(f"from {fmt(a)} toward {fmt(b)}, step_size {step:.3f}") as case:
             q = expect_vector(ctx.student.steer(as_input(a, index), as_input(b, index), step), 2, "steer")
-            expected = expected_steer(a, b, step)
-            moved = float(geometry.torus_distance(a, q))
-            near = geometry.torus_distance(a, b) <= step
+            moved = float(np.linalg.norm(angle_gap(a, q)))
             case.check(moved <= step + TURN_TOLERANCE, f"moves {moved:.4f} rad, more than step_size {step:.3f}")
-            if near:
-                case.check(geometry.torus_distance(q, b) < TURN_TOLERANCE,
-                           f"the target is {geometry.torus_distance(a, b):.3f} rad away, within one step, "
+            if reach <= step:
+                case.check(np.linalg.norm(angle_gap(q, b)) < TURN_TOLERANCE,
+                           f"the target is {reach:.3f} rad away, within one step, "
                            f"but steer returns {fmt(q)} instead of the target itself")
             else:
                 case.check(abs(moved - step) < END_TOLERANCE,
-                           f"moves {moved:.4f} rad toward a target {geometry.torus_distance(a, b):.3f} rad away: "
+                           f"moves {moved:.4f} rad toward a target {reach:.3f} rad away: "
                            f"a full step is {step:.3f}")
-            case.check(geometry.torus_distance(q, expected) < 1e-6,
+            case.check(np.linalg.norm(angle_gap(q, expected)) < 1e-6,
                        f"ends at {fmt(q)}, not on the shortest turn toward the target ({fmt(expected)})")
             case.check(wrapped(q), f"{fmt(q)} is not wrapped to (-pi, pi]")
             drawn.append((a, b, q, case.ok))
@@ -187,7 +138,7 @@ def check_sampling(ctx, goal, goal_bias=0.3, biased_calls=400, uniform_calls=300
         for seed in seeds[:biased_calls]:
             q = expect_vector(ctx.student.sample_configuration(int(seed), list(goal), goal_bias), 2,
                               "sample_configuration")
-            if geometry.torus_distance(q, goal) < TURN_TOLERANCE:
+            if np.linalg.norm(angle_gap(q, goal)) < TURN_TOLERANCE:
                 hits += 1
             else:
                 samples.append(q)
@@ -199,7 +150,7 @@ def check_sampling(ctx, goal, goal_bias=0.3, biased_calls=400, uniform_calls=300
         for seed in seeds[biased_calls:]:
             q = expect_vector(ctx.student.sample_configuration(int(seed), list(goal), 0.0), 2,
                               "sample_configuration")
-            zero_hits += geometry.torus_distance(q, goal) < TURN_TOLERANCE
+            zero_hits += np.linalg.norm(angle_gap(q, goal)) < TURN_TOLERANCE
             samples.append(q)
         case.check(zero_hits == 0, f"the goal came {zero_hits} times with goal_bias=0")
     samples = np.array(samples).reshape(-1, 2)
