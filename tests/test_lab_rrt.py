@@ -1,9 +1,11 @@
-"""Lab rrt's planning problems are what their scenarios claim, by the grader's own grid proof."""
+"""Lab rrt's planning problems are what their scenarios claim, by the grader's own grid proof,
+and its hidden scenarios give a partly wrong submission the same total whatever the draw."""
 import importlib
 
 import numpy as np
 
 from autograder.labs import PACKAGE_PREFIX, load_lab
+from autograder.pipeline import grade_submission
 
 
 def lab_module(name):
@@ -55,3 +57,24 @@ def test_recorded_scenes_and_problems_read_back_as_the_oracle_made_them():
         assert np.array_equal(mine.start, theirs.start) and np.array_equal(mine.goal, theirs.goal)
         assert np.array_equal(mine.circles, theirs.circles) and mine.kwargs() == theirs.kwargs()
         assert np.array_equal(mine.scene.cspace_image(), theirs.scene.cspace_image())
+
+
+def test_hidden_problems_go_round_a_thin_pillar_only_the_long_way():
+    oracle = lab_module("oracle")
+    rng = np.random.default_rng(3)
+    for k in range(3):
+        problem = oracle.band_problem(rng, f"band {k}")
+        assert oracle.only_round_the_back(problem) and blocked(problem, oracle)
+        (cx, cy, r), = problem.circles[:1]
+        assert 2 * np.arcsin(r / np.hypot(cx, cy)) <= oracle.BAND_SHARE * problem.step_size
+
+
+def test_rerolling_the_hidden_cases_does_not_pay():
+    """Issue 20.3: 20 draws of the hidden cases (other secrets) give the partly wrong example
+    totals within 2% of the lab's points, and it earns some hidden points but not all."""
+    lab = load_lab("rrt")
+    hidden = {s.name for s in lab.hidden_scenarios}
+    totals = [grade_submission(lab, lab.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
+              for i in range(20)]
+    assert max(totals) - min(totals) <= 0.02 * lab.points(), totals
+    assert 0 < min(totals) and max(totals) < lab.points() - lab.points(include_hidden=False), totals

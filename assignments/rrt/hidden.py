@@ -1,6 +1,11 @@
 """Hidden scenarios of lab rrt: the public checks on random scenes and problems drawn by
 oracle.py from the submission's hidden seed (course secret + graded code). Never shipped to
-students."""
+students.
+
+Re-rolling must not pay: a submission that changes its code meets new cases, so each hidden
+score must hang on the submission, not on the draw. The mix of cases is fixed (so many queries
+across a seam, so many near targets, seam edges of one kind), and every planning problem is
+one whose outcome does not hang on the planner's luck (oracle.band_problem)."""
 from autograder.scenario import Verdict, scenario
 
 from . import oracle
@@ -24,37 +29,27 @@ def hidden_collision_checks(ctx):
     """collision_free() and collision_free_segment() on hidden random scenes"""
     scenes = hidden_scenes(ctx.rng, 2)
     return both(check_configurations(ctx, oracle.configuration_cases(ctx.world, ctx.rng, scenes, 10)),
-                check_edges(ctx, oracle.edge_cases(ctx.rng, scenes, 3, 3, 1)), "configurations", "edges")
+                check_edges(ctx, oracle.edge_cases(ctx.rng, scenes, 3, 3, 1, seam_free=True)),
+                "configurations", "edges")
 
 
 @scenario(points=6)
 def hidden_nearest_and_steer(ctx):
     """nearest() and steer() on hidden random trees and targets"""
-    return both(check_nearest(ctx, oracle.nearest_cases(ctx.rng, 6)), check_steer(ctx, oracle.steer_cases(ctx.rng, 12)),
-                "nearest", "steer")
+    return both(check_nearest(ctx, oracle.nearest_cases(ctx.rng, 6, seam_count=4)),
+                check_steer(ctx, oracle.steer_cases(ctx.rng, 12, alternate=True)), "nearest", "steer")
 
 
 @scenario(points=16)
 def hidden_rrt_paths(ctx):
     """rrt() on hidden random scenes, start and goal, and step sizes"""
-    cases = [oracle.random_problem(ctx.rng, f"hidden problem {k + 1}",
-                                   step_size=float(ctx.rng.uniform(0.15, 0.3))) for k in range(3)]
+    cases = [oracle.band_problem(ctx.rng, f"hidden problem {k + 1}", clutter=(2, 5)) for k in range(2)]
     return check_planning(ctx, cases, "Your RRT on hidden problems")
-
-
-def hidden_round_the_back(rng, tries=20):
-    for _ in range(tries):
-        problem = oracle.round_the_back(rotation=rng.uniform(-0.8, 0.8),
-                                        lengths=(rng.uniform(0.7, 0.95), rng.uniform(0.45, 0.7)),
-                                        spread=rng.uniform(0.95, 1.25),
-                                        q2=rng.uniform(-1.2, 1.2, 2))
-        if oracle.only_round_the_back(problem):
-            return problem
-    raise RuntimeError("no hidden round-the-back problem")
 
 
 @scenario(points=8)
 def hidden_round_the_back_problem(ctx):
     """rrt() on a hidden problem that only the wrap-around solves"""
-    return check_planning(ctx, [hidden_round_the_back(ctx.rng)],
+    return check_planning(ctx, [oracle.band_problem(ctx.rng, "the way round the back (joint 1 through pi)",
+                                                    clutter=(1, 3))],
                           "Hidden: only the way round the back connects start and goal")

@@ -138,31 +138,36 @@ def components(free, wrap_around=True):
     return np.array(marks, dtype=int).reshape(free.shape)
 
 
-def steps_between(free, q_a, q_b, wrap_around=True):
-    """The fewest 4-connected moves between the cells of q_a and q_b (None if unconnected)."""
-    n = free.shape[0]
-    start, goal = cell_of(q_a, n), cell_of(q_b, n)
-    if not (free[start] and free[goal]):
-        return None
-    steps = {start: 0}
-    queue = deque([start])
-    cells = np.asarray(free, dtype=bool).tolist()
-    while queue:
-        cell = queue.popleft()
-        if cell == goal:
-            return steps[cell]
-        for other in _neighbours(cell, free.shape, wrap_around):
-            if cells[other[0]][other[1]] and other not in steps:
-                steps[other] = steps[cell] + 1
-                queue.append(other)
-    return None
-
-
 def connected(labels, q_a, q_b):
     """True when both configurations' cells are free and in the same component."""
     n = labels.shape[0]
     a, b = labels[cell_of(q_a, n)], labels[cell_of(q_b, n)]
     return bool(a >= 0 and a == b)
+
+
+def reaches(free, q_a, q_b, wrap_around=True):
+    """True when the cells of q_a and q_b are free and 4-connected: a flood fill from q_a's
+    cell, a whole front of cells per numpy step (a BFS cell by cell costs a hundred times more)."""
+    n = free.shape[0]
+    start, goal = cell_of(q_a, n), cell_of(q_b, n)
+    if not (free[start] and free[goal]):
+        return False
+    seen = np.zeros_like(free, dtype=bool)
+    seen[start] = True
+    while not seen[goal]:
+        grown = seen.copy()
+        if wrap_around:
+            grown |= np.roll(seen, 1, 0) | np.roll(seen, -1, 0) | np.roll(seen, 1, 1) | np.roll(seen, -1, 1)
+        else:
+            grown[1:] |= seen[:-1]
+            grown[:-1] |= seen[1:]
+            grown[:, 1:] |= seen[:, :-1]
+            grown[:, :-1] |= seen[:, 1:]
+        grown &= free
+        if np.array_equal(grown, seen):
+            return False
+        seen = grown
+    return True
 
 
 def cspace_image(lengths, circles):
@@ -193,15 +198,18 @@ def seam_pairs(rng, count):
     return pairs
 
 
-def nearest_cases(rng, count, across_seam=0.75):
+def nearest_cases(rng, count, across_seam=0.75, seam_count=None):
     """(tree (n, 2), query) with the nearest node on the torus and every node's distance: most
     queries sit near a seam with their nearest node just across it, where the distance on the
-    square would pick another node."""
+    square would pick another node. seam_count: exactly that many such queries and the rest
+    where the square and the torus agree (a fixed mix, so that a hidden score does not hang on
+    the draw); None: each query across a seam with probability across_seam."""
     cases = []
     while len(cases) < count:
         tree = rng.uniform(-np.pi, np.pi, (int(rng.integers(20, 60)), 2))
         query = rng.uniform(-np.pi, np.pi, 2)
-        if rng.random() < across_seam:
+        seam = rng.random() < across_seam if seam_count is None else len(cases) < seam_count
+        if seam:
             axis = int(rng.integers(2))
             query[axis] = rng.choice([-1, 1]) * rng.uniform(np.pi - 0.15, np.pi)
             neighbour = query.copy()
@@ -210,8 +218,12 @@ def nearest_cases(rng, count, across_seam=0.75):
             tree[int(rng.integers(len(tree)))] = neighbour
         distances = torus_distance(tree, query)
         best, second = np.sort(distances)[:2]
-        if second - best > 1e-3:   # no near-ties: one right answer
-            cases.append(dict(tree=tree, query=query, nearest=int(np.argmin(distances)), distances=distances))
+        if second - best <= 1e-3:   # near-ties: no one right answer
+            continue
+        on_square = int(np.argmin(np.linalg.norm(tree - query, axis=1)))
+        if seam_count is not None and (on_square == int(np.argmin(distances))) == seam:
+            continue
+        cases.append(dict(tree=tree, query=query, nearest=int(np.argmin(distances)), distances=distances))
     return cases
 
 
@@ -223,15 +235,17 @@ def expected_steer(a, b, step):
     return wrap(np.asarray(a, dtype=float) + delta * step / distance)
 
 
-def steer_cases(rng, count):
+def steer_cases(rng, count, alternate=False):
     """(q_from, q_to, step_size) with the step and the distance to the target: far targets,
-    near ones (steer must stop on them), across seams."""
+    near ones (steer must stop on them), across seams. The random targets are near with
+    probability 0.4, or, alternate, near and far in turn (a fixed mix for hidden scores)."""
     cases = [((0.0, 0.0), (1.0, 0.5), 0.2), ((0.0, 0.0), (0.1, -0.05), 0.2), ((3.0, -3.0), (-3.0, 3.0), 0.2),
              ((3.1, 0.0), (-3.1, 0.05), 0.3), ((-1.0, 2.0), (-1.0, 2.0), 0.2), ((2.9, 2.9), (-2.0, -2.5), 0.5)]
     while len(cases) < count:
         a = rng.uniform(-np.pi, np.pi, 2)
         step = rng.uniform(0.1, 0.4)
-        reach = step * (rng.uniform(0.3, 0.95) if rng.random() < 0.4 else rng.uniform(1.5, 8.0))
+        near = len(cases) % 2 == 0 if alternate else rng.random() < 0.4
+        reach = step * (rng.uniform(0.3, 0.95) if near else rng.uniform(1.5, 8.0))
         direction = rng.normal(size=2)
         cases.append((a, wrap(a + reach * direction / np.linalg.norm(direction)), step))
     return [dict(q_from=a, q_to=b, step_size=step, steered=expected_steer(a, b, step),
@@ -290,9 +304,10 @@ def edge_truth(q_a, q_b, s, short_way=True):
     return float(c.min()), float(np.sum(c < -CLEAR) * spacing), (float(c[0]), float(c[-1]))
 
 
-def edge_cases(rng, scenes, free_count, blocked_count, seam_count):
+def edge_cases(rng, scenes, free_count, blocked_count, seam_count, seam_free=None):
     """Edges with their answers, the cases check_edges takes: free edges; edges with free ends
-    blocked in the middle; seam edges, whose short way and the line on the square disagree."""
+    blocked in the middle; seam edges, whose short way and the line on the square disagree
+    (seam_free: only those whose short way is free, or blocked; None: either)."""
     cases = []
     for s in scenes:
         quota = {"free": free_count, "blocked": blocked_count, "seam": seam_count}
@@ -318,6 +333,8 @@ def edge_cases(rng, scenes, free_count, blocked_count, seam_count):
                 box_free = box_low >= CLEAR
                 if box_free == free or (not box_free and box_stretch < BLOCKED_STRETCH):
                     continue
+                if seam_free is not None and free != seam_free:
+                    continue
                 quota["seam"] -= 1
             elif quota["free" if free else "blocked"] > 0:
                 quota["free" if free else "blocked"] -= 1
@@ -329,8 +346,7 @@ def edge_cases(rng, scenes, free_count, blocked_count, seam_count):
 
 # --- planning problems ------------------------------------------------------------------
 GRID = 128                # cells per axis of the solvability grid
-MIN_START_GOAL_TURN = 1.5  # rad: random problems are not next-door neighbours
-MAX_DETOUR = 1.6          # the grid's shortest path over the straight turn, at most
+BAND_SHARE = 0.5          # a thin pillar's band across q1 is at most this share of a step wide
 
 
 def problem(s, start, goal, label, **extra):
@@ -423,7 +439,7 @@ def failure_problems(scenes):
     ]
 
 
-# --- random scenes (hidden scenarios) -----------------------------------------------------
+# --- random scenes and problems (hidden scenarios) ---------------------------------------
 def random_scene(rng, count_range=(2, 5)):
     """Pillars that only link 2 reaches, and sometimes one that link 1 reaches too (it becomes
     a wall across every q2: two of them would cut the torus in two)."""
@@ -439,36 +455,36 @@ def random_scene(rng, count_range=(2, 5)):
     return scene(lengths, np.array(circles))
 
 
-def random_free_configuration(rng, s, tries=200):
-    """A configuration whose cell is free in the solvability grid (clearance >= safe margin)."""
-    margin = safe_margin(s.lengths, GRID)
+def band_problem(rng, label, clutter=(1, 4), tries=200):
+    """A thin pillar that link 1 cannot pass stands between start and goal, and q1 = +-pi lies
+    on the far side: its C-obstacle is a band across every q2, at most BAND_SHARE of a step
+    wide, so the only way is the long way round, through the seam, past pillars that only link
+    2 reaches. The outcome hangs on the planner, not on its luck: an RRT whose edges are free
+    by their ends alone jumps the band whatever its seed (and whatever case it draws), a right
+    one goes round."""
     for _ in range(tries):
-        q = rng.uniform(-np.pi, np.pi, 2)
-        if s.clearance(q) >= margin:
-            return q
-    raise RuntimeError("no free configuration in this scene")
-
-
-def random_problem(rng, label, step_size=0.2, tries=50):
-    """A solvable problem whose straight edge from start to goal is blocked (planning is
-    needed) but whose detour is at most MAX_DETOUR times the straight turn: long mazes make
-    any RRT slow without teaching more."""
-    for _ in range(tries):
-        s = random_scene(rng)
-        free = free_grid(s.lengths, s.circles, GRID, safe_margin(s.lengths, GRID))
+        l1, l2 = rng.uniform(0.75, 1.0), rng.uniform(0.4, 0.7)
+        r = rng.uniform(0.05, 0.055)
+        d = rng.uniform(0.75 * l1, l1 - r - 0.02)
+        step = float(rng.uniform(0.2, 0.3))
+        if 2 * np.arcsin(r / d) > BAND_SHARE * step:
+            continue
+        bearing = rng.uniform(-0.8, 0.8)
+        circles = [(d * np.cos(bearing), d * np.sin(bearing), r)]
+        for _ in range(int(rng.integers(*clutter))):
+            radius = rng.uniform(0.08, 0.14)
+            distance = rng.uniform(l1 + radius + 0.05, l1 + l2 - 0.05)
+            angle = rng.uniform(-np.pi, np.pi)
+            circles.append((distance * np.cos(angle), distance * np.sin(angle), radius))
+        s = scene((l1, l2), circles)
+        margin = safe_margin(s.lengths, GRID)
+        free = free_grid(s.lengths, s.circles, GRID, margin)
         for _ in range(20):
-            start = random_free_configuration(rng, s)
-            goal = random_free_configuration(rng, s)
-            direct = float(torus_distance(start, goal))
-            if direct < MIN_START_GOAL_TURN:
-                continue
-            if s.clearance(edge_configurations(start, goal, 0.01)).min() >= 0:
-                continue
-            steps = steps_between(free, start, goal)
-            # 4-connected moves overestimate a straight diagonal turn by up to sqrt(2)
-            if steps is not None and steps * 2 * np.pi / GRID <= MAX_DETOUR * np.sqrt(2) * direct:
-                return problem(s, start, goal, label, step_size=step_size)
-    raise RuntimeError("could not draw a solvable problem")
+            start = np.array([bearing - rng.uniform(0.35, 1.3), rng.uniform(-np.pi, np.pi)])
+            goal = np.array([bearing + rng.uniform(0.35, 1.3), rng.uniform(-np.pi, np.pi)])
+            if min(s.clearance(start), s.clearance(goal)) >= margin and reaches(free, start, goal):
+                return problem(s, start, goal, label, step_size=step)
+    raise RuntimeError("could not draw a problem round a thin pillar")
 
 
 # --- expected.json ----------------------------------------------------------------------
