@@ -13,7 +13,7 @@ from autograder.labs import load_lab
 LAB = load_lab("cspace")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package
 
-from robograde_labs.cspace import bullet_check, geometry, scenarios  # noqa: E402
+from robograde_labs.cspace import bullet_check, geometry, oracle, scenarios  # noqa: E402
 from sim.obstacles import add_prism  # noqa: E402
 from sim.world import shared_world  # noqa: E402
 
@@ -29,7 +29,7 @@ def test_sat_signed_distance_known_values():
     obstacle = square(0.5, (1.0, 0.0))
     x = np.array([[0.0, 0.3, 0.45, 1.0]])
     y = np.zeros_like(x)
-    s = geometry.sat_signed_distance(robot, obstacle, x, y)
+    s = oracle.sat_signed_distance(robot, obstacle, x, y)
     # apart by 0.4 and 0.1; touching deep inside: penetration 0.15 and 0.6 (to the nearest side)
     assert s[0] == pytest.approx([0.4, 0.1, -0.05, -0.6])
 
@@ -37,7 +37,7 @@ def test_sat_signed_distance_known_values():
 def test_sat_corner_distance_is_a_lower_bound():
     robot, obstacle = square(0.1), square(0.5, (1.0, 1.0))
     x, y = np.array([[0.3]]), np.array([[0.3]])   # corner to corner: true distance 0.1 sqrt 2
-    s = float(geometry.sat_signed_distance(robot, obstacle, x, y)[0, 0])
+    s = float(oracle.sat_signed_distance(robot, obstacle, x, y)[0, 0])
     assert 0 < s <= 0.1 * math.sqrt(2) + 1e-12
 
 
@@ -45,7 +45,7 @@ def test_expected_translating_needs_the_reflection():
     robot = np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 0.2], [0.0, 0.2]])   # held at its lower-left corner
     obstacle = square(0.25, (1.0, 1.0))
     bounds = (0.0, 2.0, 0.0, 2.0)
-    occupied, flexible, _ = geometry.expected_translating(robot, [obstacle], bounds, 1 / 16)
+    occupied, flexible, _ = oracle.expected_translating(robot, [obstacle], bounds, 1 / 16)
     px, py = geometry.cell_centres(bounds, 1 / 16)
     # O + (-R) = [0.25, 1.25] x [0.55, 1.25]
     inside = (px > 0.25) & (px < 1.25) & (py > 0.55) & (py < 1.25)
@@ -57,7 +57,7 @@ def test_expected_translating_needs_the_reflection():
 def test_offset_polygon_contains_the_grown_polygon():
     rng = np.random.default_rng(3)
     for _ in range(20):
-        poly = geometry.random_convex_polygon(rng, (0, 0), 0.3)
+        poly = oracle.random_convex_polygon(rng, (0, 0), 0.3)
         grown = geometry.offset_polygon(poly, 0.05)
         assert geometry.signed_area(grown) > geometry.signed_area(poly) > 0
         normals = geometry.edge_normals(grown)
@@ -74,16 +74,16 @@ def test_arm_flexible_cells_are_where_the_answer_changes_inside_the_cell():
     those lie within the (looser) Lipschitz band."""
     rng = np.random.default_rng(5)
     lengths, circles, n = (0.7, 0.5), [(0.4, 0.3, 0.1), (-0.6, -0.6, 0.2), (0.2, -0.3, 0.05)], 60
-    occupied, flexible, _ = geometry.expected_arm(lengths, circles, n)
+    occupied, flexible, _ = oracle.expected_arm(lengths, circles, n)
     q = geometry.joint_grid(n)
     half = np.pi / n
     for _ in range(6):
         dq1, dq2 = rng.uniform(-half, half, 2)
         q1, q2 = np.meshgrid(q + dq1, q + dq2, indexing="ij")
-        c1, c2 = geometry.arm_clearances(lengths, circles, q1, q2)
+        c1, c2 = oracle.arm_clearances(lengths, circles, q1, q2)
         moved = np.minimum(c1, c2) <= 0
         assert not np.any((moved != occupied) & ~flexible)
-    assert not np.any(flexible & ~geometry.arm_lipschitz_band(lengths, circles, n))
+    assert not np.any(flexible & ~oracle.arm_lipschitz_band(lengths, circles, n))
     assert flexible.mean() < 0.15
 
 
@@ -94,7 +94,7 @@ def test_thin_arm_in_pybullet_matches_segment_distances():
     for q in qs:
         world.reset()
         run = bullet_check.run_arm_path(world, lengths, circles, [q])
-        c1, c2 = geometry.arm_clearances(lengths, circles, np.array(q[0]), np.array(q[1]))
+        c1, c2 = oracle.arm_clearances(lengths, circles, np.array(q[0]), np.array(q[1]))
         expected = float(min(c1, c2)) - bullet_check.LINK_RADIUS
         if expected > 0:    # apart: exact distances (deep penetrations are only signs)
             assert run["clearance"][0] == pytest.approx(expected, abs=1e-6)
@@ -141,16 +141,16 @@ def test_translation_run_detects_contact_and_clearance():
 # --- planning ---------------------------------------------------------------------------------
 def test_dijkstra_costs_and_rules():
     g = np.zeros((5, 5), dtype=bool)
-    assert geometry.dijkstra(g, (0, 0), (4, 4))[0] == pytest.approx(4 * math.sqrt(2))
-    assert geometry.dijkstra(g, (0, 0), (0, 4))[0] == pytest.approx(4)
-    assert geometry.dijkstra(g, (0, 0), (0, 4), wrap=True)[0] == pytest.approx(1)
-    assert geometry.dijkstra(g, (0, 0), (4, 4), wrap=True)[0] == pytest.approx(math.sqrt(2))
+    assert oracle.dijkstra(g, (0, 0), (4, 4))[0] == pytest.approx(4 * math.sqrt(2))
+    assert oracle.dijkstra(g, (0, 0), (0, 4))[0] == pytest.approx(4)
+    assert oracle.dijkstra(g, (0, 0), (0, 4), wrap=True)[0] == pytest.approx(1)
+    assert oracle.dijkstra(g, (0, 0), (4, 4), wrap=True)[0] == pytest.approx(math.sqrt(2))
     g[1, 0] = True                                          # a corner next to the diagonal
-    assert geometry.dijkstra(g, (0, 0), (1, 1))[0] == pytest.approx(2)
+    assert oracle.dijkstra(g, (0, 0), (1, 1))[0] == pytest.approx(2)
     g[2, :] = True
-    assert geometry.dijkstra(g, (0, 0), (4, 4))[1] == []
+    assert oracle.dijkstra(g, (0, 0), (4, 4))[1] == []
     # on the torus (0, 0) and (4, 4) are diagonal neighbours, the wall is not in the way
-    assert geometry.dijkstra(g, (0, 0), (4, 4), wrap=True)[0] == pytest.approx(math.sqrt(2))
+    assert oracle.dijkstra(g, (0, 0), (4, 4), wrap=True)[0] == pytest.approx(math.sqrt(2))
 
 
 def test_validate_path_rejections():
@@ -186,30 +186,30 @@ def test_as_cells_accepts_lists_arrays_and_empty():
 
 def test_public_grids_discriminate():
     """The designed grids really separate the typical bugs (checked with the grader's Dijkstra)."""
-    corridors = scenarios.grid_two_corridors()
-    cost, path = geometry.dijkstra(corridors, (3, 1), (3, 21))
+    corridors = oracle.grid_two_corridors()
+    cost, path = oracle.dijkstra(corridors, (3, 1), (3, 21))
     assert cost == pytest.approx(24)
     # with unit diagonals, the V (20 steps) beats the U (24): its true cost is higher
     assert 20 * math.sqrt(2) > cost
-    walls = scenarios.grid_walls_apart()
-    assert geometry.dijkstra(walls, (24, 7), (12, 45), wrap=False)[1] == []
-    assert geometry.dijkstra(walls, (24, 7), (12, 45), wrap=True)[1]
-    pinhole = scenarios.grid_pinhole()
-    assert geometry.dijkstra(pinhole, (9, 3), (9, 16))[1] == []
-    assert not geometry.dijkstra(scenarios.grid_diagonal_wall(), (25, 10), (8, 30))[0] == math.inf
+    walls = oracle.grid_walls_apart()
+    assert oracle.dijkstra(walls, (24, 7), (12, 45), wrap=False)[1] == []
+    assert oracle.dijkstra(walls, (24, 7), (12, 45), wrap=True)[1]
+    pinhole = oracle.grid_pinhole()
+    assert oracle.dijkstra(pinhole, (9, 3), (9, 16))[1] == []
+    assert not oracle.dijkstra(oracle.grid_diagonal_wall(), (25, 10), (8, 30))[0] == math.inf
 
 
 def test_public_arm_runs_need_the_wrap_and_leave_room():
     """Only the torus connects start and goal, and the grader's own optimal path on the most
     restrictive acceptable grid runs clear of every cylinder in pybullet."""
     world = shared_world()
-    for case in scenarios.PUBLIC_ARM_RUNS:
+    for case in oracle.PUBLIC_ARM_RUNS:
         lengths, n = case["lengths"], case["n"]
         grow = bullet_check.LINK_RADIUS + geometry.arm_step_margin(lengths, n) + scenarios.PATH_SLACK
-        occupied, flexible, _ = geometry.expected_arm(lengths, [(x, y, r + grow) for x, y, r in case["circles"]], n)
+        occupied, flexible, _ = oracle.expected_arm(lengths, [(x, y, r + grow) for x, y, r in case["circles"]], n)
         start, goal = geometry.cell_of_angles(n, case["start_q"]), geometry.cell_of_angles(n, case["goal_q"])
-        assert geometry.dijkstra(occupied | flexible, start, goal, wrap=False)[1] == []
-        cost, path = geometry.dijkstra(occupied | flexible, start, goal, wrap=True)
+        assert oracle.dijkstra(occupied | flexible, start, goal, wrap=False)[1] == []
+        cost, path = oracle.dijkstra(occupied | flexible, start, goal, wrap=True)
         assert path
         world.reset()
         run = bullet_check.run_arm_path(world, lengths, case["circles"],
@@ -226,6 +226,7 @@ def test_step_margin_bounds_the_clearance_lost_between_cells():
         q = rng.uniform(-np.pi, np.pi, 2)
         d = rng.integers(-1, 2, 2) * step
         qs = q + np.outer(np.linspace(0, 1, 21), d)
-        c1, c2 = geometry.arm_clearances(lengths, circles, qs[:, 0], qs[:, 1])
+        c1, c2 = oracle.arm_clearances(lengths, circles, qs[:, 0], qs[:, 1])
         c = np.minimum(c1, c2)
         assert c.min() >= min(c[0], c[-1]) - margin - 1e-12
+

@@ -1,26 +1,16 @@
-"""The grader's own geometry for lab cspace, independent of the reference solution.
+"""What the checks of lab cspace measure a student's answers with: the grids' cells, polygons
+grown for the pybullet runs, a validator for any submitted path, and the packing of recorded
+grids.
 
-Expected grids come with a "flexible" mask: the cells whose answer changes somewhere inside
-the cell (the C-obstacle boundary crosses it), where either answer is accepted. Outside it the
-student's grid must agree exactly, since there the answer at the cell centre is unambiguous.
-
-* Translating robot: the separating-axis test (SAT) on the robot placed at each cell centre.
-  For convex polygons the largest gap over the edge normals of both polygons is a signed
-  distance s(c): s < 0 is minus the exact penetration depth, s > 0 a lower bound of the true
-  distance. A cell (half-diagonal h / sqrt 2) is flexible when |s| <= h / sqrt 2.
-* Arm: exact segment-to-centre distances, minus the radius, give each (link, circle) pair's
-  clearance. A cell is flexible when the answer at its corners or edge midpoints differs from
-  the one at its centre. Between two neighbouring cell centres the clearance drops by at most
-  (l1 + 2 l2) pi / n (every point of link 2 moves at most l1 |dq1| + l2 (|dq1| + |dq2|)),
-  the margin the pybullet runs add to the circles.
-* Planning: Dijkstra for the optimal cost, and a validator for any submitted path.
+The contract's answers are not computed here: oracle.py (grader-side, never shipped) computes
+the exact grids, their boundary bands and the optimal costs, and the public scenarios read them
+recorded in expected.json.
 """
-import heapq
+import base64
 import math
+import zlib
 
 import numpy as np
-
-from autograder.scenario import Memo
 
 SQRT2 = math.sqrt(2.0)
 
@@ -50,26 +40,7 @@ def offset_polygon(polygon, distance):
     return polygon + distance * bisector
 
 
-def regular_polygon(center, radius, sides, phase=0.0):
-    angles = phase + np.arange(sides) * 2 * np.pi / sides
-    return np.stack([center[0] + radius * np.cos(angles), center[1] + radius * np.sin(angles)], axis=1)
-
-
-def random_convex_polygon(rng, center, radius, sides_range=(3, 7), squash=1.0):
-    """A random convex CCW polygon: points on an ellipse at sorted random angles."""
-    while True:
-        k = int(rng.integers(*sides_range))
-        angles = np.sort(rng.uniform(0, 2 * np.pi, k))
-        gaps = np.diff(np.concatenate([angles, [angles[0] + 2 * np.pi]]))
-        if gaps.max() < 0.8 * np.pi and gaps.min() > 0.3:
-            break
-    turn = rng.uniform(0, np.pi)
-    c, s = np.cos(turn), np.sin(turn)
-    local = np.stack([radius * np.cos(angles), squash * radius * np.sin(angles)], axis=1)
-    return np.asarray(center, dtype=float) + local @ np.array([[c, s], [-s, c]])
-
-
-# --- translating robot ------------------------------------------------------------------
+# --- cells ------------------------------------------------------------------------------
 def grid_shape(bounds, resolution):
     xmin, xmax, ymin, ymax = bounds
     return int(round((ymax - ymin) / resolution)), int(round((xmax - xmin) / resolution))
@@ -83,36 +54,6 @@ def cell_centres(bounds, resolution):
     return np.meshgrid(x, y)
 
 
-def sat_signed_distance(robot, obstacle, px, py):
-    """s(c) for the robot (vertices relative to its reference point) placed at every (px, py)."""
-    robot, obstacle = np.asarray(robot, dtype=float), np.asarray(obstacle, dtype=float)
-    s = np.full(np.shape(px), -np.inf)
-    for n in np.vstack([edge_normals(robot), edge_normals(obstacle)]):
-        r = robot @ n
-        o = obstacle @ n
-        c = px * n[0] + py * n[1]
-        gap = np.maximum(o.min() - (r.max() + c), (r.min() + c) - o.max())
-        s = np.maximum(s, gap)
-    return s
-
-
-def expected_translating(robot, obstacles, bounds, resolution):
-    """(occupied, flexible, signed distance) grids, each (ny, nx)."""
-    px, py = cell_centres(bounds, resolution)
-    s = np.full(px.shape, np.inf)
-    for obstacle in obstacles:
-        s = np.minimum(s, sat_signed_distance(robot, obstacle, px, py))
-    occupied = s <= 0.0
-    flexible = np.abs(s) <= resolution / SQRT2 + 1e-9
-    return occupied, flexible, s
-
-
-def robot_clearance(robot, obstacles, point):
-    """Signed SAT distance of the robot at one point to the nearest obstacle (m)."""
-    x, y = np.array([[point[0]]]), np.array([[point[1]]])
-    return min(float(sat_signed_distance(robot, o, x, y)[0, 0]) for o in obstacles)
-
-
 def centre_of_cell(bounds, resolution, cell):
     i, j = cell
     return np.array([bounds[0] + (j + 0.5) * resolution, bounds[2] + (i + 0.5) * resolution])
@@ -123,7 +64,6 @@ def cell_of_point(bounds, resolution, point):
             int(math.floor((point[0] - bounds[0]) / resolution)))
 
 
-# --- arm --------------------------------------------------------------------------------
 def joint_grid(n):
     """Cell-centre angles: q_k = -pi + (k + 0.5) 2 pi / n."""
     return -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n
@@ -139,185 +79,13 @@ def cell_of_angles(n, q):
     return tuple(int(math.floor(((a + np.pi) % (2 * np.pi)) / step)) % n for a in q)
 
 
-def segment_distance(ax, ay, bx, by, cx, cy):
-    """Distance from (cx, cy) to segments (ax, ay)-(bx, by), elementwise."""
-    dx, dy = bx - ax, by - ay
-    t = np.clip(((cx - ax) * dx + (cy - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
-    return np.hypot(ax + t * dx - cx, ay + t * dy - cy)
-
-
-def arm_points(lengths, q1, q2):
-    """Elbow and tip coordinates for arrays of joint angles."""
-    l1, l2 = lengths
-    ex, ey = l1 * np.cos(q1), l1 * np.sin(q1)
-    return ex, ey, ex + l2 * np.cos(q1 + q2), ey + l2 * np.sin(q1 + q2)
-
-
-def arm_clearances(lengths, circles, q1, q2):
-    """(link-1 clearance, link-2 clearance) arrays, each the min over circles of distance - r."""
-    ex, ey, tx, ty = arm_points(lengths, q1, q2)
-    zero = np.zeros_like(ex)
-    c1 = np.full(np.shape(q1), np.inf)
-    c2 = np.full(np.shape(q1), np.inf)
-    for cx, cy, r in circles:
-        c1 = np.minimum(c1, segment_distance(zero, zero, ex, ey, cx, cy) - r)
-        c2 = np.minimum(c2, segment_distance(ex, ey, tx, ty, cx, cy) - r)
-    return c1, c2
-
-
-def expected_arm(lengths, circles, n):
-    """(occupied, flexible, clearance) grids, each (n, n), rows q1 and columns q2.
-
-    A cell is flexible when the answer at one of its corners or edge midpoints (q +- pi / n)
-    differs from the answer at its centre: the C-obstacle boundary crosses it there. (The
-    boundary is smooth at the scale of a cell; any straight boundary crossing the cell leaves
-    at least one corner on the other side.)"""
-    q = joint_grid(n)
-    q1, q2 = np.meshgrid(q, q, indexing="ij")
-    c1, c2 = arm_clearances(lengths, circles, q1, q2)
-    clearance = np.minimum(c1, c2)
-    occupied = clearance <= 0.0
-    flexible = np.abs(clearance) <= 1e-9
-    half = np.pi / n
-    for d1 in (-half, 0.0, half):
-        for d2 in (-half, 0.0, half):
-            if d1 or d2:
-                e1, e2 = arm_clearances(lengths, circles, q1 + d1, q2 + d2)
-                flexible |= (np.minimum(e1, e2) <= 0.0) != occupied
-    return occupied, flexible, clearance
-
-
-def arm_lipschitz_band(lengths, circles, n):
-    """Cells where the answer could change within half a cell by the Lipschitz bound: link 1's
-    clearance changes by at most l1 pi / n, link 2's by (l1 + 2 l2) pi / n. A superset of
-    expected_arm's flexible cells, used by the tests to check that one."""
-    q = joint_grid(n)
-    q1, q2 = np.meshgrid(q, q, indexing="ij")
-    c1, c2 = arm_clearances(lengths, circles, q1, q2)
-    half = np.pi / n
-    l1, l2 = lengths
-    bound1, bound2 = l1 * half, (l1 + 2 * l2) * half
-    must_be_free = np.minimum(c1 - bound1, c2 - bound2) > 1e-12
-    must_be_occupied = np.minimum(c1 + bound1, c2 + bound2) < -1e-12
-    return ~(must_be_free | must_be_occupied)
-
-
 def arm_step_margin(lengths, n):
     """Clearance lost at worst between two neighbouring cell centres (m)."""
     l1, l2 = lengths
     return (l1 + 2 * l2) * np.pi / n
 
 
-# --- planning ---------------------------------------------------------------------------
-STEPS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj]
-
-
-def neighbours(grid, cell, wrap):
-    """Free 8-connected neighbours (cell, step cost), diagonals only past two free sides."""
-    rows, cols = grid.shape
-    i, j = cell
-
-    def at(a, b):
-        if wrap:
-            return a % rows, b % cols
-        return (a, b) if 0 <= a < rows and 0 <= b < cols else None
-
-    for di, dj in STEPS:
-        target = at(i + di, j + dj)
-        if target is None or grid[target]:
-            continue
-        if di and dj:
-            side_a, side_b = at(i + di, j), at(i, j + dj)
-            if grid[side_a] or grid[side_b]:
-                continue
-            yield target, SQRT2
-        else:
-            yield target, 1.0
-
-
-def _free_neighbours(occupied, rows, cols, cell, wrap):
-    """neighbours() on the grid as nested lists (occupied[i][j]): the same cells, order and
-    costs, without numpy scalar indexing (the grader's searches visit every free cell)."""
-    i, j = cell
-    for di, dj in STEPS:
-        a, b = i + di, j + dj
-        if wrap:
-            a, b = a % rows, b % cols
-        elif not (0 <= a < rows and 0 <= b < cols):
-            continue
-        if occupied[a][b]:
-            continue
-        if di and dj:
-            # the side cells are inside the grid whenever the diagonal target is
-            if occupied[a][j] or occupied[i][b]:
-                continue
-            yield (a, b), SQRT2
-        else:
-            yield (a, b), 1.0
-
-
-_SEARCHED = Memo(32)   # (search, grid, ends, wrap) -> answer: public grids repeat per submission
-
-
-def dijkstra(grid, start, goal, wrap=False):
-    """(optimal cost, one optimal path) or (inf, []) with the contract's rules."""
-    grid = np.asarray(grid, dtype=bool)
-    start, goal = tuple(int(v) for v in start), tuple(int(v) for v in goal)
-    key = ("dijkstra", grid.shape, grid.tobytes(), start, goal, bool(wrap))
-    cost, path = _SEARCHED.get(key, lambda: _dijkstra(grid, start, goal, wrap))
-    return cost, list(path)
-
-
-def _dijkstra(grid, start, goal, wrap):
-    if grid[start] or grid[goal]:
-        return math.inf, []
-    best, parent, heap = {start: 0.0}, {start: None}, [(0.0, start)]
-    done = set()
-    occupied, (rows, cols) = grid.tolist(), grid.shape
-    while heap:
-        g, cell = heapq.heappop(heap)
-        if cell in done:
-            continue
-        done.add(cell)
-        if cell == goal:
-            break
-        for nxt, step in _free_neighbours(occupied, rows, cols, cell, wrap):
-            if g + step < best.get(nxt, math.inf) - 1e-12:
-                best[nxt], parent[nxt] = g + step, cell
-                heapq.heappush(heap, (g + step, nxt))
-    if goal not in done:
-        return math.inf, []
-    path, cell = [], goal
-    while cell is not None:
-        path.append(cell)
-        cell = parent[cell]
-    return best[goal], path[::-1]
-
-
-def reachable(grid, start, wrap=False):
-    """Boolean mask of the cells reachable from start (8-connected, corner rule)."""
-    grid = np.asarray(grid, dtype=bool)
-    start = tuple(int(v) for v in start)
-    key = ("reachable", grid.shape, grid.tobytes(), start, bool(wrap))
-    return _SEARCHED.get(key, lambda: _reachable(grid, start, wrap)).copy()
-
-
-def _reachable(grid, start, wrap):
-    seen = np.zeros(grid.shape, dtype=bool)
-    if grid[start]:
-        return seen
-    seen[start] = True
-    stack = [start]
-    occupied, (rows, cols) = grid.tolist(), grid.shape
-    marked = seen.tolist()
-    while stack:
-        for (a, b), _ in _free_neighbours(occupied, rows, cols, stack.pop(), wrap):
-            if not marked[a][b]:
-                marked[a][b] = True
-                stack.append((a, b))
-    return np.array(marked, dtype=bool).reshape(grid.shape)
-
-
+# --- paths ------------------------------------------------------------------------------
 def as_cells(value, what="plan"):
     """The student's path as a list of integer (i, j) tuples, or ValueError saying why not."""
     if value is None:
@@ -397,3 +165,30 @@ def split_at_wraps(cells, rows, cols):
     if current:
         pieces.append(current)
     return pieces
+
+
+# --- recorded grids (expected.json) -------------------------------------------------------
+def pack_bits(grid):
+    """A bool grid as JSON: its shape and its bits, deflated, in base64."""
+    grid = np.asarray(grid, dtype=bool)
+    return {"shape": list(grid.shape), "bits": base64.b64encode(zlib.compress(np.packbits(grid).tobytes(), 9)).decode()}
+
+
+def pack_floats(values):
+    """A float array as JSON, exactly: its shape and its float64 bytes, deflated, in base64."""
+    values = np.asarray(values, dtype="<f8")
+    return {"shape": list(values.shape), "float64": base64.b64encode(zlib.compress(values.tobytes(), 9)).decode()}
+
+
+def unpacked(value):
+    """Recorded data with every packed grid (pack_bits, pack_floats) an array again."""
+    if isinstance(value, dict) and value.keys() in ({"shape", "bits"}, {"shape", "float64"}):
+        raw, shape = zlib.decompress(base64.b64decode(value.get("bits") or value["float64"])), tuple(value["shape"])
+        if "bits" in value:
+            return np.unpackbits(np.frombuffer(raw, dtype=np.uint8))[:int(np.prod(shape))].reshape(shape).astype(bool)
+        return np.frombuffer(raw, dtype="<f8").reshape(shape).copy()
+    if isinstance(value, dict):
+        return {k: unpacked(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [unpacked(v) for v in value]
+    return value

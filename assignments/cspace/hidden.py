@@ -1,6 +1,6 @@
 """Hidden scenarios of lab cspace: the public checks on scenes drawn from the submission's hidden
-seed (course secret + submission name): random robots, obstacles, grids, starts and goals.
-Never shipped to students."""
+seed (course secret + graded code): random robots, obstacles, grids, starts and goals, with the
+answers of oracle.py. Never shipped to students."""
 import math
 
 import numpy as np
@@ -8,10 +8,10 @@ import numpy as np
 from autograder.scenario import scenario
 
 from . import bullet_check
-from .geometry import (arm_step_margin, cell_angles, centre_of_cell, expected_arm, expected_translating,
-                       offset_polygon, random_convex_polygon, reachable)
-from .scenarios import (PATH_SLACK, check_arm, check_arm_path, check_plan, check_translating,
-                        check_translating_path, grid_clutter)
+from .geometry import arm_step_margin, cell_angles, centre_of_cell, offset_polygon
+from .oracle import (arm_answers, arm_run_answers, expected_arm, expected_translating, grid_clutter, plan_answers,
+                     random_convex_polygon, reachable, translating_answers)
+from .scenarios import PATH_SLACK, check_arm, check_arm_path, check_plan, check_translating, check_translating_path
 
 RESOLUTION = 1 / 32
 
@@ -69,6 +69,7 @@ def hidden_translating_cspace(ctx):
                       obstacles=bars + random_obstacles(ctx.rng, bounds, 1), bounds=bounds, resolution=RESOLUTION))
     for case in cases:
         case["probe"] = (case["bounds"][1] - 0.5, case["bounds"][2] + 0.4)
+        case.update(translating_answers(case))
     return check_translating(ctx, cases, "Hidden robots and obstacles: C-obstacles = O + (-R)")
 
 
@@ -99,7 +100,7 @@ def hidden_arm_cspace(ctx):
         lengths = random_lengths(ctx.rng)
         cases.append(dict(name=f"random arm {k + 1}", lengths=lengths, n=n,
                           circles=random_circles(ctx.rng, lengths, int(ctx.rng.integers(2, 5)))))
-    return check_arm(ctx, cases, "Hidden arms: rows q1, columns q2")
+    return check_arm(ctx, [dict(c, **arm_answers(c)) for c in cases], "Hidden arms: rows q1, columns q2")
 
 
 def endpoints(rng, grid, wrap, min_distance):
@@ -159,7 +160,7 @@ def hidden_plan(ctx):
     grid[goal] = False
     start = next(tuple(int(v) for v in c) for c in np.argwhere(~grid) if abs(c[0] - goal[0]) > 6)
     cases.append(dict(name="goal walled in", grid=grid, start=start, goal=goal, wrap=True))
-    return check_plan(ctx, cases, "Hidden grids", panels=3)
+    return check_plan(ctx, [dict(c, **plan_answers(c)) for c in cases], "Hidden grids", panels=3)
 
 
 @scenario(points=6)
@@ -184,7 +185,8 @@ def hidden_arm_path_in_pybullet(ctx):
             raise RuntimeError("could not draw a hidden arm scene with a long enough path")
         cases.append(dict(name=f"hidden arm {k + 1}", lengths=lengths, n=n, circles=circles,
                           start_q=tuple(cell_angles(n, start)), goal_q=tuple(cell_angles(n, goal))))
-    return check_arm_path(ctx, cases, "Hidden arm scenes, executed in pybullet")
+    return check_arm_path(ctx, [dict(c, **arm_run_answers(c)) for c in cases],
+                          "Hidden arm scenes, executed in pybullet")
 
 
 @scenario(points=6)

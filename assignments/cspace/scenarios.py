@@ -1,31 +1,37 @@
 """Public scenarios of lab cspace.
 
-Grids are compared with the grader's own geometry (geometry.py: separating axes for the
-polygons, exact segment distances for the arm), never with the reference solution: cells the
-C-obstacle boundary crosses accept either answer, every other cell must agree. Paths are
+Grids are compared with the grader's own geometry (oracle.py, grader-side: separating axes for
+the polygons, exact segment distances for the arm), never with the reference solution: cells
+the C-obstacle boundary crosses accept either answer, every other cell must agree. Paths are
 validated step by step and their cost compared with the grader's Dijkstra (any optimal path
 passes, ties included). Planned paths are then executed in pybullet and checked with its own
-collision queries (bullet_check.py).
+collision queries (bullet_check.py). The public cases and these answers are recorded data
+(expected.json, written by `robograde release cspace`): nothing here computes a grid or a plan.
 
-The check_* functions take explicit cases; hidden.py feeds them random ones. They collect
-what their figures show in records of plain data and hand the verdict a partial of a *_figure
-function: the report draws it only when it shows it (never for a hidden scenario at full
-marks), after the student's worker and the pybullet world are gone.
+The check_* functions take explicit cases that carry their answers; hidden.py feeds them random
+ones from oracle.py. They collect what their figures show in records of plain data and hand
+the verdict a partial of a *_figure function: the report draws it only when it shows it (never
+for a hidden scenario at full marks), after the student's worker and the pybullet world are gone.
 """
 import math
 from functools import partial
 
 import numpy as np
 
+from autograder.recorded import expected
 from autograder.scenario import BadReturnValue, Tally, scenario
 
 from . import bullet_check, figures
-from .geometry import (arm_clearances, arm_points, arm_step_margin, as_cells, cell_angles, cell_centres,
-                       cell_of_angles, cell_of_point, centre_of_cell, dijkstra, expected_arm,
-                       expected_translating, joint_grid, offset_polygon, validate_path)
+from .geometry import (arm_step_margin, as_cells, cell_angles, cell_centres, cell_of_angles, cell_of_point,
+                       centre_of_cell, grid_shape, offset_polygon, unpacked, validate_path)
 
 PATH_SLACK = 0.005     # m of clearance kept on top of the step margin in the pybullet runs
 COST_TOLERANCE = 1e-6
+
+
+def recorded(name):
+    """The recorded cases of scenario `name`, their grids as arrays."""
+    return unpacked(expected(__file__)[name])
 
 
 # --- helpers ----------------------------------------------------------------------------
@@ -78,22 +84,22 @@ def describe_cost(cells, shape, wrap):
 
 
 # --- translating robot ------------------------------------------------------------------
-def translating_hint(grid, robot, obstacles, bounds, resolution):
+def translating_hint(grid, case):
     """Why a grid might be wrong: is it the C-space of the unreflected robot?"""
-    unreflected, flexible, _ = expected_translating(-np.asarray(robot, dtype=float), obstacles, bounds, resolution)
-    if not np.any((grid != unreflected) & ~flexible):
+    if not np.any((grid != case["unreflected"]) & ~case["unreflected_flexible"]):
         return " (this is the grid of the robot NOT reflected: the C-obstacle is O + (-R))"
     return ""
 
 
 def check_translating(ctx, cases, title):
-    """cases: dicts name, robot (k, 2), obstacles [(m, 2)], bounds, resolution."""
+    """cases: dicts name, robot (k, 2), obstacles [(m, 2)], bounds, resolution, and the answers
+    (oracle.translating_answers): occupied, flexible, signed, unreflected, unreflected_flexible."""
     tally, records, total_wrong = Tally(), [], 0
     for index, case in enumerate(cases):
         robot = np.asarray(case["robot"], dtype=float)
         obstacles = [np.asarray(o, dtype=float) for o in case["obstacles"]]
         bounds, resolution = tuple(float(b) for b in case["bounds"]), float(case["resolution"])
-        occupied, flexible, signed = expected_translating(robot, obstacles, bounds, resolution)
+        occupied, flexible, signed = case["occupied"], case["flexible"], case["signed"]
         record = dict(case=case, grid=None, occupied=occupied, flexible=flexible, signed=signed)
         records.append(record)
         with tally.case(case["name"]) as c:
@@ -117,8 +123,7 @@ def check_translating(ctx, cases, title):
                     detail = f"{at} is marked free but the robot there overlaps an obstacle by {-signed[i, j]:.3f} m"
                 c.check(False, f"{wrong} cells wrong away from the C-obstacle boundaries "
                                f"({int(extra.sum())} occupied that should be free, {int(missed.sum())} free that "
-                               f"should be occupied); e.g. {detail}"
-                               + translating_hint(grid, robot, obstacles, bounds, resolution))
+                               f"should be occupied); e.g. {detail}" + translating_hint(grid, case))
     figure = partial(translating_figure, records, title)
     return tally.verdict("C-space grids agree with the grader's separating-axis test (boundary cells excepted)",
                          metrics={"cases": len(cases), "wrong cells": total_wrong}, figures=[figure])
@@ -155,65 +160,31 @@ def translating_figure(records, title):
     return figure
 
 
-def box(x0, x1, y0, y1):
-    return [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
-
-
-PUBLIC_TRANSLATING = [
-    dict(name="square robot",
-         robot=box(-0.15, 0.15, -0.15, 0.15),
-         obstacles=[[[0.2, -0.6], [0.9, -0.4], [0.5, 0.3]],
-                    [[-1.0, 0.3], [-0.6, 0.1], [-0.3, 0.5], [-0.5, 0.9], [-0.9, 0.8]]],
-         bounds=(-1.5, 2.5, -1.0, 1.5), resolution=1 / 32, probe=(1.6, 0.8)),
-    dict(name="triangle held at a corner",
-         robot=[[0.0, 0.0], [0.5, 0.1], [0.1, 0.35]],
-         obstacles=[[[0.0, 0.0], [0.6, 0.0], [0.6, 0.5], [0.0, 0.5]],
-                    [[1.4, -0.8], [2.0, -0.5], [1.6, -0.1]],
-                    [[-1.2, -0.9], [-0.6, -0.9], [-0.9, -0.4]]],
-         bounds=(-1.5, 2.5, -1.0, 1.5), resolution=1 / 32, probe=(1.0, 0.9)),
-    dict(name="bar held at one end",
-         robot=box(0.0, 0.9, -0.04, 0.04),
-         obstacles=[box(0.4, 0.5, -0.5, 0.5), [[1.5, 1.0], [2.2, 0.2], [2.4, 1.3]]],
-         bounds=(-1.0, 3.0, -1.0, 1.5), resolution=1 / 32, probe=(1.0, -0.7)),
-    dict(name="kite, tall bounds",
-         robot=[[-0.1, -0.3], [0.25, 0.0], [0.0, 0.2], [-0.2, 0.05]],
-         obstacles=[[[0.5, 1.2], [1.1, 1.4], [0.9, 2.1], [0.4, 1.8]], box(1.2, 1.9, 2.6, 2.8),
-                    [[0.2, 3.2], [0.8, 3.0], [0.6, 3.6]]],
-         bounds=(0.0, 2.5, 1.0, 4.0), resolution=1 / 32, probe=(1.8, 1.5)),
-]
-
-
 @scenario(points=14)
 def translating_cspace_matches(ctx):
     """Translating robots' C-spaces (asymmetric robots, thin obstacles) agree cell by cell"""
-    return check_translating(ctx, PUBLIC_TRANSLATING, "Your translating_cspace: C-obstacles = O + (-R)")
+    return check_translating(ctx, recorded("translating_cspace_matches"),
+                             "Your translating_cspace: C-obstacles = O + (-R)")
 
 
 # --- arm --------------------------------------------------------------------------------
-def arm_hint(grid, lengths, circles, n, flexible):
+def arm_hint(grid, case):
     """Compare a wrong grid with common mistakes: one link ignored, only joint points tested."""
-    q = joint_grid(n)
-    q1, q2 = np.meshgrid(q, q, indexing="ij")
-    c1, c2 = arm_clearances(lengths, circles, q1, q2)
-    ex, ey, tx, ty = arm_points(lengths, q1, q2)
-    ends = np.zeros_like(grid)
-    for cx, cy, r in circles:
-        ends |= (np.hypot(ex - cx, ey - cy) <= r) | (np.hypot(tx - cx, ty - cy) <= r) | (math.hypot(cx, cy) <= r)
-    for variant, what in ((c1 <= 0, "only link 1 is checked"), (c2 <= 0, "only link 2 is checked"),
-                          (ends, "only the joints and the tip are checked, not the links between them")):
-        firm = ~flexible
-        if np.mean(variant[firm] == grid[firm]) > 0.995:
-            return f" (looks as if {what})"
+    firm = ~case["flexible"]
+    for variant in case["variants"]:
+        if np.mean(variant["grid"][firm] == grid[firm]) > 0.995:
+            return f" (looks as if {variant['what']})"
     return ""
 
 
 def check_arm(ctx, cases, title):
-    """cases: dicts name, lengths, circles [(cx, cy, r)], n (None: call without n, expect 180)."""
+    """cases: dicts name, lengths, circles [(cx, cy, r)], n (None: call without n, expect 180), and
+    the answers (oracle.arm_answers): occupied, flexible, clearance, variants."""
     tally, records, total_wrong = Tally(), [], 0
     for index, case in enumerate(cases):
         lengths, circles = tuple(case["lengths"]), [tuple(c) for c in case["circles"]]
         n = case.get("n") or 180
-        occupied, flexible, clearance = expected_arm(lengths, circles, n)
+        occupied, flexible, clearance = case["occupied"], case["flexible"], case["clearance"]
         record = dict(case=case, grid=None, occupied=occupied, flexible=flexible, clearance=clearance, wrong_q=None)
         records.append(record)
         with tally.case(case["name"]) as c:
@@ -237,7 +208,7 @@ def check_arm(ctx, cases, title):
                 else:
                     detail = f"{at} is marked free but the arm there reaches {-clearance[i, j]:.3f} m into a circle"
                 c.check(False, f"{wrong} cells wrong away from the C-obstacle boundaries; e.g. {detail}"
-                               + arm_hint(grid, lengths, circles, n, flexible))
+                               + arm_hint(grid, case))
     figure = partial(arm_figure, records, title)
     return tally.verdict("arm C-spaces agree with the grader's exact segment distances (boundary cells excepted)",
                          metrics={"cases": len(cases), "wrong cells": total_wrong}, figures=[figure])
@@ -271,31 +242,23 @@ def arm_figure(records, title):
 
 FAIL_MARK = figures.EXTRA_COLOR
 
-PUBLIC_ARMS = [
-    dict(name="two circles, default n", lengths=(1.0, 0.8),
-         circles=[(1.2, 0.6, 0.25), (-0.9, -0.9, 0.3)], n=None),
-    dict(name="circle mid-link", lengths=(0.6, 0.6),
-         circles=[(0.3, -0.3, 0.08), (0.0, 0.9, 0.1)], n=120),
-    dict(name="long forearm", lengths=(0.5, 0.9),
-         circles=[(0.9, -0.6, 0.2), (-0.4, 0.8, 0.15), (-1.0, -0.2, 0.1)], n=90),
-]
-
-
 @scenario(points=14)
 def arm_cspace_matches(ctx):
     """2-link arm C-spaces among circles agree cell by cell (both links, their whole length)"""
-    return check_arm(ctx, PUBLIC_ARMS, "Your arm_cspace: rows q1, columns q2; both links are segments")
+    return check_arm(ctx, recorded("arm_cspace_matches"),
+                     "Your arm_cspace: rows q1, columns q2; both links are segments")
 
 
 # --- planning ---------------------------------------------------------------------------
 def check_plan(ctx, cases, title, panels=4):
-    """cases: dicts name, grid (bool), start, goal, wrap. Valid and optimal, or [] if none.
-    The figure shows `panels` cases, failed ones first."""
+    """cases: dicts name, grid (bool), start, goal, wrap, and the answers (oracle.plan_answers):
+    best (the optimal cost, None when there is no path) and optimal (one optimal path). Valid
+    and optimal, or [] if none. The figure shows `panels` cases, failed ones first."""
     tally, drawn, worst_excess = Tally(), [], 0.0
     for case in cases:
         grid = np.asarray(case["grid"], dtype=bool)
         start, goal, wrap = tuple(case["start"]), tuple(case["goal"]), bool(case["wrap"])
-        best, optimal = dijkstra(grid, start, goal, wrap)
+        best, optimal = math.inf if case["best"] is None else case["best"], [tuple(c) for c in case["optimal"]]
         record = dict(name=case["name"], grid=grid, start=start, goal=goal, wrap=wrap, optimal=optimal,
                       cells=None, ok=False, bad_cell=None)
         drawn.append(record)
@@ -332,151 +295,36 @@ def check_plan(ctx, cases, title, panels=4):
                          metrics={"cases": len(cases), "worst excess cost": worst_excess}, figures=[figure])
 
 
-def blank(rows, cols):
-    return np.zeros((rows, cols), dtype=bool)
-
-
-def grid_room():
-    g = blank(30, 40)
-    g[8:22, 14:24] = True
-    g[0:6, 30] = True
-    return g
-
-
-def grid_diagonal_wall():
-    """A wall of single cells along a diagonal: impassable unless corners are cut."""
-    g = blank(40, 40)
-    for k in range(30):
-        g[k, k + 6] = True
-    return g
-
-
-def grid_two_corridors():
-    """A V of diagonal steps (20 steps, cost 28.3) or a U of straight ones (24 steps, cost 24):
-    counting a diagonal as 1 picks the V."""
-    g = np.ones((16, 23), dtype=bool)
-    for t in range(11):                          # the V, 3 cells wide so diagonal moves are legal
-        for row, col in ((3 + t, 1 + t), (3 + t, 21 - t)):
-            g[row, col - 1:col + 2] = False
-    g[1:4, 1] = False                            # the U: down from S, along row 1, up to G
-    g[1, 1:22] = False
-    g[1:4, 21] = False
-    return g
-
-
-def grid_clutter(rng, rows, cols, blocks, size=(2, 9)):
-    g = blank(rows, cols)
-    for _ in range(blocks):
-        h, w = rng.integers(*size, 2)
-        i, j = rng.integers(0, rows - h), rng.integers(0, cols - w)
-        g[i:i + h, j:j + w] = True
-    return g
-
-
-def free_cell_far_from(grid, rng, anchor=None, wrap=False, min_distance=0):
-    """A random free cell (reachable from anchor, at least min_distance cells from it)."""
-    from .geometry import reachable
-    mask = ~grid if anchor is None else reachable(grid, anchor, wrap)
-    cells = np.argwhere(mask)
-    if anchor is not None:
-        far = cells[np.max(np.abs(cells - np.asarray(anchor)), axis=1) >= min_distance]
-        cells = far if len(far) else cells
-    return tuple(int(v) for v in cells[rng.integers(len(cells))])
-
-
-def public_plan_cases(rng):
-    clutter = grid_clutter(rng, 50, 60, 22)
-    start = free_cell_far_from(clutter, rng)
-    goal = free_cell_far_from(clutter, rng, anchor=start, min_distance=35)
-    return [
-        dict(name="room with a block", grid=grid_room(), start=(3, 3), goal=(26, 36), wrap=False),
-        dict(name="diagonal wall", grid=grid_diagonal_wall(), start=(25, 10), goal=(8, 30), wrap=False),
-        dict(name="two corridors", grid=grid_two_corridors(), start=(3, 1), goal=(3, 21), wrap=False),
-        dict(name="clutter", grid=clutter, start=start, goal=goal, wrap=False),
-    ]
-
-
 @scenario(points=12)
 def plan_optimal(ctx):
     """plan finds valid minimum-cost 8-connected paths (no corner cutting)"""
-    return check_plan(ctx, public_plan_cases(ctx.rng), "Your plan: valid steps, optimal cost")
-
-
-def grid_walls_apart():
-    """Two full-height walls: the strips left and right of them meet only across the edge."""
-    g = blank(30, 50)
-    g[:, 12] = True
-    g[:, 38] = True
-    g[10:20, 2:6] = True
-    return g
-
-
-def grid_seam():
-    g = blank(40, 50)
-    g[18:22, 5:45] = True
-    g[0:12, 20:23] = True
-    return g
-
-
-def wrap_cases():
-    return [
-        dict(name="walls apart", grid=grid_walls_apart(), start=(24, 7), goal=(12, 45), wrap=True),
-        dict(name="across the seam", grid=grid_seam(), start=(2, 30), goal=(36, 27), wrap=True),
-        dict(name="through a corner", grid=grid_seam(), start=(2, 2), goal=(37, 47), wrap=True),
-        dict(name="same, no wrap", grid=grid_seam(), start=(2, 30), goal=(36, 27), wrap=False),
-    ]
+    return check_plan(ctx, recorded("plan_optimal"), "Your plan: valid steps, optimal cost")
 
 
 @scenario(points=8)
 def plan_wrap(ctx):
     """plan with wrap=True uses the wrap-around (a torus), and never with wrap=False"""
-    return check_plan(ctx, wrap_cases(), "Your plan on a torus (wrap=True) and on a plain grid")
-
-
-def grid_enclosed():
-    g = blank(30, 30)
-    g[10:20, 10] = g[10:20, 19] = True
-    g[10, 10:20] = g[19, 10:20] = True
-    return g
-
-
-def grid_pinhole():
-    """Two rooms that touch only at a corner: a diagonal move through it would cut corners."""
-    g = blank(20, 20)
-    g[:, 10] = True
-    g[9, 10] = False
-    g[9, 9] = g[8, 10] = True                   # keep only the diagonal (8, 9) -> (9, 10)...
-    g[10, 10] = True
-    g[9, 11] = True                              # ...and (9, 10) -> (10, 11) both blocked sides
-    return g
-
-
-def edge_cases():
-    enclosed = grid_enclosed()
-    occupied_start = blank(20, 20)
-    occupied_start[5, 5] = True
-    return [
-        dict(name="goal walled in", grid=enclosed, start=(2, 2), goal=(15, 15), wrap=False),
-        dict(name="walled in, torus", grid=enclosed, start=(2, 2), goal=(15, 15), wrap=True),
-        dict(name="corner pinhole", grid=grid_pinhole(), start=(9, 3), goal=(9, 16), wrap=False),
-        dict(name="start occupied", grid=occupied_start, start=(5, 5), goal=(15, 15), wrap=False),
-        dict(name="goal occupied", grid=occupied_start, start=(15, 15), goal=(5, 5), wrap=True),
-        dict(name="start is the goal", grid=enclosed, start=(4, 25), goal=(4, 25), wrap=False),
-    ]
+    return check_plan(ctx, recorded("plan_wrap"), "Your plan on a torus (wrap=True) and on a plain grid")
 
 
 @scenario(points=6)
 def plan_edge_cases(ctx):
     """plan returns [] when no path exists or start/goal is occupied, [start] when start = goal"""
-    return check_plan(ctx, edge_cases(), "Your plan on the edge cases", panels=2)
+    return check_plan(ctx, recorded("plan_edge_cases"), "Your plan on the edge cases", panels=2)
 
 
 # --- paths in pybullet ------------------------------------------------------------------
+def grown_circles(case):
+    """The case's circles grown by the link radius, the step margin and PATH_SLACK."""
+    lengths, n = tuple(case["lengths"]), int(case["n"])
+    grow = bullet_check.LINK_RADIUS + arm_step_margin(lengths, n) + PATH_SLACK
+    return [(cx, cy, r + grow) for cx, cy, r in case["circles"]]
+
+
 def arm_run_case(ctx, case, record):
     """Grid (circles grown by the link radius and a step margin), plan on the torus, run."""
     lengths, circles, n = tuple(case["lengths"]), [tuple(c) for c in case["circles"]], int(case["n"])
-    grow = bullet_check.LINK_RADIUS + arm_step_margin(lengths, n) + PATH_SLACK
-    grown = [(cx, cy, r + grow) for cx, cy, r in circles]
+    grown = grown_circles(case)
     record.update(grown=grown, lengths=lengths, circles=circles, n=n)
     grid = as_grid(ctx.student.arm_cspace(list(lengths), [list(c) for c in grown], n=n), (n, n), "arm_cspace",
                    rows="q1", columns="q2")
@@ -489,9 +337,11 @@ def arm_run_case(ctx, case, record):
     cells = as_cells(ctx.student.plan(grid, list(start), list(goal), wrap=True))
     record["cells"] = cells
     if not cells:
-        best, _ = dijkstra(grid, start, goal, wrap=True)
-        exists = f"a path of cost {best:.2f} exists on your own grid" if math.isfinite(best) else \
-            "your grid has no path, but the true C-space has one"
+        # the optimum of the exact grid is recorded; on another grid it is not known here
+        wrong = int(np.sum(grid != case["exact"]))
+        exists = (f"a path of cost {case['best']:.2f} exists on your own grid" if not wrong else
+                  f"your grid differs from the exact C-space in {wrong} cells; on the exact one a path of cost "
+                  f"{case['best']:.2f} exists")
         return False, f"plan returned [] from {start} to {goal} with wrap=True; {exists}"
     cost, reason = validate_path(grid, cells, start, goal, wrap=True)
     if reason:
@@ -510,7 +360,9 @@ def arm_run_case(ctx, case, record):
 
 
 def check_arm_path(ctx, cases, title):
-    """cases: dicts name, lengths, circles, n, start_q, goal_q. Planned on the student's own grid."""
+    """cases: dicts name, lengths, circles, n, start_q, goal_q, and the answers
+    (oracle.arm_run_answers): exact (the grown circles' C-space) and best. Planned on the
+    student's own grid."""
     tally, records = Tally(), []
     for case in cases:
         record = dict(case=case, grid=None, cells=None, run=None, worst=None)
@@ -561,21 +413,10 @@ def arm_path_figure(records, title):
     return figure
 
 
-PUBLIC_ARM_RUNS = [
-    dict(name="round the back", lengths=(0.5, 0.4), n=90,
-         circles=[(0.3, 0.0, 0.06), (-0.55, 0.45, 0.08), (0.0, -0.72, 0.1), (-0.45, -0.5, 0.06)],
-         start_q=(0.8, 0.4), goal_q=(-0.8, -0.6)),
-    dict(name="fold through pi", lengths=(0.6, 0.45), n=90,
-         circles=[(0.35 * np.cos(a), 0.35 * np.sin(a), 0.06) for a in (-1.3, 1.3)]
-                 + [(0.9 * np.cos(a), 0.9 * np.sin(a), 0.08) for a in np.linspace(-1.0, 1.0, 9)],
-         start_q=(-0.6, 2.95), goal_q=(0.6, -2.9)),
-]
-
-
 @scenario(points=10)
 def arm_path_in_pybullet(ctx):
     """Your arm_cspace + plan(wrap=True): the path, run on a simulated arm, touches no obstacle"""
-    return check_arm_path(ctx, PUBLIC_ARM_RUNS, "Your planned arm paths, executed in pybullet")
+    return check_arm_path(ctx, recorded("arm_path_in_pybullet"), "Your planned arm paths, executed in pybullet")
 
 
 def translation_run_case(ctx, case, record):
@@ -583,9 +424,8 @@ def translation_run_case(ctx, case, record):
     bounds, res = tuple(case["bounds"]), float(case["resolution"])
     grown = offset_polygon(core, res / math.sqrt(2) + PATH_SLACK)
     record["grown"] = grown
-    occupied, _, _ = expected_translating(grown, obstacles, bounds, res)
     grid = as_grid(ctx.student.translating_cspace(grown.tolist(), polygon_list(obstacles), list(bounds), res),
-                   occupied.shape, "translating_cspace", rows="y", columns="x")
+                   grid_shape(bounds, res), "translating_cspace", rows="y", columns="x")
     record["grid"] = grid
     start, goal = cell_of_point(bounds, res, case["start"]), cell_of_point(bounds, res, case["goal"])
     record.update(start=start, goal=goal)
@@ -668,15 +508,8 @@ def translation_path_figure(records, title):
     return figure
 
 
-PUBLIC_TRANSLATIONS = [
-    dict(name="tail past the wall",
-         robot=[[-0.5, -0.05], [0.0, -0.05], [0.0, 0.12], [-0.5, 0.05]],
-         obstacles=[box(-0.4, 0.2, -0.45, 0.45), [[1.35, -0.3], [1.9, -0.6], [1.8, 0.5]]],
-         bounds=(-1.0, 2.0, -1.25, 1.25), resolution=1 / 32, start=(0.3, -1.0), goal=(0.35, 1.0)),
-]
-
-
 @scenario(points=8)
 def translating_path_in_pybullet(ctx):
     """Your translating_cspace + plan: the robot prism slid along the path touches no obstacle"""
-    return check_translating_path(ctx, PUBLIC_TRANSLATIONS, "Your planned robot path, executed in pybullet")
+    return check_translating_path(ctx, recorded("translating_path_in_pybullet"),
+                                  "Your planned robot path, executed in pybullet")
