@@ -1,4 +1,5 @@
-"""Lab cspace: the grader's own geometry and its pybullet checks, against known values.
+"""Lab cspace: the grader's own geometry and its pybullet checks, against known values, and its
+hidden scenarios giving a partly wrong submission the same total whatever the draw.
 
 Real pybullet, no mocks. The submissions in tests/submissions/cspace/ are graded by the generic
 tests/test_lab_verdicts.py; this file checks the pieces those verdicts rest on.
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from autograder.labs import load_lab
+from autograder.pipeline import grade_submission
 
 LAB = load_lab("cspace")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package
@@ -230,3 +232,31 @@ def test_step_margin_bounds_the_clearance_lost_between_cells():
         c = np.minimum(c1, c2)
         assert c.min() >= min(c[0], c[-1]) - margin - 1e-12
 
+
+def test_cost_fields_are_dijkstras_costs_and_show_where_cutting_corners_pays():
+    rng = np.random.default_rng(4)
+    for wrap in (False, True):
+        grid = oracle.grid_clutter(rng, 30, 40, 14)
+        free = [tuple(int(v) for v in c) for c in np.argwhere(~grid)]
+        start = free[0]
+        for cut in (False, True):
+            field = oracle.cost_field(grid, start, wrap, cut_corners=cut)
+            for k in rng.integers(len(free), size=15):
+                assert field[free[k]] == pytest.approx(oracle.dijkstra(grid, start, free[k], wrap, cut_corners=cut)[0])
+    g = np.zeros((3, 3), dtype=bool)
+    g[1, 1] = True
+    pays = oracle.corner_cutting_pays(g, (0, 1), False)
+    assert pays[1, 2] and pays[1, 0]            # sqrt 2 past the occupied centre instead of 2
+    assert pays[2, 1] and not pays[0, 2]        # 2 sqrt 2 instead of 4; straight ahead
+    g[0, 1] = g[1, 0] = True
+    assert not oracle.corner_cutting_pays(g, (2, 2), False)[0, 0]   # walled in: no valid path to beat
+
+
+def test_rerolling_the_hidden_cases_does_not_pay():
+    """Issue 20.3: 20 draws of the hidden cases (other secrets) give the partly wrong example
+    totals within 2% of the lab's points, and it earns some hidden points but not all."""
+    hidden = {s.name for s in LAB.hidden_scenarios}
+    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
+              for i in range(20)]
+    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
+    assert 0 < min(totals) and max(totals) < LAB.points() - LAB.points(include_hidden=False), totals

@@ -1,6 +1,12 @@
 """Hidden scenarios of lab cspace: the public checks on scenes drawn from the submission's hidden
 seed (course secret + graded code): random robots, obstacles, grids, starts and goals, with the
-answers of oracle.py. Never shipped to students."""
+answers of oracle.py. Never shipped to students.
+
+Re-rolling must not pay: a submission that changes its code meets new cases, so each hidden
+score must hang on the submission, not on the draw. Every start and goal with a path between
+them is one where cutting corners would pay (cutting_ends), and the translating run's goal is
+one where only the reflected robot fits: a planner or a C-space with those classic slips fails
+there whatever it draws."""
 import math
 
 import numpy as np
@@ -9,8 +15,8 @@ from autograder.scenario import scenario
 
 from . import bullet_check
 from .geometry import arm_step_margin, cell_angles, centre_of_cell, offset_polygon
-from .oracle import (arm_answers, arm_run_answers, expected_arm, expected_translating, grid_clutter, plan_answers,
-                     random_convex_polygon, reachable, translating_answers)
+from .oracle import (arm_answers, arm_run_answers, corner_cutting_pays, cost_field, expected_arm,
+                     expected_translating, grid_clutter, plan_answers, random_convex_polygon, translating_answers)
 from .scenarios import PATH_SLACK, check_arm, check_arm_path, check_plan, check_translating, check_translating_path
 
 RESOLUTION = 1 / 32
@@ -103,20 +109,27 @@ def hidden_arm_cspace(ctx):
     return check_arm(ctx, [dict(c, **arm_answers(c)) for c in cases], "Hidden arms: rows q1, columns q2")
 
 
-def endpoints(rng, grid, wrap, min_distance):
-    """Two free cells connected in the grid, far apart (shortest way round if wrap)."""
+def cutting_ends(rng, grid, wrap, min_distance, free=None, starts=None, goals=None, tries=20):
+    """Two cells far apart (the shortest way round if wrap), connected in grid, where cutting
+    corners would pay (oracle.corner_cutting_pays): a planner that cuts them fails there
+    whatever the draw. free: where both ends must lie, free and connected too (default the
+    free cells of grid); starts, goals: masks the ends must lie in. None if none found."""
     rows, cols = grid.shape
-    free = np.argwhere(~grid)
-    for _ in range(50):
-        start = tuple(int(v) for v in free[rng.integers(len(free))])
-        component = np.argwhere(reachable(grid, start, wrap))
-        d = np.abs(component - np.array(start))
+    free = ~grid if free is None else free
+    candidates = np.argwhere(free & (True if starts is None else starts))
+    for _ in range(min(tries, len(candidates))):
+        start = tuple(int(v) for v in candidates[rng.integers(len(candidates))])
+        ends = corner_cutting_pays(grid, start, wrap) & free & np.isfinite(cost_field(~free, start, wrap))
+        if goals is not None:
+            ends &= goals
+        cells = np.argwhere(ends)
+        d = np.abs(cells - np.array(start))
         if wrap:
             d = np.minimum(d, np.array([rows, cols]) - d)
-        far = component[np.max(d, axis=1) >= min_distance]
+        far = cells[np.max(d, axis=1) >= min_distance]
         if len(far):
             return start, tuple(int(v) for v in far[rng.integers(len(far))])
-    raise RuntimeError("no two far-apart connected cells in the random grid")
+    return None
 
 
 def ring_around(grid, cell, size):
@@ -130,29 +143,41 @@ def ring_around(grid, cell, size):
     return g
 
 
+def clutter_case(rng, name, wrap, tries=20):
+    """A cluttered grid, its ends far apart, where cutting corners would pay."""
+    for _ in range(tries):
+        rows, cols = int(rng.integers(40, 70)), int(rng.integers(40, 70))
+        grid = grid_clutter(rng, rows, cols, int(rows * cols / 110))
+        ends = cutting_ends(rng, grid, wrap, min(rows, cols) // 3, tries=3)
+        if ends is not None:
+            return dict(name=name, grid=grid, start=ends[0], goal=ends[1], wrap=wrap)
+    raise RuntimeError("could not draw a hidden grid where cutting corners pays")
+
+
+def walls_case(rng, tries=20):
+    """Two full walls: only the torus joins the outer strips; cutting corners would pay."""
+    for _ in range(tries):
+        rows, cols = int(rng.integers(30, 50)), int(rng.integers(40, 60))
+        grid = grid_clutter(rng, rows, cols, 8, size=(2, 6))
+        a = int(rng.integers(8, cols // 2 - 4))
+        b = int(rng.integers(cols // 2 + 4, cols - 8))
+        grid[:, a] = grid[:, b] = True
+        left, right = np.zeros_like(grid), np.zeros_like(grid)
+        left[:, :a], right[:, b + 1:] = True, True
+        if rng.uniform() < 0.5:                              # the same on rows: transpose everything
+            grid, left, right = grid.T.copy(), left.T.copy(), right.T.copy()
+        ends = cutting_ends(rng, grid, True, 0, starts=left, goals=right, tries=3)
+        if ends is not None:
+            return dict(name="walls, wrap only", grid=grid, start=ends[0], goal=ends[1], wrap=True)
+    raise RuntimeError("could not draw a hidden wrap-only grid where cutting corners pays")
+
+
 @scenario(points=8)
 def hidden_plan(ctx):
     """plan on hidden random grids: cluttered, on a torus, wrap-only, and without a path"""
     rng = ctx.rng
-    cases = []
-    for k, wrap in enumerate((False, False, True)):
-        rows, cols = int(rng.integers(40, 70)), int(rng.integers(40, 70))
-        grid = grid_clutter(rng, rows, cols, int(rows * cols / 110))
-        start, goal = endpoints(rng, grid, wrap, min(rows, cols) // 3)
-        cases.append(dict(name=f"clutter {k + 1}", grid=grid, start=start, goal=goal, wrap=wrap))
-    rows, cols = int(rng.integers(30, 50)), int(rng.integers(40, 60))
-    grid = grid_clutter(rng, rows, cols, 8, size=(2, 6))
-    a = int(rng.integers(8, cols // 2 - 4))
-    b = int(rng.integers(cols // 2 + 4, cols - 8))
-    grid[:, a] = grid[:, b] = True                      # two full walls: only the torus joins the outer strips
-    left, right = np.zeros_like(grid), np.zeros_like(grid)
-    left[:, :a], right[:, b + 1:] = True, True
-    free_left, free_right = np.argwhere(~grid & left), np.argwhere(~grid & right)
-    start = tuple(int(v) for v in free_left[rng.integers(len(free_left))])
-    goal = tuple(int(v) for v in free_right[rng.integers(len(free_right))])
-    if rng.uniform() < 0.5:                              # the same on rows: transpose everything
-        grid, start, goal = grid.T.copy(), start[::-1], goal[::-1]
-    cases.append(dict(name="walls, wrap only", grid=grid, start=start, goal=goal, wrap=True))
+    cases = [clutter_case(rng, f"clutter {k + 1}", wrap) for k, wrap in enumerate((False, False, True))]
+    cases.append(walls_case(rng))
     rows, cols = int(rng.integers(30, 50)), int(rng.integers(30, 50))
     grid = grid_clutter(rng, rows, cols, 6, size=(2, 5))
     goal = (int(rng.integers(8, rows - 8)), int(rng.integers(8, cols - 8)))
@@ -175,14 +200,13 @@ def hidden_arm_path_in_pybullet(ctx):
             grow = bullet_check.LINK_RADIUS + arm_step_margin(lengths, n) + PATH_SLACK
             occupied, flexible, _ = expected_arm(lengths, [(x, y, r + grow) for x, y, r in circles], n)
             conservative = occupied | flexible
-            if np.mean(conservative) < 0.7:
-                try:
-                    start, goal = endpoints(rng, conservative, True, n // 3)
-                except RuntimeError:
-                    continue
+            ends = None if np.mean(conservative) >= 0.7 else cutting_ends(rng, occupied, True, n // 3,
+                                                                           free=~conservative, tries=3)
+            if ends is not None:
+                start, goal = ends
                 break
         else:
-            raise RuntimeError("could not draw a hidden arm scene with a long enough path")
+            raise RuntimeError("could not draw a hidden arm scene with a long path where cutting corners pays")
         cases.append(dict(name=f"hidden arm {k + 1}", lengths=lengths, n=n, circles=circles,
                           start_q=tuple(cell_angles(n, start)), goal_q=tuple(cell_angles(n, goal))))
     return check_arm_path(ctx, [dict(c, **arm_run_answers(c)) for c in cases],
@@ -193,13 +217,21 @@ def hidden_arm_path_in_pybullet(ctx):
 def hidden_translating_path_in_pybullet(ctx):
     """Hidden robot and obstacles: your translating_cspace + plan, executed in pybullet"""
     rng = ctx.rng
-    bounds = random_bounds(rng)
-    robot = random_robot(rng)
-    obstacles = random_obstacles(rng, bounds, int(rng.integers(3, 6)), spacing=0.35)
-    grown = offset_polygon(robot, RESOLUTION / math.sqrt(2) + PATH_SLACK)
-    occupied, flexible, _ = expected_translating(grown, obstacles, bounds, RESOLUTION)
-    shape = occupied.shape
-    start, goal = endpoints(rng, occupied | flexible, False, min(shape) // 2)
+    for _ in range(20):
+        bounds = random_bounds(rng)
+        robot = random_robot(rng)
+        obstacles = random_obstacles(rng, bounds, int(rng.integers(3, 6)), spacing=0.35)
+        grown = offset_polygon(robot, RESOLUTION / math.sqrt(2) + PATH_SLACK)
+        occupied, flexible, _ = expected_translating(grown, obstacles, bounds, RESOLUTION)
+        # the goal where only the reflected robot fits: its grid not reflected marks it, firmly
+        unreflected, unreflected_flexible, _ = expected_translating(-grown, obstacles, bounds, RESOLUTION)
+        ends = cutting_ends(rng, occupied, False, min(occupied.shape) // 2, free=~(occupied | flexible),
+                            goals=unreflected & ~unreflected_flexible, tries=3)
+        if ends is not None:
+            break
+    else:
+        raise RuntimeError("could not draw a hidden scene for the translating run")
+    start, goal = ends
     case = dict(name="hidden scene", robot=robot, obstacles=obstacles, bounds=bounds, resolution=RESOLUTION,
                 start=tuple(centre_of_cell(bounds, RESOLUTION, start)),
                 goal=tuple(centre_of_cell(bounds, RESOLUTION, goal)))

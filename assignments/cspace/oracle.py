@@ -165,9 +165,10 @@ def neighbours(grid, cell, wrap):
             yield target, 1.0
 
 
-def _free_neighbours(occupied, rows, cols, cell, wrap):
+def _free_neighbours(occupied, rows, cols, cell, wrap, cut_corners=False):
     """neighbours() on the grid as nested lists (occupied[i][j]): the same cells, order and
-    costs, without numpy scalar indexing (the grader's searches visit every free cell)."""
+    costs, without numpy scalar indexing (the grader's searches visit every free cell).
+    cut_corners: diagonals past occupied sides too (the wrong variant the hints name)."""
     i, j = cell
     for di, dj in STEPS:
         a, b = i + di, j + dj
@@ -179,7 +180,7 @@ def _free_neighbours(occupied, rows, cols, cell, wrap):
             continue
         if di and dj:
             # the side cells are inside the grid whenever the diagonal target is
-            if occupied[a][j] or occupied[i][b]:
+            if not cut_corners and (occupied[a][j] or occupied[i][b]):
                 continue
             yield (a, b), SQRT2
         else:
@@ -189,16 +190,76 @@ def _free_neighbours(occupied, rows, cols, cell, wrap):
 _SEARCHED = Memo(32)   # (search, grid, ends, wrap) -> answer: public grids repeat per submission
 
 
-def dijkstra(grid, start, goal, wrap=False):
-    """(optimal cost, one optimal path) or (inf, []) with the contract's rules."""
+def dijkstra(grid, start, goal, wrap=False, cut_corners=False):
+    """(optimal cost, one optimal path) or (inf, []) with the contract's rules (cut_corners:
+    with diagonal moves past occupied sides, the wrong variant)."""
     grid = np.asarray(grid, dtype=bool)
     start, goal = tuple(int(v) for v in start), tuple(int(v) for v in goal)
-    key = ("dijkstra", grid.shape, grid.tobytes(), start, goal, bool(wrap))
-    cost, path = _SEARCHED.get(key, lambda: _dijkstra(grid, start, goal, wrap))
+    key = ("dijkstra", grid.shape, grid.tobytes(), start, goal, bool(wrap), bool(cut_corners))
+    cost, path = _SEARCHED.get(key, lambda: _dijkstra(grid, start, goal, wrap, cut_corners))
     return cost, list(path)
 
 
-def _dijkstra(grid, start, goal, wrap):
+def cost_field(grid, start, wrap=False, cut_corners=False):
+    """The optimal cost from start to every cell, (rows, cols), inf where there is no path
+    (Dijkstra over the whole grid, its moves tabulated with numpy first)."""
+    grid = np.asarray(grid, dtype=bool)
+    start = tuple(int(v) for v in start)
+    key = ("cost_field", grid.shape, grid.tobytes(), start, bool(wrap), bool(cut_corners))
+    return _SEARCHED.get(key, lambda: _cost_field(grid, start, wrap, cut_corners)).copy()
+
+
+def _shifted(free, di, dj, wrap):
+    """free[i + di, j + dj] at every (i, j): wrapped round, or False beyond the edges."""
+    if wrap:
+        return np.roll(free, (-di, -dj), axis=(0, 1))
+    out = np.zeros_like(free)
+    rows, cols = free.shape
+    out[max(0, -di):rows - max(0, di), max(0, -dj):cols - max(0, dj)] = \
+        free[max(0, di):rows - max(0, -di), max(0, dj):cols - max(0, -dj)]
+    return out
+
+
+def _cost_field(grid, start, wrap, cut_corners):
+    rows, cols = grid.shape
+    free = ~grid
+    cost = [math.inf] * (rows * cols)
+    if grid[start]:
+        return np.array(cost).reshape(rows, cols)
+    index = np.arange(rows * cols).reshape(rows, cols)
+    moves = []   # (step cost, allowed from each cell, target of each cell), flat lists
+    for di, dj in STEPS:
+        allowed = free & _shifted(free, di, dj, wrap)
+        if di and dj and not cut_corners:
+            allowed &= _shifted(free, di, 0, wrap) & _shifted(free, 0, dj, wrap)
+        target = np.roll(index, (-di, -dj), axis=(0, 1))
+        moves.append((SQRT2 if di and dj else 1.0, allowed.ravel().tolist(), target.ravel().tolist()))
+    first = start[0] * cols + start[1]
+    cost[first] = 0.0
+    heap, done = [(0.0, first)], [False] * (rows * cols)
+    while heap:
+        g, cell = heapq.heappop(heap)
+        if done[cell]:
+            continue
+        done[cell] = True
+        for step, allowed, target in moves:
+            if allowed[cell]:
+                nxt = target[cell]
+                if g + step < cost[nxt] - 1e-12:
+                    cost[nxt] = g + step
+                    heapq.heappush(heap, (g + step, nxt))
+    return np.array(cost).reshape(rows, cols)
+
+
+def corner_cutting_pays(grid, start, wrap):
+    """(rows, cols) bool: the goals from start that squeezing diagonally past occupied cells
+    reaches more cheaply than the contract's optimum. Every optimal path of a planner that
+    cuts corners to such a goal cuts one, whatever its tie-breaking."""
+    valid = cost_field(grid, start, wrap)
+    return np.isfinite(valid) & (cost_field(grid, start, wrap, cut_corners=True) < valid - 1e-9)
+
+
+def _dijkstra(grid, start, goal, wrap, cut_corners=False):
     if grid[start] or grid[goal]:
         return math.inf, []
     best, parent, heap = {start: 0.0}, {start: None}, [(0.0, start)]
@@ -211,7 +272,7 @@ def _dijkstra(grid, start, goal, wrap):
         done.add(cell)
         if cell == goal:
             break
-        for nxt, step in _free_neighbours(occupied, rows, cols, cell, wrap):
+        for nxt, step in _free_neighbours(occupied, rows, cols, cell, wrap, cut_corners):
             if g + step < best.get(nxt, math.inf) - 1e-12:
                 best[nxt], parent[nxt] = g + step, cell
                 heapq.heappush(heap, (g + step, nxt))
