@@ -1,5 +1,6 @@
 """`robograde new LAB` scaffolds a lab that grades out of the box, and lab rrt is built from the
-documented extension points only (the scenario interface, plots, sim/), with no engine change."""
+documented extension points only (the scenario interface, plots, recorded answers, public seeds,
+sim/), with no engine change."""
 import ast
 import os
 import subprocess
@@ -80,7 +81,7 @@ def test_new_never_overwrites(project):
 
 
 # The extension points a lab may use (assignments/README.md): nothing else of the engine.
-ALLOWED = {"autograder.scenario", "autograder.plots"}
+ALLOWED = {"autograder.scenario", "autograder.plots", "autograder.recorded", "autograder.seeds"}
 
 
 def imported_modules(path):
