@@ -218,13 +218,6 @@ def angle_gap(a, b):
     return float(gap) if np.ndim(gap) == 0 else gap
 
 
-def wrap_angle(a):
-    """Wrap to (-pi, pi]."""
-    wrapped = np.mod(np.asarray(a, dtype=float) + np.pi, 2 * np.pi) - np.pi
-    wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
-
-
 class Memo:
     """Grader-side answers that depend only on their key, kept for the grading process: the
     `size` most recently used. Public scenarios draw the same cases for every submission, so
