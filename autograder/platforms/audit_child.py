@@ -130,6 +130,8 @@ def main():
                 continue
             for contract, samples in sorted(request["samples"].items()):
                 needed = min(request["min_agreements"], len(samples))
+                # named first: a function that ends the process is then named in the refusal
+                print(f"calling {module.__name__}.{name}", file=sys.stderr, flush=True)
                 agreed = agreements(value, samples, (to_plain, from_plain))
                 if agreed >= needed:
                     found.append({"module": module.__name__, "function": name, "reproduces": contract,
