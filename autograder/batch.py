@@ -4,7 +4,8 @@ in nbgrader's layout (a course, its submitted/ folder), each STUDENT/LAB/ folder
 Parallel over processes (one pybullet world each) or, with a scheduler address, over a Dask
 cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of both. Resumable
 (a submission whose grading.json holds the same key, i.e. the same content graded by the same
-lab version, is not graded again), and one broken submission never stops the batch: grader
+lab version, is not graded again: it is staged once, for that key, and its similarity
+fingerprints come from grading.json), and one broken submission never stops the batch: grader
 errors become an "error" result (graded again on the next run), and when a local grading
 process dies, the submissions its pool held are graded again one at a time in a single
 process, started again only after a death: only one that kills it too gets an "error"
@@ -27,7 +28,7 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from pathlib import Path
 
-from . import __version__, outputs, seeds
+from . import __version__, outputs, seeds, similarity
 from .cores import one_core, pool_cores, take_core
 from .labs import load_lab
 from .platforms import nbgrader_grades
@@ -107,7 +108,8 @@ def stage_or_finish(lab, source, name, folder, fingerprint, force):
     key = f"{staged.sha256}:{fingerprint}"
     previous = outputs.read_grading(folder) if folder is not None else None
     if not force and previous is not None and previous.get("key") == key \
-            and previous.get("status") != "error":   # a grader error is retried
+            and previous.get("status") != "error" \
+            and "fingerprints" in previous:   # a grader error is retried, an older grading.json too
         staged.cleanup()
         return None, None, (name, previous, True)
     return staged, key, None
@@ -130,6 +132,9 @@ def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=Non
         try:
             result = grade_staged(lab, staged, include_hidden=True, secret=secret,
                                   reference=None, seeds_override=seeds)
+            # Bounded at once: the batch holds every result, and writes each in several forms.
+            result = {**outputs.bounded(result),
+                      "fingerprints": sorted(similarity.folder_fingerprints(staged.folder))}
         except Exception as exc:  # the grader's fault: record it, keep the batch going
             result = failed_submission(lab, name, f"grader error: {type(exc).__name__}: {exc}")
             result["status"] = "error"
@@ -202,7 +207,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     finally:
         if pool is not None:
             pool.shutdown()
-    write_class_files(lab, out, results.values(), submissions, gradebook, nbgrader)
+    write_class_files(lab, out, results.values(), gradebook, nbgrader)
     return [results[name] for name in submissions]
 
 
@@ -307,15 +312,16 @@ def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
         raise BatchError(str(exc)) from None
 
 
-def write_class_files(lab, out, results, submissions=None, gradebook=None, nbgrader=None):
+def write_class_files(lab, out, results, gradebook=None, nbgrader=None):
     """grades.csv, and for the TA: canvas.csv and summary.html (with similarity flags, and
     nbgrader's scores where they differ from robograde's)."""
-    from . import gradebook as canvas, similarity, summary
+    from . import gradebook as canvas, summary
 
     results = list(results)
     names = [s.name for s in lab.scenarios(include_hidden=True)]
     outputs.atomic_write(Path(out) / "grades.csv", outputs.grades_csv(results, names))
     outputs.atomic_write(Path(out) / canvas.CANVAS_FILE,
                          canvas.canvas_csv(lab, results, gradebook or canvas.CanvasOptions()))
-    pairs = similarity.similar_pairs(submissions, lab) if submissions else []
+    # From the fingerprints taken while grading: no submission is staged a second time.
+    pairs = similarity.similar_pairs({r["name"]: r.get("fingerprints", ()) for r in results}, lab)
     outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs, nbgrader))

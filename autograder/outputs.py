@@ -2,11 +2,17 @@
 class summaries), report.html, and grades.csv rebuilt from the per-submission files.
 All files are written atomically (temporary file + rename), so a killed batch leaves either
 the old file or the new one, never half of one.
+
+Whatever a submission does, each file written for it stays under FILE_BYTES: the student's
+text is bounded first (bounded(): output kept as head and tail, long traceback lines cut, a
+traceback shared by every scenario, such as an import failure's, shown once), and a file that
+would still be larger is written again with tighter bounds, pictures shrunk or left out.
 """
 import csv
 import io
 import json
 import os
+import re
 import tempfile
 from html import escape
 from pathlib import Path
@@ -42,6 +48,88 @@ def remove_partial_files(folder):
         leftover.unlink(missing_ok=True)
 
 
+FILE_BYTES = 4_000_000            # each file written for one submission (report, results, grading)
+TEXT_LIMITS = {"details": 20_000, "student_output": 40_000, "reason": 2_000}   # characters
+LINE_CHARS = 400                  # a traceback line beyond this is cut: a long source line, repeated
+NOTE_CHARS, MAX_NOTES = 500, 60
+METRIC_CHARS = 200
+TIGHTER = (1.0, 0.25, 0.05, 0.0)  # the bounds' scales tried in turn until a file fits
+SAME_TRACEBACK = "(the same traceback as scenario "
+CUT_MARK_CHARS = 60               # the "[... N more characters]" cut() adds
+
+
+def cut(text, limit, one_line=False):
+    """text within about `limit` characters: its head and its tail (one line: its head) and how
+    much was left out. Idempotent: what it returns is not cut again."""
+    if len(text) <= limit + CUT_MARK_CHARS:
+        return text
+    if one_line:
+        return f"{text[:limit]} [... {len(text) - limit} more characters]"
+    head, tail = limit * 2 // 3, limit // 3
+    return (f"{text[:head]}\n[... {len(text) - head - tail} characters not shown ...]\n"
+            + (text[-tail:] if tail else ""))
+
+
+def _cut_lines(text, limit=LINE_CHARS):
+    return "\n".join(cut(line, limit, one_line=True) for line in text.split("\n"))
+
+
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+def plain_text(text):
+    """str(text) as UTF-8 can write it: a byte that was not UTF-8 (a file name's) as \\xNN,
+    any other lone surrogate as U+FFFD."""
+    return _SURROGATE.sub(lambda m: f"\\x{ord(m[0]) - 0xdc00:02x}" if "\udc80" <= m[0] <= "\udcff"
+                          else "\ufffd", str(text))
+
+
+def _metric(value):
+    if isinstance(value, str):
+        return cut(plain_text(value), METRIC_CHARS, one_line=True)
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 2 ** 63:
+        return "an integer too large to show"
+    return value
+
+
+def bounded(result, scale=1.0):
+    """The result with everything the student controls bounded and writable as UTF-8 (scale:
+    a fraction of the limits; 0 keeps the one-line reasons alone): notes, reasons, metrics,
+    tracebacks (each line cut at LINE_CHARS) and output (head and tail). A traceback equal to
+    an earlier scenario's (an import failure fails them all) is shown once: the later
+    scenarios point to it."""
+    limit = lambda key: int(TEXT_LIMITS[key] * scale)
+    notes = [cut(plain_text(note), NOTE_CHARS, one_line=True) for note in result.get("notes", [])]
+    if len(notes) > MAX_NOTES:
+        notes = notes[:MAX_NOTES - 1] + [f"... and {len(notes) - MAX_NOTES + 1} more notes"]
+    entries, first_seen = [], {}
+    for entry in result["scenarios"]:
+        entry = dict(entry)
+        details = entry.get("details") or ""
+        if details in first_seen:
+            details = f"{SAME_TRACEBACK}{first_seen[details]})"
+        elif details and not details.startswith(SAME_TRACEBACK):   # bounded() already
+            first_seen[details] = entry["name"]
+            details = cut(_cut_lines(plain_text(details)), limit("details"))
+        entry["details"] = details if scale else ""
+        entry["student_output"] = cut(plain_text(entry.get("student_output") or ""), limit("student_output"))
+        entry["reason"] = cut(plain_text(entry["reason"]), max(300, limit("reason")), one_line=True)
+        entry["metrics"] = {_metric(str(k)): _metric(v) for k, v in (entry.get("metrics") or {}).items()}
+        if not scale:
+            entry["plots"] = []
+        entries.append(entry)
+    return {**result, "name": plain_text(result["name"]), "notes": notes, "scenarios": entries}
+
+
+def within_budget(render, limit=FILE_BYTES):
+    """render(scale) for the first scale of TIGHTER whose text fits in `limit` bytes."""
+    for scale in TIGHTER:
+        text = render(scale)
+        if len(text.encode("utf-8", errors="replace")) <= limit:
+            break
+    return text
+
+
 GRADESCOPE_SPECS = "https://gradescope-autograders.readthedocs.io/en/latest/specs/"
 TEST_OUTPUT_BYTES = 300_000       # a test's output, pictures included (UTF-8)
 TEXT_CHARS = {"details": 10_000, "student_output": 20_000}   # the rest of a test's budget is pictures
@@ -50,7 +138,7 @@ MIN_PICTURE_WIDTH = 160           # narrower than this a figure is unreadable: l
 SHRINK_TRIES = 4
 
 
-def gradescope_results(result):
+def gradescope_results(result, scale=1.0):
     """Gradescope's results.json: public scenarios are `visible` tests, hidden ones
     `after_published`; nothing a student sees before publication adds hidden points in.
 
@@ -74,7 +162,7 @@ def gradescope_results(result):
     tests = [{
         "name": entry["title"], "score": entry["score"], "max_score": entry["points"],
         "status": "passed" if entry["score"] >= entry["points"] - 1e-9 else "failed",
-        "output": gradescope_test_output(entry), "output_format": "html",
+        "output": gradescope_test_output(entry, scale), "output_format": "html",
         "visibility": "after_published" if entry["hidden"] else "visible",
         "tags": [result["lab"], entry["name"]],
     } for entry in scenarios]
@@ -82,7 +170,7 @@ def gradescope_results(result):
             "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
 
 
-def gradescope_test_output(entry):
+def gradescope_test_output(entry, scale=1.0):
     """A test's HTML: the one-line reason first, then the metrics, the pictures, and (public
     scenarios only) the student's traceback and printed output, in at most TEST_OUTPUT_BYTES.
 
@@ -100,12 +188,10 @@ def gradescope_test_output(entry):
     for key, title in (("details", "Traceback (your code)"), ("student_output", "Your program's output")):
         text = "" if hidden else entry.get(key) or ""
         if text:
-            limit = TEXT_CHARS[key]
-            cut = f"\n[... {len(text) - limit} more characters]" if len(text) > limit else ""
-            tail.append(f"<p><b>{title}</b></p><pre>{escape(text[:limit] + cut)}</pre>")
+            tail.append(f"<p><b>{title}</b></p><pre>{escape(cut(text, int(TEXT_CHARS[key] * scale)))}</pre>")
     full_marks = entry["score"] >= entry["points"] - 1e-9
     uris = [] if hidden and full_marks else entry.get("plots") or []
-    budget = TEST_OUTPUT_BYTES - NOTE_RESERVE - sum(len(part.encode()) for part in head + tail)
+    budget = int(TEST_OUTPUT_BYTES * scale) - NOTE_RESERVE - sum(len(part.encode()) for part in head + tail)
     kept, note = fit_pictures(uris, budget, alt=escape(entry["title"]))
     return "\n".join(head + ([f"<p><i>{escape(note)}</i></p>"] if note else []) + kept + tail)
 
@@ -114,19 +200,25 @@ def fit_pictures(uris, budget, alt=""):
     """<img> tags for the data URIs, in order, within budget bytes in all: a picture that does
     not fit what is left is redrawn smaller (fewer pixels, same aspect), or left out when even
     that fails. Returns (tags, note) where note names what was shrunk or left out ("" if none)."""
-    tags, shrunk, dropped = [], 0, 0
-    frame = len(f'<img alt="{alt}" src="">\n'.encode())     # a data URI is ASCII: a byte a character
-    for uri in uris:
+    kept, shrunk, dropped = fit_uris(uris, budget, len(f'<img alt="{alt}" src="">\n'.encode()))
+    parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
+    note = (f"{' and '.join(parts)} of {len(uris)} picture{'s' if len(uris) != 1 else ''}: Gradescope's "
+            f"output is kept under {TEST_OUTPUT_BYTES // 1000} kB per test") if parts else ""
+    return [f'<img alt="{alt}" src="{uri}">' for uri in kept], note
+
+
+def fit_uris(uris, budget, frame=0):
+    """(the data URIs that fit in budget bytes, each taking `frame` more, some redrawn
+    smaller; how many were shrunk; how many left out)."""
+    kept, shrunk, dropped = [], 0, 0
+    for uri in uris:                      # a data URI is ASCII: a byte a character
         if frame + len(uri) > budget:
             uri = shrink_picture(uri, budget - frame)
             shrunk, dropped = shrunk + bool(uri), dropped + (not uri)
         if uri:
-            tags.append(f'<img alt="{alt}" src="{uri}">')
+            kept.append(uri)
             budget -= frame + len(uri)
-    parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
-    note = (f"{' and '.join(parts)} of {len(uris)} picture{'s' if len(uris) != 1 else ''}: Gradescope's "
-            f"output is kept under {TEST_OUTPUT_BYTES // 1000} kB per test") if parts else ""
-    return tags, note
+    return kept, shrunk, dropped
 
 
 def shrink_picture(uri, max_chars):
@@ -167,13 +259,51 @@ def without_plots(result):
     return {**result, "scenarios": [{k: v for k, v in e.items() if k != "plots"} for e in result["scenarios"]]}
 
 
+def report_html(result, limit=FILE_BYTES):
+    """report.html of the result within `limit` bytes: its text bounded (bounded()), and its
+    pictures shrunk or left out where all of them would not fit (the notes then say so)."""
+    return within_budget(lambda scale: report.render(_fit_report_pictures(bounded(result, scale), limit)),
+                         limit)
+
+
+def _fit_report_pictures(result, limit):
+    """The result with its scenarios' pictures within what the page's text leaves of `limit`:
+    each scenario gets an equal share of it, or less if it needs less."""
+    frame = lambda entry: len(f'<img alt="{escape(entry["title"])}" src="">\n'.encode())
+    need = {i: sum(len(u) + frame(e) for u in e.get("plots") or []) for i, e in enumerate(result["scenarios"])}
+    bare = {**result, "scenarios": [{**e, "plots": []} for e in result["scenarios"]]}
+    room = limit - len(report.render(bare).encode()) - NOTE_RESERVE
+    if sum(need.values()) <= room:
+        return result
+    entries, shrunk, dropped = list(bare["scenarios"]), 0, 0
+    waiting = sorted((i for i in need if need[i]), key=need.get)
+    for count, i in enumerate(waiting):
+        share = max(0, room) // (len(waiting) - count)
+        entry = result["scenarios"][i]
+        kept, fewer, none = fit_uris(entry["plots"], share, frame(entry))
+        entries[i]["plots"] = kept
+        room -= sum(len(u) + frame(entry) for u in kept)
+        shrunk, dropped = shrunk + fewer, dropped + none
+    parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
+    note = f"pictures {' and '.join(parts)}: the report is kept under {limit // 1_000_000} MB"
+    return {**bare, "scenarios": entries, "notes": [*result.get("notes", []), note]}
+
+
+def results_json(result, limit=FILE_BYTES):
+    """Gradescope's results.json of the result, within `limit` bytes."""
+    return within_budget(lambda scale: json.dumps(gradescope_results(bounded(result, scale), scale), indent=2),
+                         limit)
+
+
 def write_submission(folder, result, key):
-    """grading.json last: its presence (with the key) is what marks the submission done."""
+    """grading.json last: its presence (with the key) is what marks the submission done. Each
+    file stays within FILE_BYTES."""
     folder = Path(folder)
     remove_partial_files(folder)
-    atomic_write(folder / REPORT_FILE, report.render(result))
-    atomic_write(folder / RESULTS_FILE, json.dumps(gradescope_results(result), indent=2))
-    atomic_write(folder / GRADING_FILE, json.dumps({**without_plots(result), "key": key}, indent=2))
+    atomic_write(folder / REPORT_FILE, report_html(result))
+    atomic_write(folder / RESULTS_FILE, results_json(result))
+    atomic_write(folder / GRADING_FILE, within_budget(
+        lambda scale: json.dumps({**without_plots(bounded(result, scale)), "key": key}, indent=2)))
 
 
 def read_grading(folder):

@@ -2,10 +2,10 @@
 
 Token fingerprints with winnowing (Schleimer, Wilkerson, Aiken 2003, the idea behind MOSS):
 
-1. Each graded file of a submission (a .py file at its top: exactly what the worker imports)
-   becomes a stream of Python tokens with identifiers, strings and comments normalised away
-   (renaming variables or rewording comments changes nothing; keywords, operators, numbers
-   and indentation are kept).
+1. Each graded file of a submission (a .py file at its top: exactly what the worker imports),
+   in name order and SOURCE_CHARS at most in all, becomes a stream of Python tokens with
+   identifiers, strings and comments normalised away (renaming variables or rewording
+   comments changes nothing; keywords, operators, numbers and indentation are kept).
 2. Every run of K consecutive tokens is hashed; in each window of W consecutive hashes the
    smallest is kept. Two submissions sharing a run of at least K + W - 1 tokens are
    guaranteed to share a fingerprint.
@@ -19,13 +19,16 @@ Example: two copies of one file with every variable renamed score 1.0; two hones
 of the same lab typically score below 0.3. A flag is a reason to read both files, not a verdict.
 Pairs are counted through an inverted index (fingerprint -> submissions), so a MOOC-sized
 batch costs about the number of shared fingerprints, not n squared.
+
+A batch takes each submission's fingerprints from its staged copy while grading it
+(batch.grade_one keeps them in grading.json), so nothing is staged again for this check, and
+SOURCE_CHARS bounds its cost per submission whatever the submission holds.
 """
 import hashlib
 import io
 import keyword
 import tokenize
 from collections import Counter, defaultdict
-from pathlib import Path
 
 from .submission import SubmissionError, stage
 from .worker.sources import module_files
@@ -35,6 +38,7 @@ WINDOW = 6             # hashes per winnowing window
 THRESHOLD = 0.7        # Jaccard similarity that flags a pair
 MIN_FINGERPRINTS = 15  # smaller submissions (a stub, an empty file) are never flagged
 MAX_PAIRS = 50         # shown in summary.html, most similar first
+SOURCE_CHARS = 50_000  # of graded source per submission: ten long solutions of a lab
 
 _DROPPED = {tokenize.COMMENT, tokenize.NL, tokenize.ENCODING, tokenize.ENDMARKER}
 _SYMBOL = {tokenize.STRING: "S", tokenize.NEWLINE: ";", tokenize.INDENT: "{", tokenize.DEDENT: "}"}
@@ -76,9 +80,22 @@ def text_fingerprints(texts):
     return prints
 
 
-def python_texts(folder):
-    """The texts of the files a worker grades in `folder`, nothing else (worker/sources.py)."""
-    return [Path(p).read_text(encoding="utf-8", errors="replace") for p in module_files(folder).values()]
+def python_texts(folder, limit=SOURCE_CHARS):
+    """The texts of the files a worker grades in `folder` (worker/sources.py), nothing else,
+    `limit` characters in all."""
+    texts = []
+    for path in module_files(folder).values():
+        if limit <= 0:
+            break
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            texts.append(handle.read(limit))
+        limit -= len(texts[-1])
+    return texts
+
+
+def folder_fingerprints(folder):
+    """Fingerprints of the graded files of a staged submission (or of any folder)."""
+    return text_fingerprints(python_texts(folder))
 
 
 def submission_fingerprints(source, module=None):
@@ -89,7 +106,7 @@ def submission_fingerprints(source, module=None):
     except SubmissionError:
         return set()
     try:
-        return text_fingerprints(python_texts(staged.folder))
+        return folder_fingerprints(staged.folder)
     finally:
         staged.cleanup()
 
@@ -100,11 +117,12 @@ def common_limit(n):
     return max(4, min(50, n // 10))
 
 
-def similar_pairs(submissions, lab, threshold=THRESHOLD):
-    """[{"a", "b", "similarity", "shared"}] for the pairs of {name: source} at or above
-    threshold, most similar first (at most MAX_PAIRS)."""
-    template = text_fingerprints(python_texts(lab.template_dir)) if lab.template_dir.is_dir() else set()
-    prints = {name: submission_fingerprints(source, lab.module) - template for name, source in submissions.items()}
+def similar_pairs(fingerprints, lab, threshold=THRESHOLD):
+    """[{"a", "b", "similarity", "shared"}] for the pairs of {name: fingerprints} (each
+    submission's folder_fingerprints) at or above threshold, most similar first (at most
+    MAX_PAIRS)."""
+    template = folder_fingerprints(lab.template_dir) if lab.template_dir.is_dir() else set()
+    prints = {name: set(found) - template for name, found in fingerprints.items()}
     owners = defaultdict(list)
     for name, found in prints.items():
         for fingerprint in found:

@@ -5,6 +5,10 @@ the student's original folder is never written, and no link is followed: symboli
 skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
 absolute or `..` paths, no links, at most MAX_FILES files, MAX_TOTAL_BYTES and MAX_DEPTH
 folders deep, and an entry that inflates past the size it declares stops the extraction.
+A zip is refused from its end-of-central-directory record alone when that declares more
+than MAX_ZIP_ENTRIES entries or a central directory of more than MAX_CENTRAL_DIRECTORY_BYTES,
+before the directory itself is read; a folder, once it lists more than MAX_ZIP_ENTRIES
+entries of any kind.
 
 What is graded is the top-level .py files (worker/sources.py: module_files): compiled code
 (anything in a __pycache__ folder, .pyc, extension modules, shared libraries) and .pth files
@@ -20,6 +24,7 @@ import hashlib
 import os
 import shutil
 import stat
+import struct
 import tempfile
 import zipfile
 import zlib
@@ -31,6 +36,7 @@ from .worker.sources import RULE, module_files
 
 MAX_FILES = 200
 MAX_ZIP_ENTRIES = 10 * MAX_FILES   # skipped entries too: the central directory itself is bounded
+MAX_CENTRAL_DIRECTORY_BYTES = 512 * MAX_ZIP_ENTRIES   # an entry is 46 bytes and its name
 MAX_TOTAL_BYTES = 20 * 1024 * 1024
 MAX_DEPTH = 16
 # What a damaged or hostile zip raises besides BadZipFile: encrypted entries (RuntimeError),
@@ -114,66 +120,141 @@ def _budget_check(count, total):
         raise SubmissionError(f"the submission is larger than {MAX_TOTAL_BYTES // 2**20} MiB")
 
 
+def _listing(path, seen):
+    """The entries of one folder, sorted; seen: [entries listed so far], bounded."""
+    entries = []
+    with os.scandir(path) as found:
+        for entry in found:   # counted as they come: a folder of a million is never listed whole
+            seen[0] += 1
+            if seen[0] > MAX_ZIP_ENTRIES:
+                raise SubmissionError(f"more than {MAX_ZIP_ENTRIES} files and folders in the submission")
+            entries.append(entry)
+    return sorted(entries, key=lambda e: e.name)
+
+
 def _copy_folder(source, folder, notes):
-    count = total = 0
-    for root, dirs, files in os.walk(source, followlinks=False):
-        dirs[:] = sorted(d for d in dirs if d not in SKIPPED_DIRS and not d.startswith("."))
-        for name in list(dirs):   # os.walk does not descend into linked folders: say so
-            if os.path.islink(os.path.join(root, name)):
-                notes.append(f"{Path(root, name).relative_to(source)}/: a symbolic link, not copied")
-                dirs.remove(name)
-        if len(Path(root).relative_to(source).parts) >= MAX_DEPTH:
-            notes.append(f"{Path(root).relative_to(source)}: more than {MAX_DEPTH} folders deep, not copied")
-            dirs[:] = []
+    count, total, seen = 0, 0, [0]
+    pending = [Path()]                         # folders still to copy, relative to source
+    while pending:
+        here = pending.pop()
+        if len(here.parts) >= MAX_DEPTH:
+            notes.append(f"{here}: more than {MAX_DEPTH} folders deep, not copied")
             continue
-        for filename in sorted(files):
-            path = Path(root) / filename
-            relative = _safe_relative(str(path.relative_to(source)))
-            if relative is None:
+        subfolders = []
+        for entry in _listing(source / here, seen):
+            relative = here / entry.name
+            if entry.is_dir():                 # a link to a folder too: noted below
+                if entry.name in SKIPPED_DIRS or entry.name.startswith("."):
+                    continue
+                if entry.is_symlink():
+                    notes.append(f"{relative}/: a symbolic link, not copied")
+                else:
+                    subfolders.append(relative)
                 continue
-            info = os.lstat(path)
-            if stat.S_ISLNK(info.st_mode):
+            if _safe_relative(str(relative)) is None:
+                continue
+            if entry.is_symlink():
                 notes.append(f"{relative}: a symbolic link, not copied")
                 continue
-            if not stat.S_ISREG(info.st_mode):
+            if not entry.is_file(follow_symlinks=False):
                 continue
-            count, total = count + 1, total + info.st_size
+            count += 1
             _budget_check(count, total)
-            target = folder / relative
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(path, target, follow_symlinks=False)
+            total += _copy_file(Path(entry.path), folder / relative, MAX_TOTAL_BYTES - total)
+            _budget_check(count, total)
+        pending.extend(reversed(subfolders))
+
+
+def _copy_file(path, target, room):
+    """Copy one regular file, never through a link, reading at most room + 1 bytes; returns
+    the bytes copied."""
+    fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    with open(fd, "rb") as data:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):   # replaced since it was listed
+            return 0
+        target.parent.mkdir(parents=True, exist_ok=True)
+        written = 0
+        with open(target, "wb") as out:
+            while written <= room and (chunk := data.read(min(1 << 20, room + 1 - written))):
+                out.write(chunk)
+                written += len(chunk)
+    return written
+
+
+def _declared_directory(handle):
+    """(entries, central directory bytes) as the zip's end-of-central-directory record (ZIP64's
+    if there is one) declares them, found as zipfile finds it; None when there is none (zipfile
+    then says why it is not a zip)."""
+    handle.seek(0, os.SEEK_END)
+    size = handle.tell()
+    if size < 22:
+        return None
+    handle.seek(size - 22)
+    at = size - 22
+    record = handle.read(22)
+    if not (record[:4] == b"PK\x05\x06" and record[-2:] == b"\0\0"):   # a zip with a comment
+        start = max(0, size - (1 << 16) - 22)
+        handle.seek(start)
+        tail = handle.read()
+        found = tail.rfind(b"PK\x05\x06")
+        if found < 0 or len(tail) - found < 22:
+            return None
+        at, record = start + found, tail[found:found + 22]
+    _, _, _, on_disk, entries, directory, _, _ = struct.unpack("<4s4H2LH", record)
+    entries = max(on_disk, entries)
+    if at >= 20 + 56:
+        handle.seek(at - 20)
+        locator = handle.read(20)
+        handle.seek(at - 20 - 56)
+        zip64 = handle.read(56)
+        if locator[:4] == b"PK\x06\x07" and zip64[:4] == b"PK\x06\x06":
+            _, _, _, _, _, _, on_disk64, entries64, directory64, _ = struct.unpack("<4sQ2H2L4Q", zip64)
+            entries, directory = max(on_disk64, entries64), directory64
+    return entries, directory
 
 
 def _extract_zip(source, folder, notes):
+    with open(source, "rb") as handle:
+        declared = _declared_directory(handle)
+        if declared is not None and declared[0] > MAX_ZIP_ENTRIES:
+            raise SubmissionError(f"the zip holds more than {MAX_ZIP_ENTRIES} entries ({declared[0]})")
+        if declared is not None and declared[1] > MAX_CENTRAL_DIRECTORY_BYTES:
+            raise SubmissionError(f"the zip's list of entries is larger than "
+                                  f"{MAX_CENTRAL_DIRECTORY_BYTES // 1000} kB ({declared[1]} bytes)")
+        handle.seek(0)
+        with zipfile.ZipFile(handle) as archive:
+            _extract_entries(archive, folder, notes)
+
+
+def _extract_entries(archive, folder, notes):
     count = total = 0
-    with zipfile.ZipFile(source) as archive:
-        if len(archive.infolist()) > MAX_ZIP_ENTRIES:
-            raise SubmissionError(f"the zip holds more than {MAX_ZIP_ENTRIES} entries")
-        for entry in archive.infolist():
-            if entry.is_dir():
-                continue
-            relative = _safe_relative(entry.filename)
-            if relative is None:
-                if not any(p in SKIPPED_DIRS for p in PurePosixPath(entry.filename).parts):
-                    notes.append(f"{entry.filename}: a path outside the submission, not extracted")
-                continue
-            if stat.S_ISLNK(entry.external_attr >> 16):
-                notes.append(f"{relative}: a symbolic link, not extracted")
-                continue
-            if len(relative.parts) > MAX_DEPTH:
-                notes.append(f"{relative}: more than {MAX_DEPTH} folders deep, not extracted")
-                continue
-            count, total = count + 1, total + entry.file_size
-            _budget_check(count, total)
-            target = folder / relative
-            target.parent.mkdir(parents=True, exist_ok=True)
-            with archive.open(entry) as data, open(target, "wb") as out:
-                written = 0
-                while chunk := data.read(1 << 20):
-                    written += len(chunk)
-                    if written > entry.file_size:  # a lying header: stop before it fills the disk
-                        raise SubmissionError(f"{relative}: larger than its zip entry claims")
-                    out.write(chunk)
+    if len(archive.infolist()) > MAX_ZIP_ENTRIES:
+        raise SubmissionError(f"the zip holds more than {MAX_ZIP_ENTRIES} entries")
+    for entry in archive.infolist():
+        if entry.is_dir():
+            continue
+        relative = _safe_relative(entry.filename)
+        if relative is None:
+            if not any(p in SKIPPED_DIRS for p in PurePosixPath(entry.filename).parts):
+                notes.append(f"{entry.filename}: a path outside the submission, not extracted")
+            continue
+        if stat.S_ISLNK(entry.external_attr >> 16):
+            notes.append(f"{relative}: a symbolic link, not extracted")
+            continue
+        if len(relative.parts) > MAX_DEPTH:
+            notes.append(f"{relative}: more than {MAX_DEPTH} folders deep, not extracted")
+            continue
+        count, total = count + 1, total + entry.file_size
+        _budget_check(count, total)
+        target = folder / relative
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with archive.open(entry) as data, open(target, "wb") as out:
+            written = 0
+            while chunk := data.read(1 << 20):
+                written += len(chunk)
+                if written > entry.file_size:  # a lying header: stop before it fills the disk
+                    raise SubmissionError(f"{relative}: larger than its zip entry claims")
+                out.write(chunk)
 
 
 def _flatten_single_folder(folder):

@@ -25,6 +25,7 @@ import re
 import shutil
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import tempfile
@@ -535,3 +536,169 @@ def test_grader_errors_are_graded_again_on_rerun(tmp_path, monkeypatch):
     again = grade_batch(lab, tmp_path / "class", out, jobs=1, progress_stream=log)[0]
     log.seek(0)
     assert first["score"] == again["score"] == 1 and "unchanged, kept" not in log.read()
+
+
+# --- amplification: what one submission may cost the TA ----------------------------------------
+MB = 1_000_000
+LONG_LINE = 500_000           # characters on the line a runaway recursion repeats in its traceback
+
+
+def zip_of_many_entries(path, count):
+    """A real zip of `count` empty entries (ZIP64 records, as zipfile writes beyond 65535),
+    written directly: zipfile would hold every entry in memory while writing it."""
+    local, central, offset = bytearray(), bytearray(), 0
+    for i in range(count):
+        name = b"e%07d.py" % i
+        header = struct.pack("<4s5H3L2H", b"PK\x03\x04", 20, 0, 0, 0, 0, 0, 0, 0, len(name), 0) + name
+        central += struct.pack("<4s6H3L5H2L", b"PK\x01\x02", 20, 20, 0, 0, 0, 0, 0, 0, 0, len(name),
+                               0, 0, 0, 0, 0, offset) + name
+        local += header
+        offset += len(header)
+    zip64 = struct.pack("<4sQ2H2L4Q", b"PK\x06\x06", 44, 45, 45, 0, 0, count, count, len(central), offset)
+    locator = struct.pack("<4sLQL", b"PK\x06\x07", 0, offset + len(central), 1)
+    end = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, 0xFFFF, 0xFFFF, 0xFFFFFFFF, 0xFFFFFFFF, 0)
+    path.write_bytes(bytes(local + central) + zip64 + locator + end)
+    return path
+
+
+def add_amplifiers(folder):
+    """Submissions small to send and costly to grade; returns {name: [regexes of its report]}."""
+    (folder / "long_line_recursion").mkdir()
+    (folder / "long_line_recursion" / "ik.py").write_text(
+        "from stub import *  # noqa\n\n\ndef deeper(n):\n"
+        f"    return deeper(n + 1)  # {'x' * LONG_LINE}\n\n\ndeeper(0)\n")
+    (folder / "long_line_recursion" / "stub.py").write_text(STUB)
+    (folder / "helper_flood").mkdir()
+    (folder / "helper_flood" / "ik.py").write_text(STUB)
+    for i in range(MAX_FILES - 1):          # 90 kB of distinct tokens each, 18 MB in all
+        (folder / "helper_flood" / f"helper{i:03d}.py").write_text(
+            "".join(f"v{i}_{j} = {j} * {i} + ({j} - 1)\n" for j in range(2_800)))
+    zip_of_many_entries(folder / "many_entries.zip", 300_000)
+    with zipfile.ZipFile(folder / "many_notes.zip", "w") as archive:
+        for i in range(1_500):                # every one a note: links and escaping paths
+            archive.writestr(f"../{'n' * 400}{i}.py", "")
+        archive.writestr("ik.py", STUB)
+    return {"long_line_recursion": [r"importing ik\.py raised RecursionError", r"\[\.\.\. \d+ more characters\]",
+                                    r"the same traceback as scenario"],
+            "helper_flood": [r"0/\d+ poses match pybullet"],
+            "many_entries": [r"the zip holds more than 2000 entries \(300000\)"],
+            "many_notes": [r"a path outside the submission", r"\.\.\. and \d+ more notes"]}
+
+
+@pytest.fixture(scope="module")
+def amplified(tmp_path_factory):
+    work = tmp_path_factory.mktemp("amplified")
+    submissions, out = work / "class", work / "out"
+    submissions.mkdir()
+    expects = add_amplifiers(submissions)
+    (submissions / "stub").mkdir()
+    (submissions / "stub" / "ik.py").write_text(STUB)
+    run = grade(submissions, out, work, "amplified")
+    return SimpleNamespace(expects=expects, submissions=submissions, out=out, run=run, graded=gradings(out))
+
+
+def test_amplifiers_finish_with_their_reasons(amplified):
+    _, stderr, report = amplified.run
+    assert report["exit"] == 0, stderr[-3000:]
+    for name, patterns in amplified.expects.items():
+        text = html.unescape((amplified.out / name / "report.html").read_text())
+        assert [p for p in patterns if not re.search(p, text)] == [], name
+
+
+def test_every_file_of_a_submission_stays_under_five_megabytes(amplified):
+    sizes = {str(p.relative_to(amplified.out)): p.stat().st_size for p in amplified.out.glob("*/*")}
+    assert len(sizes) >= 3 * 5
+    assert {name: size for name, size in sizes.items() if size >= 5 * MB} == {}
+    recursion = amplified.graded["long_line_recursion"]
+    shown = [e for e in recursion["scenarios"] if "deeper(n + 1)" in e["details"]]
+    assert len(shown) == 1, "an import failure's traceback is shown once, not per scenario"
+
+
+def test_the_grading_peak_memory_is_an_honest_batchs(amplified, baseline):
+    """Measured over the batch and every process it waited for (the reaper's ru_maxrss)."""
+    honest, hostile = baseline.first[2]["maxrss_kb"], amplified.run[2]["maxrss_kb"]
+    assert hostile < honest + 150_000, f"{hostile} kB against an honest batch's {honest} kB"
+
+
+def test_similarity_reads_a_bounded_part_of_each_submission(amplified):
+    from autograder import similarity
+    folder = amplified.submissions / "helper_flood"
+    texts = similarity.python_texts(folder)
+    assert sum(map(len, texts)) == similarity.SOURCE_CHARS < sum(p.stat().st_size for p in folder.iterdir())
+    assert set(amplified.graded["helper_flood"]["fingerprints"]) == similarity.text_fingerprints(texts)
+
+
+def test_a_zip_is_refused_from_its_end_record_before_its_directory(tmp_path):
+    path = zip_of_many_entries(tmp_path / "many.zip", 3_000)
+    data = bytearray(path.read_bytes())
+    start = data.find(b"PK\x01\x02")
+    data[start:start + 4] = b"XXXX"             # zipfile would say "Bad magic number"
+    path.write_bytes(bytes(data))
+    with pytest.raises(SubmissionError, match=r"more than 2000 entries \(3000\)"):
+        stage(path)
+    make_zip(tmp_path / "few.zip", {"ik.py": "x = 1\n"})
+    data = bytearray((tmp_path / "few.zip").read_bytes())
+    end = data.rfind(b"PK\x05\x06")
+    data[end + 12:end + 16] = (50_000_000).to_bytes(4, "little")   # a directory of 50 MB
+    (tmp_path / "few.zip").write_bytes(bytes(data))
+    with pytest.raises(SubmissionError, match=r"list of entries is larger than"):
+        stage(tmp_path / "few.zip")
+
+
+def test_a_folder_listing_too_many_entries_is_refused(tmp_path):
+    folder = tmp_path / "sub"
+    folder.mkdir()
+    (folder / "ik.py").write_text("x = 1\n")
+    for i in range(2_001):                     # links are never copied, but each is listed
+        (folder / f"link{i}").symlink_to("ik.py")
+    with pytest.raises(SubmissionError, match="more than 2000 files and folders"):
+        stage(folder)
+
+
+def test_each_submission_is_staged_once_per_batch(tmp_path, monkeypatch):
+    from autograder import batch, similarity, submission
+    from autograder.labs import load_lab
+    lab_folder = tmp_path / "assignments" / "adder"
+    lab_folder.mkdir(parents=True)
+    (lab_folder / "lab.toml").write_text('title = "Adding"\nmodule = "adder"\n')
+    (lab_folder / "scenarios.py").write_text(
+        "from autograder.scenario import Verdict, expect_scalar, scenario\n\n\n"
+        "@scenario(points=1)\ndef adds(ctx):\n    '''add'''\n"
+        "    return Verdict(float(expect_scalar(ctx.student.add(1, 2), 'add') == 3), 'sum')\n")
+    monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(tmp_path / "assignments"))
+    (tmp_path / "class" / "alice").mkdir(parents=True)
+    (tmp_path / "class" / "alice" / "adder.py").write_text("def add(a, b):\n    return a + b\n")
+    staged = []
+    counting = lambda source, *args, **kwargs: staged.append(Path(source).name) or submission.stage(source, *args, **kwargs)
+    monkeypatch.setattr(batch, "stage", counting)
+    monkeypatch.setattr(similarity, "stage", counting)
+    lab, out = load_lab("adder"), tmp_path / "out"
+    for run in range(2):                         # graded, then kept as unchanged
+        assert batch.grade_batch(lab, tmp_path / "class", out, jobs=1)[0]["score"] == 1
+        assert staged == ["alice"] * (run + 1)
+
+
+def test_a_result_of_any_size_is_written_within_the_file_budget(tmp_path):
+    """Far beyond what a worker may send: every text huge, pictures that cannot all fit."""
+    import base64
+    import io
+
+    import numpy as np
+    from PIL import Image
+    buffer = io.BytesIO()
+    Image.fromarray(np.random.default_rng(0).integers(0, 255, (400, 400, 3), dtype=np.uint8)).save(buffer, "png")
+    picture = "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode()
+    entry = lambda i: {"name": f"s{i}", "title": f"Scenario {i}", "points": 1, "score": 0.0, "hidden": i % 2 == 1,
+                       "outcome": "failed", "reason": "'" * 100_000, "metrics": {"m" * 500: "'" * 10_000},
+                       "seed": i, "seconds": 0.1, "student_output": "\x1b'<" * 300_000,
+                       "details": f"  File \"ik.py\", line {i}\n    {'<' * 900_000}\n", "plots": [picture] * 2}
+    result = {"lab": "ik", "title": "IK", "name": "alice", "score": 0.0, "max_score": 30, "status": "failed",
+              "execution_time": 1.0, "sha256": "", "notes": ["'" * 10_000] * 1_000,
+              "scenarios": [entry(i) for i in range(30)]}
+    outputs.write_submission(tmp_path, result, "key")
+    sizes = {p.name: p.stat().st_size for p in tmp_path.iterdir()}
+    assert sorted(sizes) == ["grading.json", "report.html", "results.json"]
+    assert max(sizes.values()) <= outputs.FILE_BYTES, sizes
+    report = (tmp_path / "report.html").read_text()
+    assert report.count('class="reason"') == 30 and "shown smaller" in report
+    assert json.loads((tmp_path / "grading.json").read_text())["key"] == "key"

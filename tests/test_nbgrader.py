@@ -350,9 +350,9 @@ def test_a_tampered_kernel_is_flagged_with_both_scores(course, graded_course):
     assert "instructor/report.html" not in section and "blank/report.html" not in section
 
 
-def test_the_rebuilt_code_is_what_similarity_compares(course, graded_course):
-    out, _, _ = graded_course
-    pairs = similarity.similar_pairs(find_submissions(course, load_lab(LAB)), load_lab(LAB))
+def test_the_rebuilt_code_is_what_similarity_compares(graded_course):
+    out, _, results = graded_course          # the fingerprints the batch took while grading
+    pairs = similarity.similar_pairs({name: r.get("fingerprints", []) for name, r in results.items()}, load_lab(LAB))
     assert {"a": "partial", "b": "tampered"} in [{"a": p["a"], "b": p["b"]} for p in pairs]
     assert (out / "tampered" / f"{LAB}.py").read_text() == (out / "partial" / f"{LAB}.py").read_text()
 

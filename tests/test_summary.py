@@ -207,7 +207,8 @@ def test_untouched_templates_are_not_flagged(tmp_path):
     for name in ("alice", "bob", "carl"):
         (tmp_path / name).mkdir()
         shutil.copy(template, tmp_path / name / "ik.py")
-    assert similarity.similar_pairs({n: tmp_path / n for n in ("alice", "bob", "carl")}, lab) == []
+    prints = {n: similarity.submission_fingerprints(tmp_path / n, lab.module) for n in ("alice", "bob", "carl")}
+    assert similarity.similar_pairs(prints, lab) == []
 
 
 def test_similarity_reads_exactly_the_files_graded(tmp_path):
@@ -221,7 +222,8 @@ def test_similarity_reads_exactly_the_files_graded(tmp_path):
             (tmp_path / name / relative).parent.mkdir(parents=True, exist_ok=True)
             (tmp_path / name / relative).write_text(text)
     assert similarity.submission_fingerprints(tmp_path / "gina") == similarity.text_fingerprints([DIFFERENT])
-    pairs = similarity.similar_pairs({name: tmp_path / name for name in folders}, lab)
+    pairs = similarity.similar_pairs({name: similarity.submission_fingerprints(tmp_path / name)
+                                      for name in folders}, lab)
     assert [(p["a"], p["b"]) for p in pairs] == [("alice", "frank")]
 
 

@@ -18,9 +18,8 @@ def register(sub):
 
 def run(args):
     from ..cores import one_core
-    from ..outputs import atomic_write
+    from ..outputs import atomic_write, report_html
     from ..pipeline import grade_submission
-    from ..report import render
     from ..submission import SubmissionError
 
     lab = load_lab(args.lab)
@@ -35,7 +34,7 @@ def run(args):
     print_result(result)
     report = folder / "feedback" / lab.name / "report.html"
     try:
-        atomic_write(report, render(result))
+        atomic_write(report, report_html(result))
         print(f"report: {report}")
     except OSError as exc:
         print(f"robograde: could not write the report ({exc})", file=sys.stderr)

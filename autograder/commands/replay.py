@@ -17,9 +17,8 @@ def register(sub):
 
 
 def run(args):
-    from ..outputs import atomic_write
+    from ..outputs import atomic_write, report_html
     from ..pipeline import grade_submission
-    from ..report import render
 
     lab = load_lab(args.lab)
     names = [s.name for s in lab.scenarios(include_hidden=True)]
@@ -34,5 +33,5 @@ def run(args):
                               reference=lab.load_reference(), every_picture=True)
     print_result(result)
     out = Path(args.out or folder / "feedback" / lab.name / f"replay-{args.scenario}.html")
-    atomic_write(out, render(result))
+    atomic_write(out, report_html(result))
     print(f"seed {result['scenarios'][0]['seed']}; report: {out}")

@@ -143,10 +143,10 @@ def grade_in_container(lab_name, root):
 
 
 def write_results(root, result):
-    from ..outputs import atomic_write, gradescope_results
-    results = gradescope_results(result)
-    atomic_write(Path(root) / "results" / "results.json", json.dumps(results, indent=2))
-    return results
+    from ..outputs import atomic_write, results_json
+    text = results_json(result)   # within outputs.FILE_BYTES, whatever the student printed
+    atomic_write(Path(root) / "results" / "results.json", text)
+    return json.loads(text)
 
 
 def main(argv=None):

@@ -6,12 +6,14 @@ Prints the command's pid on the first line of stdout (so a test can SIGKILL it p
 Orphans of the command are re-parented to this process instead of init, so once the command
 has exited, anything still alive among our children is a process that outlived it. After
 GRACE seconds (for processes already dying of their parent-death signal), the survivors are
-written to REPORT.json ({"exit": code, "survivors": [command lines]}) and killed, so even a
+written to REPORT.json ({"exit": code, "survivors": [command lines], "maxrss_kb": the peak
+resident memory of the command and every descendant it waited for}) and killed, so even a
 failing suite leaves the machine clean.
 """
 import ctypes
 import json
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -50,11 +52,12 @@ def main(report, command):
     process = subprocess.Popen(command)
     print(process.pid, flush=True)
     code = process.wait()
+    maxrss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     deadline = time.monotonic() + GRACE
     while (survivors := children()) and time.monotonic() < deadline:
         time.sleep(0.1)
     with open(report, "w") as out:
-        json.dump({"exit": code, "survivors": [command for _, command in survivors]}, out)
+        json.dump({"exit": code, "survivors": [command for _, command in survivors], "maxrss_kb": maxrss}, out)
     for _ in range(50):   # kill survivors, then whatever of theirs gets re-parented to us
         if not survivors:
             break
