@@ -1,5 +1,7 @@
 """Grade a class: every subfolder or NAME.zip of SUBMISSIONS is one submission, named NAME;
 in nbgrader's layout (a course, its submitted/ folder), each STUDENT/LAB/ folder, named STUDENT.
+Any name works: its files go to OUT/FOLDER/ (outputs.submission_folder: the name when it is
+plain, a slug otherwise), and the name itself, as text, is data in every result.
 
 Parallel over processes (one pybullet world each) or, with a scheduler address, over a Dask
 cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of both. Resumable
@@ -124,7 +126,7 @@ def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=Non
     """
     from .pipeline import failed_submission, grade_staged
     lab = load_lab(lab_name)
-    folder = Path(out) / name if out is not None else None
+    folder = Path(out) / outputs.submission_folder(name) if out is not None else None
     staged, key, finished = stage_or_finish(lab, source, name, folder, fingerprint, force)
     if finished is not None:
         return finished
@@ -157,6 +159,7 @@ class Progress:
 
     def update(self, name, result, skipped):
         self.done += 1
+        name = outputs.printable(name)   # a name may hold what would retitle the terminal or hide a score
         note = "unchanged, kept" if skipped else f"{result['score']:g}/{result['max_score']:g} {result['status']}"
         if self.tty:
             filled = int(30 * self.done / self.total)
@@ -202,7 +205,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
             finished = _on_this_machine(lab, tasks, pool)
         results = {}
         for name, result, skipped in finished:
-            results[name] = result
+            results[name] = {**result, "name": outputs.printable(name), "folder": outputs.submission_folder(name)}
             progress.update(name, result, skipped)
     finally:
         if pool is not None:
@@ -319,9 +322,9 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None):
 
     results = list(results)
     names = [s.name for s in lab.scenarios(include_hidden=True)]
-    outputs.atomic_write(Path(out) / "grades.csv", outputs.grades_csv(results, names))
+    outputs.atomic_write(Path(out) / outputs.GRADES_FILE, outputs.grades_csv(results, names))
     outputs.atomic_write(Path(out) / canvas.CANVAS_FILE,
                          canvas.canvas_csv(lab, results, gradebook or canvas.CanvasOptions()))
     # From the fingerprints taken while grading: no submission is staged a second time.
-    pairs = similarity.similar_pairs({r["name"]: r.get("fingerprints", ()) for r in results}, lab)
+    pairs = similarity.similar_pairs({r["folder"]: r.get("fingerprints", ()) for r in results}, lab)
     outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs, nbgrader))

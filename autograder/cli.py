@@ -15,7 +15,7 @@ import pkgutil
 import sys
 
 from . import commands
-from .commands.common import CliError
+from .commands.common import CliError, printable
 from .labs import UnknownLab
 from .seeds import MissingSecret
 from .worker.jail import SandboxUnavailable
@@ -41,7 +41,7 @@ def main(argv=None):
     try:
         args.run(args)
     except (CliError, UnknownLab, MissingSecret, SandboxUnavailable) as exc:
-        print(f"robograde: {exc}", file=sys.stderr)
+        print(f"robograde: {printable(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("robograde: interrupted; finished submissions are kept", file=sys.stderr)

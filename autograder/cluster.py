@@ -7,7 +7,7 @@ secret; a Dask task gets only what grading one submission needs:
             its seeds (the secret stays here) -> submit grade_packed(...)
     worker: grade_packed unpacks into a temporary folder and calls batch.grade_one, the same
             unit of work as the local pool, with out=None: the full result comes back
-    client: write OUT/NAME/ (report.html, results.json, grading.json) as a local run does
+    client: write OUT/FOLDER/ (report.html, results.json, grading.json) as a local run does
 
 Student code still runs in its own sandboxed worker process on the Dask worker, and only JSON
 crosses that sandbox. Dask itself pickles task arguments and results between the client and
@@ -70,7 +70,7 @@ def grade_packed(lab_name, name, packed, seeds, fingerprint):
                 f"a Dask worker has another version of lab {lab_name} (fingerprint {here}, the "
                 f"client's is {fingerprint}): install the same robograde checkout on every worker")
         with tempfile.TemporaryDirectory(prefix="robograde-task-") as folder:
-            archive = Path(folder, f"{name}.zip")
+            archive = Path(folder, "submission.zip")
             archive.write_bytes(packed)
             return grade_one(lab_name, archive, name, None, None, fingerprint, True, seeds=seeds)
 
@@ -92,11 +92,13 @@ def prepare(lab, name, source, out, secret, fingerprint, force):
     unreadable submission, or unchanged since the last run), else ("submit", (key, args))."""
     from .batch import stage_or_finish
 
-    staged, key, finished = stage_or_finish(lab, source, name, Path(out) / name, fingerprint, force)
+    staged, key, finished = stage_or_finish(lab, source, name, Path(out) / outputs.submission_folder(name),
+                                            fingerprint, force)
     if finished is not None:
         return "done", finished
     try:
-        args = (lab.name, name, pack_folder(staged.folder), submission_seeds(lab, staged.folder, secret), fingerprint)
+        args = (lab.name, outputs.printable(name), pack_folder(staged.folder),
+                submission_seeds(lab, staged.folder, secret), fingerprint)
         return "submit", (key, args)
     finally:
         staged.cleanup()
@@ -129,7 +131,7 @@ def grade_on_cluster(address, lab, tasks, out, secret, fingerprint, force, windo
                     continue
                 key, args = value
                 future = client.submit(grade_packed, *args, pure=False,
-                                       key=f"robograde-{lab.name}-{name}-{key[:12]}")
+                                       key=f"robograde-{lab.name}-{outputs.submission_folder(name)}-{key[:12]}")
                 keys[future.key] = (name, key)
                 futures.add(future)
             return finished
@@ -148,7 +150,7 @@ def grade_on_cluster(address, lab, tasks, out, secret, fingerprint, force, windo
                 key = f"retry:{key}"  # not the content's key: the next run grades it again
             finally:
                 future.release()
-            outputs.write_submission(Path(out) / name, result, key)
+            outputs.write_submission(Path(out) / outputs.submission_folder(name), result, key)
             yield name, outputs.without_plots(result), False
             yield from refill()
     finally:

@@ -16,7 +16,8 @@ ID or SIS Login ID, so:
 The assignment column is "NAME (ID)" for an existing Canvas assignment (its ID is the number
 in the assignment's URL) or a new name, which Canvas offers to create; default: the lab's
 name. A submission whose grading hit a grader error gets an empty cell, which Canvas leaves
-unchanged, instead of a zero the student did not earn.
+unchanged, instead of a zero the student did not earn. Cells a spreadsheet would run as a
+formula are neutralised (outputs.csv_cell: a leading single quote; numbers stay numbers).
 
 Example (lab ik, 100 points, no roster):
 
@@ -25,9 +26,10 @@ Example (lab ik, 100 points, no roster):
     alice,,,alice,,87.5
 """
 import csv
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from .outputs import csv_text
 
 CANVAS_FILE = "canvas.csv"
 IDENTITY_COLUMNS = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
@@ -92,9 +94,7 @@ def canvas_rows(lab, results, opts):
 
 
 def canvas_csv(lab, results, opts):
-    buffer = io.StringIO()
-    csv.writer(buffer).writerows(canvas_rows(lab, results, opts))
-    return buffer.getvalue()
+    return csv_text(canvas_rows(lab, results, opts))
 
 
 def describe(out, opts):

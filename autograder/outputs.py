@@ -3,12 +3,19 @@ class summaries), report.html, and grades.csv rebuilt from the per-submission fi
 All files are written atomically (temporary file + rename), so a killed batch leaves either
 the old file or the new one, never half of one.
 
+Layout: OUT/FOLDER/ per submission (submission_folder: the submission's name when it is plain,
+else a slug no other name and no class file can take) beside OUT's class files (CLASS_FILES).
+The name itself, whatever its characters or bytes, is data: grading.json's and grades.csv's
+"name", as printable text (printable(): control characters, and bytes that were not UTF-8, as
+\\xNN). CSV cells that a spreadsheet would run as a formula are neutralised (csv_cell).
+
 Whatever a submission does, each file written for it stays under FILE_BYTES: the student's
 text is bounded first (bounded(): output kept as head and tail, long traceback lines cut, a
 traceback shared by every scenario, such as an import failure's, shown once), and a file that
 would still be larger is written again with tighter bounds, pictures shrunk or left out.
 """
 import csv
+import hashlib
 import io
 import json
 import os
@@ -20,6 +27,9 @@ from pathlib import Path
 from . import report
 
 GRADING_FILE, RESULTS_FILE, REPORT_FILE = "grading.json", "results.json", "report.html"
+GRADES_FILE = "grades.csv"
+CLASS_FILES = {GRADES_FILE, "canvas.csv", "summary.html"}   # OUT's own: never a submission's folder
+_PLAIN_NAME = re.compile(r"[^\W_][\w .@+-]{0,99}")         # a letter or digit first, then few signs
 
 
 TEMPORARY_MARK = ".partial-"
@@ -40,6 +50,22 @@ def atomic_write(path, text):
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def submission_folder(name):
+    """The folder, under OUT, of the submission named `name` (any text, undecodable bytes too):
+    the name itself when it is plain (a letter or digit, then at most 99 letters, digits,
+    spaces and . _ @ + -, not ending in a space or a dot) and no class file's, else its plain
+    part, "~" and a digest of the name: "~" is in no plain name, so no two names share one.
+
+    >>> submission_folder("alice"), submission_folder("grades.csv")
+    ('alice', 'grades.csv~a71edd094cac548c')
+    """
+    if (_PLAIN_NAME.fullmatch(name) and not name.endswith((" ", "."))
+            and name.lower() not in CLASS_FILES):
+        return name
+    plain = re.sub(r"[^\w.@+-]+", "_", plain_text(name)).strip("._-+@")[:40] or "submission"
+    return f"{plain}~{hashlib.sha256(name.encode('utf-8', 'surrogatepass')).hexdigest()[:16]}"
 
 
 def remove_partial_files(folder):
@@ -84,6 +110,26 @@ def plain_text(text):
                           else "\ufffd", str(text))
 
 
+# C0 and C1 controls, DEL, the bidirectional overrides and isolates, and lone surrogates (bytes
+# of a name that were not UTF-8): what could retitle a terminal, move its cursor or reorder text.
+_UNPRINTABLE = re.compile("[\x00-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069\ud800-\udfff]")
+
+
+def printable(text):
+    r"""str(text) with every control character escaped (ESC as \x1b, a byte that was not UTF-8
+    as \xNN): a submission's name or reason stays text on the TA's terminal, and a
+    name is this text in every file (batch.grade_batch).
+
+    >>> printable("alice\x1b]0;hi\x07")
+    'alice\\x1b]0;hi\\x07'
+    """
+    def escaped(match):
+        code = ord(match[0])
+        code = code - 0xdc00 if 0xdc80 <= code <= 0xdcff else code
+        return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+    return _UNPRINTABLE.sub(escaped, str(text))
+
+
 def _metric(value):
     if isinstance(value, str):
         return cut(plain_text(value), METRIC_CHARS, one_line=True)
@@ -118,7 +164,7 @@ def bounded(result, scale=1.0):
         if not scale:
             entry["plots"] = []
         entries.append(entry)
-    return {**result, "name": plain_text(result["name"]), "notes": notes, "scenarios": entries}
+    return {**result, "name": printable(result["name"]), "notes": notes, "scenarios": entries}
 
 
 def within_budget(render, limit=FILE_BYTES):
@@ -313,13 +359,37 @@ def read_grading(folder):
         return None
 
 
-def grades_csv(results, scenario_names):
-    """One row per submission: name, total, max, a column per scenario, status."""
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value):
+    """A CSV cell no spreadsheet runs as a formula (OWASP's rule): text that begins with = + - @,
+    a tab or a carriage return gets a leading single quote; numbers stay numbers.
+
+    >>> csv_cell("=HYPERLINK(0)"), csv_cell("-1.5"), csv_cell("alice")
+    ("'=HYPERLINK(0)", '-1.5', 'alice')
+    """
+    text = plain_text(value)
+    if text.startswith(FORMULA_STARTS) and not _NUMBER.fullmatch(text):
+        return "'" + text
+    return text
+
+
+def csv_text(rows):
+    """The rows as CSV text, every cell through csv_cell."""
     buffer = io.StringIO()
-    writer = csv.writer(buffer)
-    writer.writerow(["name", "total", "max", *scenario_names, "status"])
+    csv.writer(buffer).writerows([csv_cell(cell) for cell in row] for row in rows)
+    return buffer.getvalue()
+
+
+def grades_csv(results, scenario_names):
+    """One row per submission: name, total, max, a column per scenario, status, and the
+    submission's folder under OUT (submission_folder)."""
+    rows = [["name", "total", "max", *scenario_names, "status", "folder"]]
     for result in sorted(results, key=lambda r: r["name"]):
         scores = {e["name"]: e["score"] for e in result["scenarios"]}
-        writer.writerow([result["name"], f"{result['score']:g}", f"{result['max_score']:g}",
-                         *(f"{scores.get(n, 0.0):g}" for n in scenario_names), result["status"]])
-    return buffer.getvalue()
+        rows.append([result["name"], f"{result['score']:g}", f"{result['max_score']:g}",
+                     *(f"{scores.get(n, 0.0):g}" for n in scenario_names), result["status"],
+                     result.get("folder", result["name"])])
+    return csv_text(rows)

@@ -5,7 +5,7 @@ plots): the score histogram, per-scenario pass rates, the most common failure re
 submissions that did not succeed (crashed, timed out, grader errors), the slowest ones, the
 similar-submission flags (similarity.py), the students whose nbgrader score differs from
 robograde's (a kernel the notebook tampered with, a manual grade, a notebook changed since
-autograde) and a link to every report (NAME/report.html).
+autograde) and a link to every report (FOLDER/report.html, outputs.submission_folder).
 Every name and reason is student-controlled text: all of it is escaped.
 """
 import re
@@ -55,8 +55,10 @@ def breakable(text, run=24):
     return "<wbr>".join(parts)
 
 
-def report_link(name):
-    return f'<a href="{quote(name)}/{REPORT_FILE}">{breakable(name)}</a>'
+def report_link(result):
+    """The submission's name, linked to its report (in its folder: the name, or a slug)."""
+    folder = result.get("folder", result["name"])
+    return f'<a href="{quote(folder)}/{REPORT_FILE}">{breakable(result["name"])}</a>'
 
 
 def histogram_counts(results, bins=HISTOGRAM_BINS):
@@ -131,16 +133,17 @@ def failure_groups(result):
 
 
 def common_failures(results, top=TOP_REASONS):
-    """[(count, scenario, an example reason, names)], the largest groups first."""
+    """[(count, scenario, an example reason, results)], the largest groups first."""
     groups = defaultdict(list)
     examples = {}
     for r in results:
         for scenario, reason in failure_groups(r):
             key = (scenario, reason_pattern(reason))
-            groups[key].append(r["name"])
+            groups[key].append(r)
             examples.setdefault(key, reason)
     ranked = sorted(groups.items(), key=lambda item: (-len(item[1]), item[0]))
-    return [(len(names), key[0], examples[key], sorted(names)) for key, names in ranked[:top]]
+    return [(len(found), key[0], examples[key], sorted(found, key=lambda r: r["name"]))
+            for key, found in ranked[:top]]
 
 
 def first_problem(result):
@@ -176,15 +179,15 @@ def _scenario_section(results):
 
 def _failure_section(results):
     rows = []
-    for count, scenario, example, names in common_failures(results):
-        shown = ", ".join(report_link(n) for n in names[:8]) + (f" and {len(names) - 8} more" if len(names) > 8 else "")
+    for count, scenario, example, found in common_failures(results):
+        shown = ", ".join(report_link(r) for r in found[:8]) + (f" and {len(found) - 8} more" if len(found) > 8 else "")
         rows.append([str(count), breakable(scenario), escape(example), shown])
     return _table(["submissions", "scenario", "reason (an example)", "who"], rows, numeric=(0,))
 
 
 def _trouble_section(results):
     trouble = sorted((r for r in results if r["status"] != "success"), key=lambda r: (r["status"], r["name"]))
-    rows = [[report_link(r["name"]), escape(r["status"]), f"{r['score']:g}", escape(first_problem(r))]
+    rows = [[report_link(r), escape(r["status"]), f"{r['score']:g}", escape(first_problem(r))]
             for r in trouble[:MAX_LISTED]]
     more = f'<p class="meta">and {len(trouble) - MAX_LISTED} more (grades.csv lists all)</p>' if len(trouble) > MAX_LISTED else ""
     return _table(["submission", "status", "score", "first problem"], rows, numeric=(2,)) + more
@@ -193,13 +196,14 @@ def _trouble_section(results):
 def _slowest_section(results):
     slowest = sorted(results, key=lambda r: -r["execution_time"])[:TOP_SLOWEST]
     return _table(["submission", "seconds", "status"],
-                  [[report_link(r["name"]), f"{r['execution_time']:.1f}", escape(r["status"])] for r in slowest],
+                  [[report_link(r), f"{r['execution_time']:.1f}", escape(r["status"])] for r in slowest],
                   numeric=(1,))
 
 
-def _similarity_section(pairs):
-    rows = [[report_link(p["a"]), report_link(p["b"]), f"{100 * p['similarity']:.0f}%", str(p["shared"])]
-            for p in pairs]
+def _similarity_section(pairs, results):
+    by_folder = {r.get("folder", r["name"]): r for r in results}   # pairs name submissions by folder
+    rows = [[report_link(by_folder[p["a"]]), report_link(by_folder[p["b"]]), f"{100 * p['similarity']:.0f}%",
+             str(p["shared"])] for p in pairs]
     return _table(["submission", "similar to", "similarity", "shared fingerprints"], rows, numeric=(2, 3))
 
 
@@ -216,12 +220,12 @@ def nbgrader_differences(results, nbgrader):
 
 
 def _nbgrader_section(results, nbgrader):
-    rows = []
+    rows, by_name = [], {r["name"]: r for r in results}
     for name, theirs, ours in nbgrader_differences(results, nbgrader):
         if theirs is None:
-            rows.append([report_link(name), "none", f"{ours:g}", "", "nbgrader has not graded it"])
+            rows.append([report_link(by_name[name]), "none", f"{ours:g}", "", "nbgrader has not graded it"])
         else:
-            rows.append([report_link(name), f"{theirs:g}", f"{ours:g}", f"{theirs - ours:+.2f}",
+            rows.append([report_link(by_name[name]), f"{theirs:g}", f"{ours:g}", f"{theirs - ours:+.2f}",
                          "nbgrader gave more than the code earns" if theirs > ours else "nbgrader gave less"])
     source = f"nbgrader's scores from {escape(nbgrader.source)}; robograde's from each notebook's code."
     unseen = sorted(set(nbgrader.scores) - {r["name"] for r in results})
@@ -233,13 +237,14 @@ def _nbgrader_section(results, nbgrader):
 
 
 def _all_section(results):
-    rows = [[report_link(r["name"]), f"{r['score']:g} / {r['max_score']:g}", escape(r["status"]),
+    rows = [[report_link(r), f"{r['score']:g} / {r['max_score']:g}", escape(r["status"]),
              f"{r['execution_time']:.1f}"] for r in sorted(results, key=lambda r: r["name"])]
     return _table(["submission", "score", "status", "seconds"], rows, numeric=(1, 3))
 
 
 def render(lab, results, pairs=(), nbgrader=None):
-    """The whole page. results: the batch's results (plots not needed); pairs: similar_pairs();
+    """The whole page. results: the batch's results (plots not needed), each with its "folder"
+    under OUT; pairs: similar_pairs() of the submissions by folder;
     nbgrader: the course's nbgrader_grades.NbgraderScores, if any."""
     results = list(results)
     max_score = lab.points(include_hidden=True)
@@ -260,7 +265,7 @@ def render(lab, results, pairs=(), nbgrader=None):
         ("Most common failure reasons", _failure_section(results)),
         ("Did not succeed (raised, crashed, timed out, grader error)", _trouble_section(results)),
         ("Slowest submissions", _slowest_section(results)),
-        ("Similar submissions (for the TA only: a reason to read both, not a verdict)", _similarity_section(pairs)),
+        ("Similar submissions (for the TA only: a reason to read both, not a verdict)", _similarity_section(pairs, results)),
         ("Every submission", _all_section(results)),
     ]
     if nbgrader is not None:   # first: a grade nbgrader holds may be one the code never earned

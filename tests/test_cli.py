@@ -10,6 +10,7 @@ import subprocess
 import sys
 import zipfile
 from pathlib import Path
+from urllib.parse import quote
 
 import pytest
 
@@ -124,7 +125,7 @@ def test_grade_a_class_with_zips_broken_and_missing_files(tiny_lab, tmp_path):
     assert run.returncode == 0, run.stderr
     rows = {r["name"]: r for r in csv.DictReader((out / "grades.csv").open())}
     assert set(rows) == {"alice", "bob", "carol", "dave", "erin"}
-    assert list(rows["alice"]) == ["name", "total", "max", "adds", "halves", "hidden_adds", "status"]
+    assert list(rows["alice"]) == ["name", "total", "max", "adds", "halves", "hidden_adds", "status", "folder"]
     assert (rows["alice"]["total"], rows["alice"]["max"]) == ("15", "15")
     assert rows["bob"]["halves"] == "0" and rows["bob"]["adds"] == "6"   # partial credit from a zip
     assert rows["carol"]["total"] == "0"
@@ -171,6 +172,72 @@ def test_hidden_seeds_follow_the_code_not_the_name(tiny_lab, tmp_path):
     assert seed("carol") != alice    # a change to the code meets new cases
     assert robograde("grade", "adder", folder, "--out", out, "--force").returncode == 0
     assert seed("alice") == alice
+
+
+HOSTILE_NAMES = {                     # submission (folder or zip) -> its name in the class files
+    "alice": "alice", "Alice Smith_1234": "Alice Smith_1234",
+    "grades.csv": "grades.csv", "GRADES.CSV": "GRADES.CSV", "summary.html.zip": "summary.html",
+    "canvas.csv.zip": "canvas.csv", os.fsdecode(b"caf\xe9"): "caf\\xe9",
+    "=HYPERLINK(\"x\",\"y\")": "=HYPERLINK(\"x\",\"y\")", "@SUM(1)": "@SUM(1)", "-2+3": "-2+3",
+    "\x1b]0;pwned\x07\r    100 of 100": "\\x1b]0;pwned\\x07\\x0d    100 of 100",
+    "dir_helper": "dir_helper", "dir_module": "dir_module",
+}
+FORMULA = ("=", "+", "-", "@")
+
+
+def hostile_class(tmp_path):
+    """Every name of HOSTILE_NAMES: each submission GOOD, but for folders named like the code."""
+    folder = tmp_path / "class"
+    folder.mkdir()
+    for name in HOSTILE_NAMES:
+        if name.endswith(".zip"):
+            with zipfile.ZipFile(folder / name, "w") as archive:
+                archive.writestr("adder.py", GOOD)
+            continue
+        (folder / name).mkdir()
+        if name == "dir_module":
+            (folder / name / "adder.py").mkdir()          # a folder named like the module
+            (folder / name / "adder.py" / "notes.txt").write_text("x")
+            continue
+        (folder / name / "adder.py").write_text(GOOD)
+    (folder / "dir_helper" / "helper.py").mkdir()          # a folder named like a helper
+    (folder / "dir_helper" / "helper.py" / "x.py").write_text("x = 1\n")
+    return folder
+
+
+@pytest.mark.parametrize("sandbox", ["jail", "basic"])
+def test_any_name_leaves_a_complete_batch_on_every_run(tiny_lab, tmp_path, monkeypatch, sandbox):
+    monkeypatch.setenv("ROBOGRADE_SANDBOX", sandbox)
+    folder, out = hostile_class(tmp_path), tmp_path / "out"
+    for run in range(2):
+        graded = robograde("grade", "adder", folder, "--out", out, "--jobs", "2")
+        assert graded.returncode == 0, graded.stderr
+        assert not set("\x1b\x07\r") & set(graded.stdout + graded.stderr), "a name reached the terminal raw"
+        if run:
+            assert graded.stderr.count("unchanged, kept") == len(HOSTILE_NAMES)
+        for class_file in ("grades.csv", "canvas.csv", "summary.html"):
+            assert (out / class_file).is_file()
+        rows = list(csv.DictReader((out / "grades.csv").open(encoding="utf-8")))
+        names = {r["name"]: r for r in rows}
+        expected = {("'" + n if n.startswith(FORMULA) else n) for n in HOSTILE_NAMES.values()}
+        assert len(rows) == len(HOSTILE_NAMES) and set(names) == expected
+        assert {r["total"] for n, r in names.items() if not n.startswith("dir_module")} == {"15"}
+        assert names["dir_module"]["total"] == "0"
+        assert len({r["folder"] for r in rows}) == len(rows)
+        page = (out / "summary.html").read_text(encoding="utf-8")
+        for row in rows:
+            assert (out / row["folder"] / "report.html").is_file() and "~" not in row["name"]
+            assert f'href="{quote(row["folder"])}/report.html"' in page
+        canvas = list(csv.reader((out / "canvas.csv").open(encoding="utf-8")))[2:]
+        assert sorted(r[0] for r in canvas) == sorted(names) and {r[-1] for r in canvas} >= {"15"}
+    grading = json.loads((out / names["caf\\xe9"]["folder"] / "grading.json").read_text())
+    assert grading["name"] == "caf\\xe9" and names["alice"]["folder"] == "alice"
+
+
+def test_printable_escapes_what_a_terminal_would_obey():
+    from autograder.commands.common import printable
+    assert printable("a\x1b[2Jb\x07\r\x9b\u202eZ\tc") == "a\\x1b[2Jb\\x07\\x0d\\x9b\\u202eZ\\x09c"
+    assert printable(os.fsdecode(b"caf\xe9")) == "caf\\xe9" and printable("José 100/100") == "José 100/100"
 
 
 @pytest.mark.parametrize("problem, message", [

@@ -4,6 +4,7 @@ A tiny lab graded through the real CLI (real workers), so every status a class p
 (success, partial credit, a syntax error, a missing file, a timeout) reaches the summary.
 """
 import csv
+import io
 import os
 import re
 import shutil
@@ -230,3 +231,26 @@ def test_similarity_reads_exactly_the_files_graded(tmp_path):
 def test_a_file_that_does_not_tokenize_still_fingerprints_its_start():
     broken = GOOD + '\ndef broken(:\n    s = """never closed\n'
     assert similarity.text_fingerprints([broken]) >= similarity.text_fingerprints([GOOD])
+
+
+def test_csv_cells_that_a_spreadsheet_would_run_are_neutralised():
+    from autograder.outputs import csv_cell, csv_text
+    for formula in ("=1+1", "+SUM(A1)", "-2+3", "@cmd", "\tx", "\r=1", "-", "-inf"):
+        assert csv_cell(formula) == "'" + formula
+    for plain in ("alice", "15", "-1.5", "+3", "2.5e-3", " =x", "a=b", ""):
+        assert csv_cell(plain) == plain
+    assert list(csv.reader(io.StringIO(csv_text([["=x", 87.5, "-0.5"]])))) == [["'=x", "87.5", "-0.5"]]
+
+
+def test_submission_folders_are_unique_safe_and_never_a_class_file():
+    from autograder.outputs import CLASS_FILES, submission_folder
+    names = ["alice", "Alice Smith", "José", "grades.csv", "Summary.HTML", "canvas.csv", "..x", "-rf",
+             "a/b", "x.", "a" * 300, "", "\x1b]0;t\x07", os.fsdecode(b"caf\xe9"), "caf\\xe9", "a\u202eb",
+             "alice ", "grades.csv~a71edd094cac548c"]
+    folders = {name: submission_folder(name) for name in names}
+    assert len(set(folders.values())) == len(names)
+    assert {folders[n] for n in ("alice", "Alice Smith", "José")} == {"alice", "Alice Smith", "José"}
+    for name, folder in folders.items():
+        assert folder.lower() not in CLASS_FILES and "/" not in folder and len(folder) <= 100
+        assert re.fullmatch(r"[^\W_][\w .@+~-]*", folder) and not folder.endswith((" ", ".")), folder
+        assert folder == submission_folder(name)          # the same folder on every run

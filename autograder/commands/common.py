@@ -1,7 +1,10 @@
-"""What several commands share: the one-line error, tables, printing a result."""
+"""What several commands share: the one-line error, tables, printing a result (its text made
+safe for a terminal: outputs.printable)."""
 import shutil
 import sys
 import textwrap
+
+from ..outputs import printable
 
 
 class CliError(Exception):
@@ -18,7 +21,7 @@ def print_result(result, stream=sys.stdout):
     """The scenario table: reasons wrap onto further lines rather than being cut, since the
     first failure they name is the feedback a student needs most."""
     width = shutil.get_terminal_size((100, 20)).columns
-    names = [e["name"] for e in result["scenarios"]]
+    names = [printable(e["name"]) for e in result["scenarios"]]
     scores = [f"{e['score']:.4g}/{e['points']:g}" for e in result["scenarios"]]
     name_w = max(len("scenario"), *map(len, names)) if names else 8
     score_w = max(len("score"), *map(len, scores)) if scores else 5
@@ -26,7 +29,7 @@ def print_result(result, stream=sys.stdout):
     print(f"{'scenario'.ljust(name_w)}  {'score'.ljust(score_w)}  reason", file=stream)
     print(f"{'-' * name_w}  {'-' * score_w}  {'-' * min(reason_w, 40)}", file=stream)
     for name, score, entry in zip(names, scores, result["scenarios"]):
-        lines = textwrap.wrap(entry["reason"], reason_w) or [""]
+        lines = textwrap.wrap(printable(entry["reason"]), reason_w) or [""]
         print(f"{name.ljust(name_w)}  {score.ljust(score_w)}  {lines[0]}", file=stream)
         for line in lines[1:]:
             print(f"{' ' * (name_w + score_w + 4)}{line}", file=stream)

@@ -3,7 +3,7 @@ course too: its notebooks' code, set beside the scores nbgrader recorded)."""
 from pathlib import Path
 
 from ..labs import load_lab
-from .common import CliError
+from .common import CliError, printable
 
 
 def register(sub):
@@ -45,9 +45,9 @@ def run(args):
     for r in results:
         statuses[r["status"]] = statuses.get(r["status"], 0) + 1
     summary = ", ".join(f"{n} {s}" for s, n in sorted(statuses.items()))
-    print(f"graded {len(results)} submissions of {lab.name} ({summary}); "
-          f"grades: {out / 'grades.csv'}; reports: {out}/NAME/report.html")
-    print(f"class summary: {out / 'summary.html'}; {gradebook.describe(out, canvas)}")
+    print(printable(f"graded {len(results)} submissions of {lab.name} ({summary}); grades: "
+                    f"{out / 'grades.csv'}; reports: {out}/FOLDER/report.html (grades.csv names each FOLDER)"))
+    print(printable(f"class summary: {out / 'summary.html'}; {gradebook.describe(out, canvas)}"))
     if nbgrader is not None:
         differ = nbgrader_differences(results, nbgrader)
         print(f"nbgrader ({nbgrader.source}): {len(differ)} of {len(results)} submissions differ from "
