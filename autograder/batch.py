@@ -1,7 +1,10 @@
 """Grade a class: every subfolder or NAME.zip of SUBMISSIONS is one submission, named NAME;
 in nbgrader's layout (a course, its submitted/ folder), each STUDENT/LAB/ folder, named STUDENT.
 Any name works: its files go to OUT/FOLDER/ (outputs.submission_folder: the name when it is
-plain, a slug otherwise), and the name itself, as text, is data in every result.
+plain, a slug otherwise), and the name itself, as text, is data in every result. Links are
+not followed: a submission that is a symbolic link, or a zip with more than one hard link, is
+not graded but reported with its reason (status "skipped": listed in every class file, its
+Canvas cell left empty), and a hard-linked file inside a folder is not staged (submission.py).
 
 Parallel over processes (one pybullet world each) or, with a scheduler address, over a Dask
 cluster (cluster.py; docs/cluster.md), with grade_one as the unit of work of both. Resumable
@@ -21,12 +24,15 @@ their workers with it (jail.die_with_parent), leaves only whole files (outputs.a
 and a rerun grades what had not finished and rebuilds the class files from every grading.json.
 """
 import hashlib
+import itertools
 import os
+import stat
 import sys
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -42,10 +48,31 @@ class BatchError(Exception):
     """Bad input for a whole batch: one line for the TA, nothing graded."""
 
 
+@dataclass(frozen=True)
+class Skipped:
+    """An entry of the submissions folder that would be a submission but is not graded."""
+    path: Path
+    reason: str
+
+
+def _link_reason(path):
+    """Why `path` is not graded: a symbolic link, or a file with other names; else None."""
+    info = path.lstat()
+    if stat.S_ISLNK(info.st_mode):
+        target = outputs.cut(outputs.printable(os.readlink(path)), 200, one_line=True)
+        return f"{path.name} is a symbolic link (to {target}): links are not followed, not graded"
+    if stat.S_ISREG(info.st_mode) and info.st_nlink > 1:
+        return (f"{path.name} is a hard link (one of {info.st_nlink} names of a file): "
+                "hard-linked files are not staged, not graded")
+    return None
+
+
 def find_submissions(folder, lab=None):
-    """{name: folder or zip}: each subfolder or NAME.zip. Given the lab, nbgrader's layout too
-    (platforms/nbgrader_grades.py): there each STUDENT/LAB/ folder is STUDENT's submission, and
-    a student without one has not submitted the lab."""
+    """{name: folder or zip, or Skipped}: each subfolder or NAME.zip. Given the lab, nbgrader's
+    layout too (platforms/nbgrader_grades.py): there each STUDENT/LAB/ folder is STUDENT's
+    submission, and a student without one has not submitted the lab. A link is never followed:
+    a linked folder or zip (a linked STUDENT/LAB/ too) or a hard-linked zip is Skipped, unless
+    a real submission of the same name is there."""
     folder = Path(folder)
     if not folder.is_dir():
         raise BatchError(f"{folder}: no such folder of submissions")
@@ -56,12 +83,21 @@ def find_submissions(folder, lab=None):
     for path in sorted(folder.iterdir()):
         if path.name.startswith(".") or path.name == "feedback":
             continue
-        if path.is_dir() and not path.is_symlink():
+        zipped = path.suffix == ".zip" and not path.is_dir() and not nbgrader_layout
+        if not (path.is_dir() or zipped):
+            continue
+        name = path.stem if zipped else path.name
+        reason = _link_reason(path)
+        if reason is None and nbgrader_layout and (path / lab.name).is_symlink():
+            reason = _link_reason(path / lab.name)
+        if reason is not None:
+            found.setdefault(name, Skipped(path, reason))
+        elif path.is_dir():
             assignment = nbgrader_grades.assignment_folder(path, lab, nbgrader_layout) if lab else None
             if assignment is not None or not nbgrader_layout:
-                found[path.name] = assignment or path
-        elif path.is_file() and path.suffix == ".zip" and not nbgrader_layout:
-            found.setdefault(path.stem, path)
+                found[name] = assignment or path
+        elif name not in found or isinstance(found[name], Skipped):   # a folder of that name wins
+            found[name] = path
     if not found and nbgrader_layout:
         raise BatchError(f"{folder}: no submissions of {lab.name} (expected STUDENT/{lab.name}/ folders)")
     if not found:
@@ -180,14 +216,15 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     local processes (autograder/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
     nbgrader: nbgrader_grades.NbgraderScores, set beside robograde's in summary.html.
     """
-    submissions = find_submissions(submissions_dir, lab)
+    found = find_submissions(submissions_dir, lab)
+    submissions = {name: path for name, path in found.items() if not isinstance(path, Skipped)}
     out = check_output_folder(out)
     try:  # a sandbox that cannot work here fails the batch in one line, before any grading
         jail.choose()
         jail.shield(submissions_dir, out)
     except jail.SandboxUnavailable as exc:
         raise BatchError(str(exc)) from None
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(submissions)))
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(submissions) or 1))
     # A class grades in a pool, even a pool of one: a submission that kills its grading
     # process (a grader bug) must not take the batch down with it on every rerun. Started
     # before this process reads the lab (its scenarios import matplotlib and pybullet): the
@@ -196,22 +233,33 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     try:
         secret = seeds.course_secret() if lab.hidden_scenarios else None
         fingerprint = lab_fingerprint(lab)
-        progress = Progress(len(submissions), progress_stream)
-        if scheduler:
+        progress = Progress(len(found), progress_stream)
+        if scheduler and submissions:
             finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force)
         else:
             tasks = [(lab.name, str(path), name, str(out), secret, fingerprint, force)
                      for name, path in submissions.items()]
             finished = _on_this_machine(lab, tasks, pool)
         results = {}
-        for name, result, skipped in finished:
+        for name, result, kept in itertools.chain(_not_graded(lab, found, out), finished):
             results[name] = {**result, "name": outputs.printable(name), "folder": outputs.submission_folder(name)}
-            progress.update(name, result, skipped)
+            progress.update(name, result, kept)
     finally:
         if pool is not None:
             pool.shutdown()
     write_class_files(lab, out, results.values(), gradebook, nbgrader)
-    return [results[name] for name in submissions]
+    return [results[name] for name in found]
+
+
+def _not_graded(lab, found, out):
+    """grade_one's triples for the Skipped entries of `found`, their reports written (every
+    run: their reason costs nothing to find again)."""
+    from .pipeline import failed_submission
+    for name, entry in found.items():
+        if isinstance(entry, Skipped):
+            result = {**failed_submission(lab, name, entry.reason), "status": "skipped"}
+            outputs.write_submission(Path(out) / outputs.submission_folder(name), result, key="skipped")
+            yield name, result, False
 
 
 def _on_this_machine(lab, tasks, pool=None):

@@ -15,8 +15,9 @@ ID or SIS Login ID, so:
 
 The assignment column is "NAME (ID)" for an existing Canvas assignment (its ID is the number
 in the assignment's URL) or a new name, which Canvas offers to create; default: the lab's
-name. A submission whose grading hit a grader error gets an empty cell, which Canvas leaves
-unchanged, instead of a zero the student did not earn. Cells a spreadsheet would run as a
+name. A submission whose grading hit a grader error, or that was not graded (a link: status
+"skipped"), gets an empty cell, which Canvas leaves unchanged, instead of a zero the student
+did not earn. Cells a spreadsheet would run as a
 formula are neutralised (outputs.csv_cell: a leading single quote; numbers stay numbers).
 
 Example (lab ik, 100 points, no roster):
@@ -88,7 +89,7 @@ def canvas_rows(lab, results, opts):
             if opts.roster:
                 opts.unmatched.append(name)
             identity = {"Student": name, "ID": "", "SIS User ID": "", "SIS Login ID": name, "Section": ""}
-        score = "" if result["status"] == "error" else f"{result['score']:g}"
+        score = "" if result["status"] in ("error", "skipped") else f"{result['score']:g}"
         rows.append([identity[c] for c in IDENTITY_COLUMNS] + [score])
     return rows
 

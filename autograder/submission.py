@@ -1,8 +1,9 @@
 """Load a submission: copy its files into a folder the grader owns, and fingerprint them.
 
 The copy (mode 700, the grader's alone) is what each worker's private copy is made from, so
-the student's original folder is never written, and no link is followed: symbolic links are
-skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
+the student's original folder is never written, and no link is followed: symbolic links, and
+files with more than one hard link (another name of a file anywhere on the disk, one only
+root may read perhaps), are skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
 absolute or `..` paths, no links, at most MAX_FILES files, MAX_TOTAL_BYTES and MAX_DEPTH
 folders deep, and an entry that inflates past the size it declares stops the extraction.
 A zip is refused from its end-of-central-directory record alone when that declares more
@@ -45,6 +46,7 @@ ZIP_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, RuntimeError, NotImpleme
               EOFError, zlib.error, ValueError)
 SKIPPED_DIRS = {"feedback", ".git", ".ipynb_checkpoints", "__MACOSX"}
 NEVER_KEPT = {".pyc", ".pyo", ".pyd", ".so", ".dylib", ".dll", ".pth"}   # code with no source to read
+LINK_NOTES = (": a symbolic link, not ", ": a hard link (")   # how the notes name a link left out
 
 
 class SubmissionError(Exception):
@@ -160,18 +162,24 @@ def _copy_folder(source, folder, notes):
                 continue
             count += 1
             _budget_check(count, total)
-            total += _copy_file(Path(entry.path), folder / relative, MAX_TOTAL_BYTES - total)
+            total += _copy_file(Path(entry.path), folder, relative, MAX_TOTAL_BYTES - total, notes)
             _budget_check(count, total)
         pending.extend(reversed(subfolders))
 
 
-def _copy_file(path, target, room):
-    """Copy one regular file, never through a link, reading at most room + 1 bytes; returns
-    the bytes copied."""
+def _copy_file(path, folder, relative, room, notes):
+    """Copy one regular file with no other name to folder/relative, never through a link,
+    reading at most room + 1 bytes; returns the bytes copied. Checked on the file opened:
+    what is copied is what was checked."""
     fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
     with open(fd, "rb") as data:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):   # replaced since it was listed
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):   # replaced since it was listed
             return 0
+        if info.st_nlink > 1:
+            notes.append(f"{relative}: a hard link (one of {info.st_nlink} names of a file), not copied")
+            return 0
+        target = folder / relative
         target.parent.mkdir(parents=True, exist_ok=True)
         written = 0
         with open(target, "wb") as out:
@@ -214,7 +222,16 @@ def _declared_directory(handle):
 
 
 def _extract_zip(source, folder, notes):
-    with open(source, "rb") as handle:
+    try:
+        fd = os.open(source, os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError as exc:
+        if os.path.islink(source):
+            raise SubmissionError(f"{source.name} is a symbolic link: links are not followed") from None
+        raise
+    with open(fd, "rb") as handle:
+        links = os.fstat(fd).st_nlink
+        if links > 1:
+            raise SubmissionError(f"{source.name} is a hard link (one of {links} names of a file): not staged")
         declared = _declared_directory(handle)
         if declared is not None and declared[0] > MAX_ZIP_ENTRIES:
             raise SubmissionError(f"the zip holds more than {MAX_ZIP_ENTRIES} entries ({declared[0]})")

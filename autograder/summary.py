@@ -2,7 +2,9 @@
 
 One standalone page (no external assets) built from the batch's results (grading.json without
 plots): the score histogram, per-scenario pass rates, the most common failure reasons, the
-submissions that did not succeed (crashed, timed out, grader errors), the slowest ones, the
+submissions that did not succeed (crashed, timed out, grader errors), those not graded or
+graded without some of their files because they were links (status "skipped", or a note
+of submission.LINK_NOTES; the statistics leave the skipped out), the slowest ones, the
 similar-submission flags (similarity.py), the students whose nbgrader score differs from
 robograde's (a kernel the notebook tampered with, a manual grade, a notebook changed since
 autograde) and a link to every report (FOLDER/report.html, outputs.submission_folder).
@@ -16,6 +18,7 @@ from urllib.parse import quote
 
 from .outputs import REPORT_FILE
 from .report import STYLE as REPORT_STYLE
+from .submission import LINK_NOTES
 
 SUMMARY_FILE = "summary.html"
 HISTOGRAM_BINS = 10
@@ -193,6 +196,14 @@ def _trouble_section(results):
     return _table(["submission", "status", "score", "first problem"], rows, numeric=(2,)) + more
 
 
+def _links_section(results):
+    rows = [[report_link(r), "not graded", escape(r["notes"][0] if r.get("notes") else "")]
+            for r in results if r["status"] == "skipped"]
+    rows += [[report_link(r), "graded without it", escape(note)] for r in results if r["status"] != "skipped"
+             for note in r.get("notes", []) if any(mark in note for mark in LINK_NOTES)]
+    return _table(["submission", "", "link (never followed), and why"], rows[:MAX_LISTED])
+
+
 def _slowest_section(results):
     slowest = sorted(results, key=lambda r: -r["execution_time"])[:TOP_SLOWEST]
     return _table(["submission", "seconds", "status"],
@@ -247,12 +258,13 @@ def render(lab, results, pairs=(), nbgrader=None):
     under OUT; pairs: similar_pairs() of the submissions by folder;
     nbgrader: the course's nbgrader_grades.NbgraderScores, if any."""
     results = list(results)
+    graded = [r for r in results if r["status"] != "skipped"]   # the class's statistics
     max_score = lab.points(include_hidden=True)
-    totals = [r["score"] for r in results] or [0.0]
+    totals = [r["score"] for r in graded] or [0.0]
     statuses = Counter(r["status"] for r in results)
     tiles = [("submissions", str(len(results))), ("mean", f"{statistics.fmean(totals):.1f} / {max_score:g}"),
              ("median", f"{statistics.median(totals):.1f}"),
-             *((status, str(statuses[status])) for status in ("success", "failed", "timeout", "error")
+             *((status, str(statuses[status])) for status in ("success", "failed", "timeout", "error", "skipped")
                if statuses[status]),
              ("similar pairs", str(len(pairs)))]
     if nbgrader is not None:
@@ -260,11 +272,12 @@ def render(lab, results, pairs=(), nbgrader=None):
     tile_html = "".join(f'<div class="tile"><div class="big">{escape(v)}</div><div class="label">{escape(k)}</div></div>'
                         for k, v in tiles)
     sections = [
-        ("Score histogram", histogram_svg(results, max_score)),
-        ("Scenarios: where the class struggled", _scenario_section(results)),
-        ("Most common failure reasons", _failure_section(results)),
-        ("Did not succeed (raised, crashed, timed out, grader error)", _trouble_section(results)),
-        ("Slowest submissions", _slowest_section(results)),
+        ("Score histogram", histogram_svg(graded, max_score)),
+        ("Scenarios: where the class struggled", _scenario_section(graded)),
+        ("Most common failure reasons", _failure_section(graded)),
+        ("Did not succeed (raised, crashed, timed out, grader error)", _trouble_section(graded)),
+        ("Links: skipped submissions and files (never followed)", _links_section(results)),
+        ("Slowest submissions", _slowest_section(graded)),
         ("Similar submissions (for the TA only: a reason to read both, not a verdict)", _similarity_section(pairs, results)),
         ("Every submission", _all_section(results)),
     ]

@@ -702,3 +702,85 @@ def test_a_result_of_any_size_is_written_within_the_file_budget(tmp_path):
     report = (tmp_path / "report.html").read_text()
     assert report.count('class="reason"') == 30 and "shown smaller" in report
     assert json.loads((tmp_path / "grading.json").read_text())["key"] == "key"
+
+
+# --- links in the TA's folder ---------------------------------------------------------------------
+ROOT_ONLY_MARK = "ROBOGRADE-ROOT-ONLY-" + "TEXT"
+SHOW_FOLDER = STUB + '''
+import os
+here = os.path.dirname(os.path.abspath(__file__))
+for name in sorted(os.listdir(here)):
+    try:
+        print(name, open(os.path.join(here, name), errors="replace").read(200))
+    except OSError as exc:
+        print(name, exc)
+'''
+
+
+def test_hard_linked_files_are_not_staged(tmp_path):
+    secret = tmp_path / "root-only.txt"
+    secret.write_text(ROOT_ONLY_MARK)
+    secret.chmod(0o600)
+    folder = tmp_path / "sub"
+    folder.mkdir()
+    (folder / "ik.py").write_text("x = 1\n")
+    os.link(secret, folder / "notes.py")
+    staged = stage(folder)
+    try:
+        assert [p.name for p in staged.folder.iterdir()] == ["ik.py"]
+        assert staged.notes == ["notes.py: a hard link (one of 2 names of a file), not copied"]
+    finally:
+        staged.cleanup()
+
+
+@pytest.fixture(scope="module")
+def linked(tmp_path_factory):
+    """A class whose folder holds links: to another student's zip and folder, a hard link to a
+    zip, and a student folder with a hard link to a file only root may read."""
+    work = tmp_path_factory.mktemp("linked")
+    submissions, out, elsewhere = work / "class", work / "out", work / "elsewhere"
+    submissions.mkdir()
+    elsewhere.mkdir()
+    shutil.copytree(HONEST["correct"], submissions / "alice")
+    make_zip(elsewhere / "alice.zip", {"ik.py": SOLUTION})
+    (submissions / "mallory.zip").symlink_to(elsewhere / "alice.zip")
+    (submissions / "eve").symlink_to(submissions / "alice", target_is_directory=True)
+    os.link(elsewhere / "alice.zip", submissions / "dan.zip")
+    secret = elsewhere / "root-only.txt"
+    secret.write_text(ROOT_ONLY_MARK)
+    secret.chmod(0o600)
+    (submissions / "frank").mkdir()
+    (submissions / "frank" / "ik.py").write_text(SHOW_FOLDER)
+    (submissions / "frank" / "stub.py").write_text(STUB)
+    os.link(secret, submissions / "frank" / "notes.txt")
+    run = grade(submissions, out, work, "linked")
+    return SimpleNamespace(out=out, run=run, graded=gradings(out))
+
+
+def test_linked_submissions_are_skipped_with_their_reason(linked):
+    _, stderr, report = linked.run
+    assert report["exit"] == 0, stderr[-3000:]
+    statuses = {name: grading["status"] for name, grading in linked.graded.items()}
+    assert statuses == {"alice": "success", "frank": "success", "mallory": "skipped", "eve": "skipped",
+                        "dan": "skipped"}
+    assert linked.graded["alice"]["score"] == linked.graded["alice"]["max_score"]
+    reasons = {name: linked.graded[name]["notes"][0] for name in ("mallory", "eve", "dan")}
+    assert re.match(r"mallory\.zip is a symbolic link \(to .*alice\.zip\): links are not followed", reasons["mallory"])
+    assert re.match(r"eve is a symbolic link \(to .*alice\): links are not followed", reasons["eve"])
+    assert reasons["dan"].startswith("dan.zip is a hard link (one of 2 names of a file)")
+    canvas = {row[3]: row[-1] for row in csv.reader((linked.out / "canvas.csv").open())}
+    assert (canvas["mallory"], canvas["eve"], canvas["dan"]) == ("", "", "")   # not graded, not zero
+    summary = html.unescape((linked.out / "summary.html").read_text())
+    section = summary[summary.index("Links: skipped"):summary.index("Slowest submissions")]
+    for name, reason in reasons.items():
+        assert reason in section and f"{name}/report.html" in section
+        assert reason in html.unescape((linked.out / name / "report.html").read_text())
+    assert "notes.txt: a hard link (one of 2 names of a file), not copied" in section
+
+
+def test_a_hard_linked_file_never_reaches_the_worker(linked):
+    frank = linked.graded["frank"]
+    outputs_text = "".join(e["student_output"] for e in frank["scenarios"])
+    assert "stub.py" in outputs_text and "notes.txt" not in outputs_text   # the worker listed its folder
+    texts = [p.read_text(errors="replace") for p in linked.out.rglob("*") if p.is_file()]
+    assert not [t for t in texts + list(linked.run[:2]) if ROOT_ONLY_MARK in t]
