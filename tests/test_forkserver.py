@@ -27,6 +27,15 @@ def die(code):
 def segfault():
     import ctypes
     ctypes.string_at(0)
+def signal_server_by_sigio(how):
+    # Each makes the kernel signal the server once the output pipe can be written (at once).
+    import fcntl, signal
+    steps = {"F_SETOWN": lambda: fcntl.fcntl(1, fcntl.F_SETOWN, os.getppid()),
+             "F_SETSIG": lambda: fcntl.fcntl(1, 10, signal.SIGKILL),
+             "O_ASYNC": lambda: fcntl.fcntl(1, fcntl.F_SETFL, fcntl.fcntl(1, fcntl.F_GETFL) | os.O_ASYNC),
+             "FIOASYNC": lambda: fcntl.ioctl(1, 0x5452, b"\\1\\0\\0\\0"),
+             "FIOSETOWN": lambda: fcntl.ioctl(1, 0x8901, os.getppid().to_bytes(4, "little"))}
+    steps[how]()
 """
 
 
@@ -68,6 +77,16 @@ def test_a_worker_cannot_kill_its_server(server):
     with worker(server) as w:
         with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
             w.call("kill_parent")
+        assert info.value.is_a("PermissionError")
+    with worker(server) as after:
+        assert after.call("count") == 1
+
+
+@pytest.mark.parametrize("how", ["F_SETOWN", "F_SETSIG", "O_ASYNC", "FIOASYNC", "FIOSETOWN"])
+def test_a_worker_cannot_have_the_kernel_signal_its_server(server, how):
+    with worker(server) as w:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
+            w.call("signal_server_by_sigio", how)
         assert info.value.is_a("PermissionError")
     with worker(server) as after:
         assert after.call("count") == 1

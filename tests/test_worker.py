@@ -1,5 +1,6 @@
 """The worker: a real subprocess, real pipes, real limits."""
 import importlib.machinery
+import json
 import py_compile
 import sys
 import zipfile
@@ -246,3 +247,103 @@ def test_sources_are_read_when_the_worker_starts(write_submission):
         (seen / "late.py").write_text("ANSWER = 'late'\n")
         assert p.call("attempt", "helper") == "as staged"
         assert p.call("attempt", "late") == p.call("attempt", "late", ".") == "ModuleNotFoundError"
+
+
+# --- whose fault: only what the student cannot write says "the grader's" --------------------
+RAW = '''
+import fcntl, json, os, stat, struct
+
+
+def reply_pipes():
+    """Every pipe this process may write but its stdout and stderr: the reply pipe among them."""
+    return [fd for fd in range(3, 64) if _writable_pipe(fd)]
+
+
+def _writable_pipe(fd):
+    try:
+        return stat.S_ISFIFO(os.fstat(fd).st_mode) and fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_ACCMODE == os.O_WRONLY
+    except OSError:
+        return False
+
+
+def send(body, leave=True):
+    """body (text, or bytes as they are) as one frame on the reply pipe, as the grader's own."""
+    data = body if isinstance(body, bytes) else body.encode("utf-8", "surrogatepass")
+    for fd in reply_pipes():
+        try:     # first take back what the grader has not read yet, where /proc lets it
+            with open(f"/proc/self/fd/{fd}", "rb", buffering=0) as back:
+                os.set_blocking(back.fileno(), False)
+                back.read(1 << 16)
+        except (OSError, TypeError):
+            pass
+        os.write(fd, struct.pack(">I", len(data)) + data)
+    if leave:
+        os._exit(0)
+'''
+FORGED = json.dumps({"sandbox_error": "RuntimeError: the worker could not seal its jail"})
+
+
+def test_the_graders_own_words_from_the_worker_are_the_students_failure(write_submission):
+    with start(write_submission, RAW + f"send({FORGED!r})\n") as p:
+        with pytest.raises(ImportFailed, match="unexpected message while importing lab.py"):
+            p.wait_ready()
+    with start(write_submission, RAW + f"def f():\n    send({FORGED!r})\n") as p:
+        with pytest.raises(BadReturnValue, match="without a result"):
+            p.call("f")
+
+
+@pytest.mark.parametrize("body, error, said", [
+    ("[1]", BadReturnValue, "without a result"),
+    ("5", BadReturnValue, "without a result"),
+    ('{"error": 5}', StudentRaised, r"f\(\) raised Exception:$"),
+    ('{"error": {"type": [1], "mro": 7, "line": "x", "message": {"a": 1}}}', StudentRaised, "raised Exception"),
+    ('{"error": {"type": "T", "mro": ["T", 3], "message": "m", "line": 4, "file": null}}', StudentRaised,
+     r"raised T: m \(\?, line 4\)"),
+    ('{"result": 1' + "0" * 400 + "}", BadReturnValue, "beyond 64 bits"),
+    ('{"result": -9223372036854775809}', BadReturnValue, "beyond 64 bits"),
+    ('{"result": {"__ndarray__": ["a", 1]}}', BadReturnValue, "not numbers of one shape"),
+    ('{"result": {"__ndarray__": [[1.0], [2.0, 3.0]]}}', BadReturnValue, "not numbers of one shape"),
+    ('{"result": {"__ndarray__": [{"a": 1}]}}', BadReturnValue, "not numbers of one shape"),
+    ('{"result": ' + "[" * 100 + "]" * 100 + "}", BadReturnValue, "nested more than 64"),
+    (b'{"result": "\xed\xa0\x80"}', BadReturnValue, "malformed frame"),
+    (b'{"result": "\xff"}', BadReturnValue, "malformed frame"),
+])
+def test_every_reply_is_checked_before_the_grader_uses_it(write_submission, body, error, said):
+    with start(write_submission, RAW + f"def f():\n    send({body!r})\n") as p:
+        with pytest.raises(error, match=said) as info:
+            p.call("f")
+    info.value.reason.encode("utf-8")
+
+
+def test_text_that_cannot_be_encoded_arrives_encodable(write_submission):
+    text = RAW + ("def echo():\n    return {'\\udcff key': ['\\ud800', ('\\udfff',)]}\n"
+                  "def raw():\n    send(r'{\"result\": [\"\\\\ud800x\", {\"\\\\udc80\": 1}]}')\n"
+                  "def odd():\n    raise KeyError('message \\ud83d and more')\n")
+    with start(write_submission, text) as p:
+        assert p.call("echo") == {"\\udcff key": ["\\ud800", ("\\udfff",)]}
+        with pytest.raises(StudentRaised) as info:
+            p.call("odd")
+        assert p.call("raw") == ["\\ud800x", {"\\udc80": 1}]
+    assert "message \\ud83d and more" in info.value.reason
+    info.value.reason.encode("utf-8")
+    with start(write_submission, "raise ValueError('at import \\udcff')\n") as p:
+        with pytest.raises(ImportFailed, match=r"raised ValueError: at import \\udcff") as info:
+            p.wait_ready()
+    info.value.reason.encode("utf-8")
+
+
+def test_integers_beyond_64_bits_are_refused_as_the_students(write_submission):
+    text = "import numpy as np\ndef big():\n    return [10 ** 400, 1.0]\ndef unsigned():\n" \
+           "    return np.array([2 ** 64 - 1], dtype=np.uint64)\ndef fine():\n    return [2 ** 63 - 1, -2 ** 63]\n"
+    with start(write_submission, text) as p:
+        for name in ("big", "unsigned"):
+            with pytest.raises(BadReturnValue, match="an integer beyond 64 bits"):
+                p.call(name)
+        assert p.call("fine") == [2 ** 63 - 1, -2 ** 63]
+
+
+def test_a_forged_ready_message_is_an_import_failure(write_submission):
+    body = json.dumps({"ready": {"functions": [1, [2]]}})
+    with start(write_submission, RAW + f"send({body!r})\n") as p:
+        with pytest.raises(ImportFailed, match="unexpected message while importing"):
+            p.wait_ready()

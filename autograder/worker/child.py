@@ -4,10 +4,15 @@ Run as: python -I child.py --forkserver CONTROL_FD SUBMISSION_DIR JAIL_CONFIG_JS
 (forkserver.py says how it is asked for workers): it imports numpy once, then forks one
 worker per request, which is given three pipes and speaks this protocol on two of them:
 
-Messages in:  {"call": name, "args": [...], "kwargs": {...}}
-Messages out: {"ready": {"functions": [...], "sandbox": [...]}} once, then per call {"result": value}
-              or {"error": {"type", "mro", "message", "traceback"}}; {"sandbox_error": text} instead
-              of "ready" when the jail could not be sealed (the grader's problem, not the student's).
+Messages out: {"sealed": [layers]} or {"sandbox_error": text}, written before any of the
+              student's code exists in the process: the only frames the grader trusts.
+Messages in:  {"import": true} once, the grader's go-ahead, read before the student's module
+              is imported (so the grader has read the frame above), then {"call": name,
+              "args": [...], "kwargs": {...}} per call.
+Messages out: {"ready": {"functions": [...]}} or {"import_error": {...}} once, then per call
+              {"result": value} or {"error": {"type", "mro", "message", "traceback"}}: the
+              student's code shares this process and may write anything on this pipe, so the
+              grader believes none of it about itself (sandbox.py).
 The student's stdout and stderr are the process's own fds 1 and 2, drained by the grader;
 the protocol uses two other fds so that nothing the student prints can corrupt it.
 
@@ -42,6 +47,7 @@ sources = _load("sources")
 
 MAX_MESSAGE_CHARS = 2000
 MAX_TRACEBACK_FRAMES = 12
+MAX_NAME_CHARS = 200         # of a type, a file, a source line in a traceback
 SEALED = []            # the layers seal() applied: refused calls then get a hint
 REFUSED_HINT = (" (refused by the grader's sandbox: student code may not start programs, "
                 "open sockets, write files, signal other processes or read outside its folder)")
@@ -54,9 +60,9 @@ def describe(exc, submission_dir):
     lines = []
     for f in frames[-MAX_TRACEBACK_FRAMES:]:
         rel = os.path.relpath(f.filename, submission_dir)
-        lines.append(f'  File "{rel}", line {f.lineno}, in {f.name}')
+        lines.append(f'  File "{rel[:MAX_NAME_CHARS]}", line {f.lineno}, in {f.name[:MAX_NAME_CHARS]}')
         if f.line:
-            lines.append(f"    {f.line.strip()}")
+            lines.append(f"    {f.line.strip()[:MAX_NAME_CHARS]}")
     try:
         message = str(exc)
     except BaseException:  # a hostile __str__
@@ -64,31 +70,45 @@ def describe(exc, submission_dir):
     if SEALED and type(exc) is PermissionError:
         message += REFUSED_HINT
     info = {
-        "type": type(exc).__name__,
-        "mro": [c.__name__ for c in type(exc).__mro__],
-        "message": message[:MAX_MESSAGE_CHARS],
-        "traceback": "\n".join(lines),
+        "type": text(type(exc).__name__, MAX_NAME_CHARS),
+        "mro": [text(c.__name__, MAX_NAME_CHARS) for c in type(exc).__mro__],
+        "message": text(message, MAX_MESSAGE_CHARS),
+        "traceback": text("\n".join(lines)),
     }
     if isinstance(exc, SyntaxError):
-        info["file"] = os.path.relpath(exc.filename or "?", submission_dir)
-        info["line"] = exc.lineno
-        info["text"] = (exc.text or "").strip()[:200]
+        info["file"] = text(os.path.relpath(str(exc.filename or "?"), submission_dir), MAX_NAME_CHARS)
+        info["line"] = exc.lineno if type(exc.lineno) is int else None
+        info["text"] = text(str(exc.text or "").strip(), MAX_NAME_CHARS)
     elif frames:
-        info["file"] = os.path.relpath(frames[-1].filename, submission_dir)
+        info["file"] = text(os.path.relpath(frames[-1].filename, submission_dir), MAX_NAME_CHARS)
         info["line"] = frames[-1].lineno
     return info
 
 
+def text(value, limit=None):
+    """value as a str that encodes (a lone surrogate shown as its escape), cut to limit."""
+    value = str.__str__(value) if isinstance(value, str) else "?"
+    return value[:limit].encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def serve(in_fd, out_fd, module_name, submission_dir):
-    """Import the student's module from the submission's own sources alone, then answer calls."""
+    """Once the grader says so, import the student's module from the submission's own sources
+    alone, then answer calls."""
+    try:
+        go = protocol.read_frame(in_fd)
+    except EOFError:
+        return
+    if go != {"import": True}:
+        return
     try:
         sources.install(submission_dir)
         module = __import__(module_name)
+        functions = sorted(k for k, v in vars(module).items()
+                           if type(k) is str and callable(v) and not k.startswith("_"))
     except BaseException as exc:  # SyntaxError, SystemExit at import, anything
         protocol.write_frame(out_fd, {"import_error": describe(exc, submission_dir)})
         return
-    functions = sorted(k for k, v in vars(module).items() if callable(v) and not k.startswith("_"))
-    protocol.write_frame(out_fd, {"ready": {"functions": functions, "sandbox": SEALED}})
+    protocol.write_frame(out_fd, {"ready": {"functions": functions}})
     while True:
         try:
             request = protocol.read_frame(in_fd)
@@ -194,6 +214,7 @@ def forked_worker(in_fd, out_fd, output_fd, module_name, submission_dir, config,
         except Exception as exc:  # fail closed: no student code runs in a half-built jail
             protocol.write_frame(out_fd, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
             return
+        protocol.write_frame(out_fd, {"sealed": SEALED})
         serve(in_fd, out_fd, module_name, submission_dir)
     finally:
         try:

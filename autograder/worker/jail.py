@@ -20,7 +20,8 @@ submission's forkserver enters once, each worker it forks seals itself):
     which student code can catch), death with the grader (PR_SET_PDEATHSIG), no new privileges;
   - a seccomp filter (libseccomp through ctypes) refusing exec, fork (threads are allowed: some
     numerical code uses them, and RLIMIT_NPROC bounds them), sockets, SysV IPC (pybullet's
-    SHARED_MEMORY), ptrace, signals to any other process, io_uring (it bypasses seccomp),
+    SHARED_MEMORY), ptrace, signals to any other process (kill and its kin, and the kernel's
+    own: an fd's owner for SIGIO, F_SETSIG, O_ASYNC), io_uring (it bypasses seccomp),
     namespaces, and every file write (open for writing, create, remove, rename, chmod...).
 Refused calls fail with EPERM, so the student sees a PermissionError with the line that caused it.
 
@@ -529,6 +530,13 @@ SCMP_CMP_NE, SCMP_CMP_MASKED_EQ = 1, 7
 SCMP_FLTATR_CTL_TSYNC = 4
 CLONE_THREAD = 0x00010000
 WRITE_FLAGS = (os.O_WRONLY, os.O_RDWR, os.O_CREAT, os.O_TRUNC, 0o20000000)   # last: __O_TMPFILE
+INT = 0xFFFFFFFF           # the kernel reads an int argument from the register's low 32 bits
+F_SETFL, O_ASYNC = 4, 0o20000
+REFUSED_ARGUMENT = {       # (syscall, argument): the values refused, whatever the others
+    # An fd's owner gets SIGIO (or F_SETSIG's signal) from the kernel, past the kill() rules.
+    ("fcntl", 1): (8, 10, 15),                       # F_SETOWN, F_SETSIG, F_SETOWN_EX
+    ("ioctl", 1): (0x5452, 0x8901, 0x8902),          # FIOASYNC, FIOSETOWN, SIOCSPGRP
+}
 
 REFUSED = (  # each fails with EPERM, whatever its arguments
     "execve execveat fork vfork socket socketpair ptrace process_vm_readv process_vm_writev "
@@ -590,6 +598,10 @@ def _seccomp():
         for name, arg in (("open", 1), ("openat", 2)):
             for flag in WRITE_FLAGS:
                 refuse(name, errno.EPERM, (arg, SCMP_CMP_MASKED_EQ, flag, flag))
+        for (name, arg), values in REFUSED_ARGUMENT.items():
+            for value in values:
+                refuse(name, errno.EPERM, (arg, SCMP_CMP_MASKED_EQ, INT, value))
+        refuse("fcntl", errno.EPERM, (1, SCMP_CMP_MASKED_EQ, INT, F_SETFL), (2, SCMP_CMP_MASKED_EQ, O_ASYNC, O_ASYNC))
         rc = lib.seccomp_load(ctx)
         if rc < 0:
             raise OSError(-rc, "seccomp_load failed")

@@ -1,16 +1,21 @@
 """Length-prefixed JSON frames and the plain-data encoding shared by grader and worker.
 
 A frame is a 4-byte big-endian length followed by that many bytes of UTF-8 JSON. Values are
-plain data only: None, bool, int, float (NaN and inf allowed), str, lists, str-keyed dicts,
-tuples, which travel as {"__tuple__": [...]}, and numpy arrays, which travel as
-{"__ndarray__": nested lists}: a list, a tuple and an array each arrive as what was sent. Never pickle: unpickling bytes
-chosen by student code would run code in the grader.
+plain data only: None, bool, 64-bit int, float (NaN and inf allowed), str, lists, str-keyed
+dicts, tuples, which travel as {"__tuple__": [...]}, and numeric numpy arrays, which travel as
+{"__ndarray__": nested lists}: a list, a tuple and an array each arrive as what was sent. Never
+pickle: unpickling bytes chosen by student code would run code in the grader.
+
+The reader trusts nothing of a frame (the worker's end is the student's): read_frame returns
+only such values, with every string encodable (a lone surrogate becomes its escape), or raises
+ProtocolError naming what was wrong.
 
 This module must import with the standard library alone (numpy optional): the worker loads it
 by path inside the sandbox.
 """
 import json
 import os
+import re
 import select
 import struct
 import time
@@ -22,8 +27,12 @@ except ImportError:  # pragma: no cover
 
 HEADER = struct.Struct(">I")
 MAX_FRAME_BYTES = 32 * 1024 * 1024
+MAX_DEPTH = 64                      # of a value, as to_plain counts it
+INT_MIN, INT_MAX = -(1 << 63), (1 << 63) - 1
 ARRAY_KEY = "__ndarray__"
 TUPLE_KEY = "__tuple__"
+# A lone surrogate reaches a JSON text only as an escape (strict UTF-8 refuses it raw).
+SURROGATE_ESCAPE = re.compile(rb"\\u[dD][89a-fA-F]")
 
 
 class ProtocolError(Exception):
@@ -36,19 +45,23 @@ class NotPlainData(TypeError):
 
 def to_plain(value, _depth=0):
     """Convert value to JSON-ready plain data, or raise NotPlainData naming the bad part."""
-    if _depth > 64:
-        raise NotPlainData("nested more than 64 levels deep")
+    if _depth > MAX_DEPTH:
+        raise NotPlainData(f"nested more than {MAX_DEPTH} levels deep")
+    if isinstance(value, int) and not isinstance(value, bool) and not INT_MIN <= value <= INT_MAX:
+        raise NotPlainData("an integer beyond 64 bits")
     if value is None or isinstance(value, (bool, int, float, str)):
         return value
     if np is not None:
         if isinstance(value, np.ndarray):
             if value.dtype.kind not in "biuf":
                 raise NotPlainData(f"a numpy array of dtype {value.dtype}")
+            if value.dtype.kind == "u" and value.size and value.max() > INT_MAX:
+                raise NotPlainData("an integer beyond 64 bits")
             return {ARRAY_KEY: value.tolist()}
         if isinstance(value, np.generic):
             if value.dtype.kind not in "biuf":
                 raise NotPlainData(f"a numpy scalar of dtype {value.dtype}")
-            return value.item()
+            return to_plain(value.item(), _depth)
     # a float is plain as it is: not a call per element of a list of numbers (most messages)
     if isinstance(value, tuple):
         return {TUPLE_KEY: [v if type(v) is float else to_plain(v, _depth + 1) for v in value]}
@@ -65,7 +78,8 @@ def to_plain(value, _depth=0):
 
 
 def from_plain(value):
-    """Inverse of to_plain: {"__ndarray__": ...} becomes a float/int numpy array."""
+    """Inverse of to_plain, for data the caller made itself: {"__ndarray__": ...} becomes a
+    float/int numpy array. What came over a pipe goes through decode() instead."""
     if isinstance(value, list):
         return [v if type(v) is float else from_plain(v) for v in value]
     if isinstance(value, dict):
@@ -120,16 +134,75 @@ def read_frame(fd, deadline=None):
     """Read one message; deadline is a time.monotonic() value or None to block.
 
     Raises TimeoutError past the deadline, EOFError when the other side closed the pipe and
-    ProtocolError for an oversized or malformed frame.
+    ProtocolError for an oversized, malformed or out-of-range frame (decode).
     """
     (length,) = HEADER.unpack(_read_exactly(fd, HEADER.size, deadline))
     if length > MAX_FRAME_BYTES:
         raise ProtocolError(f"frame of {length} bytes exceeds the {MAX_FRAME_BYTES} byte limit")
-    body = _read_exactly(fd, length, deadline)
+    return decode(_read_exactly(fd, length, deadline))
+
+
+def decode(body):
+    """The plain data of one frame's body, checked as to_plain would have made it: UTF-8 JSON,
+    64-bit integers, at most MAX_DEPTH levels (a tuple or an array counts one), arrays of
+    numbers of one shape, strings made encodable. ProtocolError otherwise."""
     try:
-        return from_plain(json.loads(body))
-    except (ValueError, RecursionError) as exc:
+        value = json.loads(body.decode("utf-8"), parse_int=_parse_int)
+    except (ValueError, RecursionError) as exc:   # UnicodeDecodeError and JSONDecodeError too
         raise ProtocolError(f"malformed frame: {exc}") from None
+    return _checked(value, 0, bool(SURROGATE_ESCAPE.search(body)))
+
+
+def _parse_int(text):
+    number = int(text) if len(text) <= 20 else None
+    if number is None or not INT_MIN <= number <= INT_MAX:
+        raise ProtocolError("an integer beyond 64 bits")
+    return number
+
+
+def _checked(value, depth, fix_text):
+    """value, decoded in place: lists stay the parser's (no copy of what may be large)."""
+    if depth > MAX_DEPTH:
+        raise ProtocolError(f"nested more than {MAX_DEPTH} levels deep")
+    kind = type(value)
+    if kind is list:
+        for i, item in enumerate(value):
+            if type(item) is not float:
+                value[i] = _checked(item, depth + 1, fix_text)
+        return value
+    if kind is dict:
+        if len(value) == 1 and ARRAY_KEY in value:
+            return _array(value[ARRAY_KEY])
+        if len(value) == 1 and type(value.get(TUPLE_KEY)) is list:
+            return tuple(_checked(value[TUPLE_KEY], depth, fix_text))
+        if fix_text:
+            return {_encodable(k): _checked(v, depth + 1, fix_text) for k, v in value.items()}
+        for key, item in value.items():
+            value[key] = _checked(item, depth + 1, fix_text)
+        return value
+    if kind is str and fix_text:
+        return _encodable(value)
+    return value
+
+
+def _encodable(text):
+    try:
+        text.encode("utf-8")
+        return text
+    except UnicodeEncodeError:
+        return text.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def _array(payload):
+    if np is None:
+        return payload
+    try:
+        array = np.asarray(payload)
+    except (ValueError, TypeError):
+        array = None
+    if array is None or array.dtype.kind not in "biuf":
+        raise ProtocolError("an array that is not numbers of one shape")
+    return array
 
 
 # -- the forkserver's control socket: the same frames, with file descriptors attached ---------

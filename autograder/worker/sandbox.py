@@ -5,6 +5,13 @@ killed), with a minimal environment, stdin closed, stdout/stderr drained and bou
 the protocol. jail.py builds the rest: its own uid, namespaces or Landlock, resource limits and
 seccomp, applied by the worker itself before the student's module is imported (no preexec_fn:
 forking a threaded grader to run Python in the child is unsafe, and it forbids vfork).
+
+Whose fault a failure is comes only from what the student cannot forge: the worker's first
+frame, read before the grader lets it import the student's module (child.py), the forkserver's
+answers, exit statuses. A worker that dies, stalls or fails to seal before that go-ahead is the
+grader's problem (jail.SandboxUnavailable, a grader error); everything after it is the
+student's (a StudentCodeError), whatever the worker writes: every message it sends is checked
+for shape, and every value in it by protocol.decode.
 """
 import os
 import signal
@@ -109,38 +116,69 @@ class StudentProcess:
 
     # -- lifecycle -------------------------------------------------------------------------
     def wait_ready(self):
-        """Block until the module imported; raises ImportFailed / StudentTimeout / StudentCrashed."""
+        """Block until the module imported; raises ImportFailed / StudentTimeout / StudentCrashed,
+        or jail.SandboxUnavailable if the worker failed before the student's code could run."""
         if self._ready:
             return
         if self.import_error is not None:
             raise self.import_error
-        deadline = self._started + self.limits.import_seconds
+        self.import_error = self._sealed() or self._imported()
+        if self.import_error is None:
+            self._ready = True
+            return
+        self.close()
+        raise self.import_error
+
+    def _sealed(self):
+        """Read the worker's first frame, written by our code alone, and let it import; the
+        failure (always the grader's) if there is one, else None."""
         try:
-            message = protocol.read_frame(self._from_child, deadline)
+            message = protocol.read_frame(self._from_child, self._started + self.limits.import_seconds)
         except TimeoutError:
-            self.import_error = StudentTimeout(
-                f"importing {self.module_name}.py took longer than {self.limits.import_seconds:g} s "
-                "(is there a loop or a long computation at module level?)")
+            return jail.SandboxUnavailable(
+                f"the worker did not seal its jail within {self.limits.import_seconds:g} s")
         except (EOFError, protocol.ProtocolError):
             detail = self._exit_description()
             if self._grader_failure():
-                self.import_error = self._server_failure(self._grader_failure())
-            else:
-                self.import_error = ImportFailed(
-                    f"the worker died while importing {self.module_name}.py ({detail})")
-        else:
-            if "sandbox_error" in message:  # the grader's problem: never blame the student
-                self.import_error = jail.SandboxUnavailable(
-                    f"the worker could not seal its jail: {message['sandbox_error']}")
-            elif "import_error" in message:
-                self.import_error = self._import_failure(message["import_error"])
-            else:
-                self.sandbox = list(message.get("ready", {}).get("sandbox", []))
-                self.functions = set(message.get("ready", {}).get("functions", []))
-                self._ready = True
-                return
-        self.close()
-        raise self.import_error
+                return self._server_failure(self._grader_failure())
+            return jail.SandboxUnavailable(f"the worker died before it imported {self.module_name}.py ({detail})")
+        message = message if isinstance(message, dict) else {}
+        if "sandbox_error" in message:
+            return jail.SandboxUnavailable(f"the worker could not seal its jail: {message['sandbox_error']}")
+        if not isinstance(message.get("sealed"), list):
+            return jail.SandboxUnavailable("the worker did not begin with its seal")
+        self.sandbox = [str(layer) for layer in message["sealed"]]
+        try:
+            protocol.write_frame(self._to_child, {"import": True})
+        except OSError:
+            pass   # gone meanwhile: the next read says how
+        self._import_started = time.monotonic()
+        return None
+
+    def _imported(self):
+        """Read the worker's answer to the import (the student's to write); the failure or None."""
+        try:
+            message = protocol.read_frame(self._from_child, self._import_started + self.limits.import_seconds)
+        except TimeoutError:
+            return StudentTimeout(
+                f"importing {self.module_name}.py took longer than {self.limits.import_seconds:g} s "
+                "(is there a loop or a long computation at module level?)")
+        except (EOFError, protocol.ProtocolError) as exc:
+            detail = self._exit_description()
+            if self._grader_failure():
+                return self._server_failure(self._grader_failure())
+            if isinstance(exc, protocol.ProtocolError):
+                return ImportFailed(f"the worker sent an unreadable message while importing "
+                                    f"{self.module_name}.py: {exc}")
+            return ImportFailed(f"the worker died while importing {self.module_name}.py ({detail})")
+        ready = message.get("ready") if isinstance(message, dict) else None
+        if isinstance(message, dict) and "import_error" in message:
+            return self._import_failure(error_info(message["import_error"]))
+        if isinstance(ready, dict) and isinstance(ready.get("functions"), list) \
+                and all(type(name) is str for name in ready["functions"]):
+            self.functions = set(ready["functions"])
+            return None
+        return ImportFailed(f"the worker sent an unexpected message while importing {self.module_name}.py")
 
     def _import_failure(self, info):
         if info.get("type") == "SyntaxError" or "SyntaxError" in info.get("mro", []):
@@ -223,8 +261,10 @@ class StudentProcess:
         finally:
             self.student_seconds += time.monotonic() - started
             self.calls += 1
+        if not isinstance(reply, dict):
+            raise BadReturnValue(f"{name}() sent a reply without a result")
         if "error" in reply:
-            info = reply["error"] if isinstance(reply["error"], dict) else {}
+            info = error_info(reply["error"])
             if info.get("type") == "MissingFunction":
                 raise MissingFunction(info.get("message", f"no function {name}()"))
             if info.get("type") == "NotPlainData":
@@ -239,3 +279,25 @@ class StudentProcess:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def error_info(raw):
+    """A worker's description of an exception (child.describe), as the grader uses it: only
+    the expected keys, each of its type and bounded, whatever the worker sent."""
+    raw = raw if isinstance(raw, dict) else {}
+
+    def text(key, limit, default=""):
+        value = raw.get(key)
+        return value[:limit] if type(value) is str else default
+
+    mro = raw.get("mro")
+    info = {"type": text("type", 200, "Exception") or "Exception",
+            "mro": [c[:200] for c in mro[:64] if type(c) is str] if isinstance(mro, list) else [],
+            "message": text("message", 2000), "traceback": text("traceback", 8000)}
+    info["mro"] = info["mro"] or [info["type"]]
+    if type(raw.get("line")) is int:
+        info["line"] = raw["line"]
+        info["file"] = text("file", 200, "?")
+    if "text" in raw:
+        info["text"] = text("text", 200)
+    return info
