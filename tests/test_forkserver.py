@@ -22,6 +22,9 @@ def parent():
     return os.getppid()
 def kill_parent():
     os.kill(os.getppid(), 9)
+def stop_server(group):
+    import signal
+    os.killpg(0, signal.SIGSTOP) if group else os.kill(os.getppid(), signal.SIGSTOP)
 def die(code):
     os._exit(code)
 def segfault():
@@ -78,6 +81,15 @@ def test_a_worker_cannot_kill_its_server(server):
         with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
             w.call("kill_parent")
         assert info.value.is_a("PermissionError")
+    with worker(server) as after:
+        assert after.call("count") == 1
+
+
+@pytest.mark.parametrize("group", [False, True])
+def test_a_worker_cannot_stop_its_server(server, group):
+    with worker(server) as w:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox"):
+            w.call("stop_server", group)
     with worker(server) as after:
         assert after.call("count") == 1
 

@@ -347,3 +347,39 @@ def test_a_forged_ready_message_is_an_import_failure(write_submission):
     with start(write_submission, RAW + f"send({body!r})\n") as p:
         with pytest.raises(ImportFailed, match="unexpected message while importing"):
             p.wait_ready()
+
+
+# --- stalling: a stopped worker would cost the grader its timeout, not the student a crash ---
+STOPS = '''
+import ctypes, os, signal, threading
+
+
+class SigEvent(ctypes.Structure):
+    _fields_ = [("value", ctypes.c_void_p), ("signo", ctypes.c_int), ("notify", ctypes.c_int),
+                ("pad", ctypes.c_int * 12)]
+
+
+def stop(how):
+    if how == "kill":
+        os.kill(os.getpid(), signal.SIGSTOP)
+    elif how == "raise":
+        signal.raise_signal(signal.SIGTSTP)
+    elif how == "thread":
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGTTIN)
+    elif how == "timer":     # a timer that would stop us: created, never armed
+        libc = ctypes.CDLL(None, use_errno=True)
+        timer = ctypes.c_void_p()
+        if libc.timer_create(1, ctypes.byref(SigEvent(None, signal.SIGSTOP, 0)), ctypes.byref(timer)) != 0:
+            raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()))
+        libc.timer_delete(timer)
+    return "still running"
+'''
+
+
+@pytest.mark.parametrize("how", ["kill", "raise", "thread", "timer"])
+def test_a_worker_cannot_stop_itself(write_submission, how):
+    with start(write_submission, STOPS) as p:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
+            p.call("stop", how)
+        assert info.value.is_a("PermissionError")
+

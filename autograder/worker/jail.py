@@ -21,7 +21,9 @@ submission's forkserver enters once, each worker it forks seals itself):
   - a seccomp filter (libseccomp through ctypes) refusing exec, fork (threads are allowed: some
     numerical code uses them, and RLIMIT_NPROC bounds them), sockets, SysV IPC (pybullet's
     SHARED_MEMORY), ptrace, signals to any other process (kill and its kin, and the kernel's
-    own: an fd's owner for SIGIO, F_SETSIG, O_ASYNC), io_uring (it bypasses seccomp),
+    own: an fd's owner for SIGIO, F_SETSIG, O_ASYNC), the stop signals even to itself, and
+    timers that signal (a stopped worker would cost the grader its whole timeout, not the
+    student a crash), io_uring (it bypasses seccomp),
     namespaces, and every file write (open for writing, create, remove, rename, chmod...).
 Refused calls fail with EPERM, so the student sees a PermissionError with the line that caused it.
 
@@ -532,10 +534,13 @@ CLONE_THREAD = 0x00010000
 WRITE_FLAGS = (os.O_WRONLY, os.O_RDWR, os.O_CREAT, os.O_TRUNC, 0o20000000)   # last: __O_TMPFILE
 INT = 0xFFFFFFFF           # the kernel reads an int argument from the register's low 32 bits
 F_SETFL, O_ASYNC = 4, 0o20000
+STOP_SIGNALS = (signal.SIGSTOP, signal.SIGTSTP, signal.SIGTTIN, signal.SIGTTOU)
 REFUSED_ARGUMENT = {       # (syscall, argument): the values refused, whatever the others
     # An fd's owner gets SIGIO (or F_SETSIG's signal) from the kernel, past the kill() rules.
     ("fcntl", 1): (8, 10, 15),                       # F_SETOWN, F_SETSIG, F_SETOWN_EX
     ("ioctl", 1): (0x5452, 0x8901, 0x8902),          # FIOASYNC, FIOSETOWN, SIOCSPGRP
+    ("kill", 1): STOP_SIGNALS, ("tgkill", 2): STOP_SIGNALS,
+    ("rt_sigqueueinfo", 1): STOP_SIGNALS, ("rt_tgsigqueueinfo", 2): STOP_SIGNALS,
 }
 
 REFUSED = (  # each fails with EPERM, whatever its arguments
@@ -551,7 +556,7 @@ REFUSED = (  # each fails with EPERM, whatever its arguments
     "userfaultfd keyctl add_key request_key personality acct swapon swapoff reboot kexec_load "
     "kexec_file_load init_module finit_module delete_module iopl ioperm syslog quotactl "
     "settimeofday clock_settime clock_adjtime adjtimex sethostname setdomainname vhangup "
-    "process_madvise fanotify_init lookup_dcookie"
+    "process_madvise fanotify_init lookup_dcookie timer_create"
 ).split()
 UNKNOWN = ("clone3", "openat2")   # flags behind a pointer: ENOSYS makes libc fall back to clone/openat
 
