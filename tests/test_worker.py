@@ -2,8 +2,10 @@
 import importlib.machinery
 import json
 import py_compile
+import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from autograder.worker.errors import (BadReturnValue, ImportFailed, MissingFunct
                                       StudentRaised, StudentTimeout)
 from autograder.worker.sandbox import Limits, StudentProcess
 
+ROOT = Path(__file__).resolve().parent.parent
 FAST = Limits(call_seconds=1.0, scenario_seconds=3.0, import_seconds=5.0, output_bytes=1000)
 
 
@@ -383,3 +386,77 @@ def test_a_worker_cannot_stop_itself(write_submission, how):
             p.call("stop", how)
         assert info.value.is_a("PermissionError")
 
+
+# --- what a frame may cost the grader: bounded while it is decoded -----------------------------
+FLOODS = RAW + '''
+MAX_BYTES, MAX_VALUES = 16 * 1024 * 1024, 1_000_000
+UNDER = MAX_VALUES - 10
+
+
+def ok():
+    return 1
+
+
+def flood(kind):
+    result = {
+        "empty lists": lambda: b"[" + b"[]," * (MAX_BYTES // 3 - 10) + b"[]]",
+        "nesting": lambda: b"[" * (MAX_BYTES - 20),
+        "lists, just fewer than the limit": lambda: b"[" + b"[]," * (UNDER // 2) + b"[]]",   # 2 each
+        "dicts, just fewer than the limit": lambda: b"[" + b"{}," * (UNDER // 2) + b"{}]",
+        "strings": lambda: b"[" + b'"abcdefghijk",' * UNDER + b'""]',
+        "keys": lambda: b"{" + b",".join(b'"k%07d":0' % i for i in range(UNDER // 2)) + b"}",
+        "one long string": lambda: b'"' + b"x" * (MAX_BYTES - 100) + b'"',
+        "an array": lambda: b'{"__ndarray__": [' + b"0.5," * UNDER + b"0.5]}",
+    }[kind]()
+    send(b'{"result": ' + result + b"}")
+'''
+GRADER = '''
+import json, resource, sys
+sys.path.insert(0, sys.argv[1])
+from autograder.worker.errors import StudentCodeError
+from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
+
+
+def rss_mb():
+    return next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmRSS:")) / 1024
+
+
+folder, floods = sys.argv[2], json.loads(sys.argv[3])
+limits = Limits(call_seconds=120, scenario_seconds=600, import_seconds=60)
+outcomes = {}
+with start_forkserver(folder, limits) as server:
+    with StudentProcess("lab", folder, limits, forkserver=server) as p:
+        p.call("ok")
+    baseline = rss_mb()
+    for kind in floods:
+        with StudentProcess("lab", folder, limits, forkserver=server) as p:
+            try:
+                outcomes[kind] = type(p.call("flood", kind)).__name__
+            except StudentCodeError as exc:
+                outcomes[kind] = exc.reason
+print(json.dumps({"grown": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - baseline,
+                  "outcomes": outcomes}))
+'''
+
+
+def test_the_grader_stays_small_whatever_the_worker_sends(write_submission):
+    """The grading process's peak RSS, measured in a process of its own, against replies built
+    to cost the most memory per byte that crosses the pipe."""
+    folder = write_submission({"lab.py": FLOODS})
+    expected = {"empty lists": "more than 1000000 values", "nesting": "more than 1000000 values",
+                "lists, just fewer than the limit": "list", "dicts, just fewer than the limit": "list",
+                "strings": "list", "keys": "dict", "one long string": "str", "an array": "ndarray"}
+    run = subprocess.run([sys.executable, "-c", GRADER, str(ROOT), str(folder), json.dumps(list(expected))],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    measured = json.loads(run.stdout)
+    assert {k: v for k, v in measured["outcomes"].items() if expected[k] not in v} == {}
+    assert measured["grown"] < 300, measured
+
+
+def test_a_worker_ended_for_an_unreadable_reply_says_why_on_the_next_call(write_submission):
+    with start(write_submission, RAW + "def f():\n    send('[1')\n") as p:
+        with pytest.raises(BadReturnValue, match="malformed frame"):
+            p.call("f")
+        with pytest.raises(StudentCrashed, match=r"ended after f\(\) sent an unreadable reply: malformed"):
+            p.call("f")

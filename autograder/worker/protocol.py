@@ -8,7 +8,9 @@ pickle: unpickling bytes chosen by student code would run code in the grader.
 
 The reader trusts nothing of a frame (the worker's end is the student's): read_frame returns
 only such values, with every string encodable (a lone surrogate becomes its escape), or raises
-ProtocolError naming what was wrong.
+ProtocolError naming what was wrong. What a frame may cost the reader is bounded before any of
+it is built: MAX_FRAME_BYTES of text, MAX_VALUES values (each item counts, and each list and
+dict once more), MAX_DEPTH levels.
 
 This module must import with the standard library alone (numpy optional): the worker loads it
 by path inside the sandbox.
@@ -26,7 +28,8 @@ except ImportError:  # pragma: no cover
     np = None
 
 HEADER = struct.Struct(">I")
-MAX_FRAME_BYTES = 32 * 1024 * 1024
+MAX_FRAME_BYTES = 16 * 1024 * 1024
+MAX_VALUES = 1_000_000              # decoded, under 100 MB whatever they are
 MAX_DEPTH = 64                      # of a value, as to_plain counts it
 INT_MIN, INT_MAX = -(1 << 63), (1 << 63) - 1
 ARRAY_KEY = "__ndarray__"
@@ -101,7 +104,14 @@ def encode(message):
     body = _JSON.encode(to_plain(message)).encode()
     if len(body) > MAX_FRAME_BYTES:
         raise NotPlainData(f"a value of {len(body)} bytes (the limit is {MAX_FRAME_BYTES})")
+    if _values(body) > MAX_VALUES:
+        raise NotPlainData(f"a value of more than {MAX_VALUES} numbers, lists and strings")
     return HEADER.pack(len(body)) + body
+
+
+def _values(body):
+    """An upper bound on the values a JSON text holds (a comma in a string counts as well)."""
+    return body.count(b",") + body.count(b"[") + body.count(b"{")
 
 
 def write_frame(fd, message):
@@ -113,8 +123,10 @@ def write_frame(fd, message):
 
 
 def _read_exactly(fd, n, deadline):
-    chunks, remaining = [], n
-    while remaining:
+    """n bytes, read into one buffer (the frame's only copy until it is parsed)."""
+    data, got = bytearray(n), 0
+    view = memoryview(data)
+    while got < n:
         if deadline is not None:
             # Past the deadline, still take what is already waiting in the pipe: a worker
             # started ahead of time may have answered long before the grader asks.
@@ -122,12 +134,11 @@ def _read_exactly(fd, n, deadline):
             ready, _, _ = select.select([fd], [], [], wait)
             if not ready:
                 raise TimeoutError
-        chunk = os.read(fd, min(remaining, 1 << 20))
-        if not chunk:
+        read = os.readv(fd, [view[got:]])
+        if not read:
             raise EOFError
-        chunks.append(chunk)
-        remaining -= len(chunk)
-    return b"".join(chunks)
+        got += read
+    return data
 
 
 def read_frame(fd, deadline=None):
@@ -144,8 +155,11 @@ def read_frame(fd, deadline=None):
 
 def decode(body):
     """The plain data of one frame's body, checked as to_plain would have made it: UTF-8 JSON,
-    64-bit integers, at most MAX_DEPTH levels (a tuple or an array counts one), arrays of
-    numbers of one shape, strings made encodable. ProtocolError otherwise."""
+    at most MAX_VALUES values (counted before anything is built), 64-bit integers, at most
+    MAX_DEPTH levels (a tuple or an array counts one), arrays of numbers of one shape, strings
+    made encodable. ProtocolError otherwise."""
+    if _values(body) > MAX_VALUES:
+        raise ProtocolError(f"more than {MAX_VALUES} values in one frame")
     try:
         value = json.loads(body.decode("utf-8"), parse_int=_parse_int)
     except (ValueError, RecursionError) as exc:   # UnicodeDecodeError and JSONDecodeError too

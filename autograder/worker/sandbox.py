@@ -94,6 +94,7 @@ class StudentProcess:
         self._started = time.monotonic()
         self._ready = False
         self._closed = False
+        self._ended = None               # why the grader ended the worker, if it did
         try:
             self._worker = self.server.spawn(module_name)
         except ForkserverDied as exc:   # reported when the worker is first used
@@ -234,6 +235,8 @@ class StudentProcess:
 
     def call(self, name, *args, **kwargs):
         self.wait_ready()
+        if self._ended is not None:
+            raise StudentCrashed(f"the worker was ended after {self._ended}")
         if name not in self.functions:
             raise MissingFunction(f"{self.module_name}.py defines no function {name}()")
         budget_left = self.limits.scenario_seconds - self.student_seconds
@@ -256,8 +259,9 @@ class StudentProcess:
                 raise self._server_failure(grader_failure) from None
             raise StudentCrashed(f"the worker died during {name}() ({detail})") from None
         except protocol.ProtocolError as exc:
+            self._ended = f"{name}() sent an unreadable reply: {exc}"
             self.close()
-            raise BadReturnValue(f"{name}() sent an unreadable reply: {exc}") from None
+            raise BadReturnValue(self._ended) from None
         finally:
             self.student_seconds += time.monotonic() - started
             self.calls += 1
