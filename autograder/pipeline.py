@@ -10,6 +10,7 @@ crashed or is missing), "timeout", "error" (the grader's own fault).
 """
 import dataclasses
 import math
+import random
 import sys
 import time
 import traceback
@@ -126,21 +127,31 @@ def _plain_metrics(metrics):
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None,
                   every_picture=False, call_log=None):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
-    scenario starts, once the previous one is gone (its threads cannot crowd the next fork)."""
-    entries = []
+    scenario starts, once the previous one is gone (its threads cannot crowd the next fork).
+
+    The scenarios run in an order drawn afresh for each submission, from the system's entropy:
+    what a worker can count at import (its pid, the forkserver's requests, the time since the
+    server started) then tells its place in that order, never which scenario it serves, so
+    no module can answer a hidden scenario differently from the public ones before it is
+    called. Entries and the call log come back in the order of `specs`."""
+    entries = [None] * len(specs)
+    logs = [None if call_log is None else [] for _ in specs]
     code = seeds.folder_code_key(staged.folder)
     missing = missing_module_reason(staged.folder, lab.module)
     shared_failure = ImportFailed(missing) if missing else None
+    order = list(range(len(specs)))
+    random.SystemRandom().shuffle(order)
     with Workers(lab, staged) as workers:
-        for spec in specs:
+        for index in order:
+            spec = specs[index]
             seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, code, secret)
             started = time.monotonic()
             if shared_failure is not None:
-                entries.append(score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
-                                           shared_failure.outcome, shared_failure.details, 0.0, ""))
+                entries[index] = score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
+                                             shared_failure.outcome, shared_failure.details, 0.0, "")
                 continue
             process = workers.start(spec)
-            ctx = Context(student=Student(process, call_log), rng=np.random.default_rng(seed), seed=seed,
+            ctx = Context(student=Student(process, logs[index]), rng=np.random.default_rng(seed), seed=seed,
                           lab=lab, world_factory=world_factory, reference=reference)
             try:
                 verdict, outcome, details = measure(spec, ctx)
@@ -151,8 +162,10 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
             output = process.output()
             if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
                 shared_failure = process.import_error  # every later import would fail the same way
-            entries.append(score_entry(spec, seed, verdict, outcome, details,
-                                       time.monotonic() - started, output, every_picture))
+            entries[index] = score_entry(spec, seed, verdict, outcome, details,
+                                         time.monotonic() - started, output, every_picture)
+    for log in logs if call_log is not None else ():
+        call_log.extend(log)
     return entries
 
 

@@ -133,3 +133,50 @@ def test_a_server_that_cannot_fork_says_so_and_lives_on(write_submission):
             w.call("count")
         w.close()
         assert server.error is None
+
+
+# --- what a worker can tell at import is its place in the run order, not its scenario --------
+WHERE_AM_I = """
+import os, sys
+
+
+def guess():
+    # Which scenario runs, as a worker can count it at import: the server's request in the
+    # stack it inherited (one fork and one kill a scenario), else its pid past the server's.
+    frame = sys._getframe()
+    while frame is not None:
+        request = frame.f_locals.get("request")
+        if isinstance(request, dict) and isinstance(request.get("id"), int) and "fork" in request:
+            if request["id"] < 1000:
+                return (request["id"] - 1) // 2
+        frame = frame.f_back
+    return os.getpid() - os.getppid() - 1
+
+
+AT_IMPORT = guess()
+
+
+def place():
+    return AT_IMPORT
+"""
+SCENARIOS = 12
+
+
+def test_a_worker_cannot_tell_which_scenario_it_serves(tmp_path, monkeypatch):
+    from autograder.labs import load_lab
+    from autograder.pipeline import grade_submission
+    lab_folder = tmp_path / "assignments" / "where"
+    lab_folder.mkdir(parents=True)
+    (lab_folder / "lab.toml").write_text('title = "Where"\nmodule = "where"\n')
+    (lab_folder / "scenarios.py").write_text(
+        "from autograder.scenario import Verdict, scenario\n" + "".join(
+            f"\n\n@scenario(points=1)\ndef s{i:02d}(ctx):\n    '''scenario {i}'''\n"
+            f"    guess = ctx.student.place()\n    return Verdict(float(guess == {i}), f'guessed {{guess}}')\n"
+            for i in range(SCENARIOS)))
+    monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(tmp_path / "assignments"))
+    (tmp_path / "alice").mkdir()
+    (tmp_path / "alice" / "where.py").write_text(WHERE_AM_I)
+    grading = grade_submission(load_lab("where"), tmp_path / "alice", world_factory=lambda: None)
+    guesses = [int(e["reason"].split()[-1]) for e in grading["scenarios"]]
+    assert len(set(guesses)) == SCENARIOS          # it does tell the workers apart...
+    assert guesses != list(range(SCENARIOS))       # ...but not the scenarios (1 chance in 12!)

@@ -21,7 +21,7 @@ import pytest
 from autograder.commands.doctor import PROBE, probe
 from autograder.worker import jail
 from autograder.worker.errors import StudentCrashed, StudentRaised
-from autograder.worker.sandbox import Limits, StudentProcess
+from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
 
 ROOT = Path(__file__).resolve().parent.parent
 ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0, reason="worker uids need a root grader")
@@ -270,3 +270,92 @@ def test_an_orphan_swept_by_another_grader_meanwhile_is_no_error(monkeypatch, tm
     monkeypatch.setattr(jail, "_alive", swept_by_the_other_grader)
     jail.remove_orphans("cell")
     assert not any(folder.exists() for folder in orphans)
+
+
+# --- channels: what two workers could pass a message through, with nothing writable ---------
+CHANNELS = """
+    import ctypes, fcntl, mmap, os, resource, select, signal, struct
+    libc = ctypes.CDLL(None, use_errno=True)
+
+
+    def checked(result):
+        if result == -1:
+            raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()))
+        return result
+
+
+    def shared(path):
+        with open(path, "rb") as file:
+            return mmap.mmap(file.fileno(), 0, mmap.MAP_SHARED, mmap.PROT_READ)
+
+
+    ATTEMPTS = {   # each would tell another process, or a later worker, something
+        "flock": lambda f: fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB),
+        "F_SETLK": lambda f: fcntl.fcntl(f, fcntl.F_SETLK, struct.pack("hhqqi", fcntl.F_RDLCK, 0, 0, 0, 0)),
+        "F_GETLK": lambda f: fcntl.fcntl(f, fcntl.F_GETLK, struct.pack("hhqqi", fcntl.F_RDLCK, 0, 0, 0, 0)),
+        "F_OFD_SETLK": lambda f: fcntl.fcntl(f, 37, struct.pack("hhqqi", fcntl.F_RDLCK, 0, 0, 0, 0)),
+        "lockf": lambda f: os.lockf(f.fileno(), os.F_TEST, 0),
+        "F_SETLEASE": lambda f: fcntl.fcntl(f, 1024, fcntl.F_RDLCK),
+        "F_NOTIFY": lambda f: fcntl.fcntl(os.open(".", os.O_RDONLY), 1026, 1),
+        "mq_open": lambda f: checked(libc.mq_open(b"/robograde-channel", os.O_RDONLY | os.O_CREAT, 0o600, None)),
+        "inotify": lambda f: checked(libc.inotify_init1(0)),
+        "shared mapping": lambda f: shared(f.name),
+        "RWF_NOWAIT": lambda f: os.preadv(f.fileno(), [bytearray(1)], 0, os.RWF_NOWAIT),
+        "parent-death signal": lambda f: checked(libc.prctl(1, 0, 0, 0, 0)),
+        "another's limits": lambda f: resource.prlimit(os.getppid(), resource.RLIMIT_NOFILE),
+        "the uid's priority": lambda f: os.setpriority(os.PRIO_USER, os.getuid(), os.getpriority(os.PRIO_USER, os.getuid())),
+        "another's CPUs": lambda f: os.sched_setaffinity(os.getppid(), os.sched_getaffinity(0)),
+        "another's scheduler": lambda f: os.sched_setscheduler(os.getppid(), os.SCHED_OTHER, os.sched_param(0)),
+    }
+
+
+    def attempt(what):
+        with open(__file__, "rb") as f:
+            try:
+                ATTEMPTS[what](f)
+            except OSError as exc:
+                return f"refused ({exc.strerror})" if exc.errno == 1 else f"failed ({exc})"
+        return "allowed"
+
+
+    def own_use():
+        # What a student may still do to itself: a private mapping, its own limits and CPUs.
+        with open(__file__, "rb") as f:
+            mmap.mmap(f.fileno(), 0, mmap.MAP_PRIVATE, mmap.PROT_READ).close()
+        soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft - 1, hard))
+        os.sched_setaffinity(0, os.sched_getaffinity(0))
+        os.setpriority(os.PRIO_PROCESS, 0, os.getpriority(os.PRIO_PROCESS, 0))
+        return "allowed"
+
+
+    def namespace():
+        header, data = struct.pack("Ii", 0x20080522, 0), ctypes.create_string_buffer(24)
+        checked(libc.capget(header, data))
+        return [os.stat("/proc/self/ns/ipc").st_ino, list(struct.unpack("6I", data.raw))]
+"""
+
+
+@pytest.mark.parametrize("what", ["flock", "F_SETLK", "F_GETLK", "F_OFD_SETLK", "lockf", "F_SETLEASE", "F_NOTIFY",
+                                  "mq_open", "inotify", "shared mapping", "RWF_NOWAIT", "parent-death signal",
+                                  "another's limits", "the uid's priority", "another's CPUs",
+                                  "another's scheduler"])
+def test_what_could_carry_a_message_between_workers_is_refused(mode, tmp_path, what):
+    with worker(tmp_path / "s", CHANNELS) as p:
+        assert p.call("attempt", what).startswith("refused")
+        assert p.call("own_use") == "allowed"
+
+
+def test_each_worker_has_an_ipc_namespace_of_its_own_without_capabilities(mode, tmp_path):
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "lab.py").write_text(textwrap.dedent(CHANNELS))
+    with start_forkserver(tmp_path / "s", Limits()) as server:
+        seen = []
+        for _ in range(2):
+            with StudentProcess("lab", tmp_path / "s", Limits(), forkserver=server) as p:
+                seen.append(p.call("namespace"))
+                assert "IPC namespace of its own" in p.sandbox
+    (first, capabilities), (second, _) = seen
+    assert first != second and first != os.stat("/proc/self/ns/ipc").st_ino
+    assert capabilities == [0] * 6
+

@@ -50,7 +50,8 @@ MAX_TRACEBACK_FRAMES = 12
 MAX_NAME_CHARS = 200         # of a type, a file, a source line in a traceback
 SEALED = []            # the layers seal() applied: refused calls then get a hint
 REFUSED_HINT = (" (refused by the grader's sandbox: student code may not start programs, "
-                "open sockets, write files, signal other processes or read outside its folder)")
+                "open sockets, write files, signal or share anything with other processes, "
+                "or read outside its folder)")
 
 
 def describe(exc, submission_dir):
@@ -151,7 +152,7 @@ def forkserver(control_fd, submission_dir, config):
     except Exception as exc:
         protocol.send_message(control, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
         return
-    server, ended = os.getpid(), {}
+    server = os.getpid()   # keeps nothing of one worker for the next: each is forked from it
     while True:
         try:
             request, fds = protocol.receive_message(control, max_fds=3)
@@ -169,36 +170,34 @@ def forkserver(control_fd, submission_dir, config):
                 if pid == 0:
                     control.close()
                     forked_worker(*fds, request["fork"], submission_dir, config, server)
-                ended.pop(pid, None)
                 reply["pid"] = pid
         elif "kill" in request:
             try:
                 os.kill(request["kill"], signal.SIGKILL)
             except ProcessLookupError:
                 pass
-            reply["code"] = reap(request["kill"], ended, 5.0)
+            reply["code"] = reap(request["kill"], 5.0)
         elif "status" in request:
-            reply["code"] = reap(request["status"], ended, float(request.get("wait", 0)))
+            reply["code"] = reap(request["status"], float(request.get("wait", 0)))
         for fd in fds:
             os.close(fd)
         protocol.send_message(control, reply)
 
 
-def reap(pid, ended, wait):
-    """pid's exit code once it has ended (negative: its signal), else None after `wait` s."""
+def reap(pid, wait):
+    """pid's exit code once it has ended (negative: its signal), else None after `wait` s.
+    The grader keeps the code: a worker is reaped, and asked about, once."""
     deadline = time.monotonic() + wait
-    while pid not in ended:
+    while True:
         try:
             done, status = os.waitpid(pid, os.WNOHANG)
         except ChildProcessError:
             return None
         if done:
-            ended[pid] = os.waitstatus_to_exitcode(status)
-        elif time.monotonic() >= deadline:
+            return os.waitstatus_to_exitcode(status)
+        if time.monotonic() >= deadline:
             return None
-        else:
-            time.sleep(0.005)
-    return ended[pid]
+        time.sleep(0.005)
 
 
 def forked_worker(in_fd, out_fd, output_fd, module_name, submission_dir, config, server):

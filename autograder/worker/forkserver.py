@@ -22,6 +22,7 @@ Worker pids are the server's (in the jail, its pid namespace's): only the server
 """
 import json
 import os
+import secrets
 import select
 import signal
 import socket
@@ -62,7 +63,7 @@ class Forkserver:
 
     def __init__(self, submission_dir, limits, python=sys.executable):
         self.cell = jail.Cell(jail.choose(), submission_dir, limits)
-        self._next_id, self._replies, self.error, self.sandbox_error = 0, {}, None, False
+        self._replies, self.error, self.sandbox_error = {}, None, False
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._socket = ours
         try:
@@ -89,12 +90,13 @@ class Forkserver:
     def _send(self, message, fds=()):
         if self.error is not None:
             raise ForkserverDied(self.error)
-        self._next_id += 1
+        # Not a counter: the server's memory, a worker's from the fork on, would count scenarios.
+        request_id = secrets.randbits(62)
         try:
-            protocol.send_message(self._socket, {"id": self._next_id, **message}, fds)
+            protocol.send_message(self._socket, {"id": request_id, **message}, fds)
         except OSError as exc:
             self._fail(f"the forkserver is gone ({exc.strerror or exc})")
-        return self._next_id
+        return request_id
 
     def _reply(self, request_id, seconds=REPLY_SECONDS):
         """The reply to request `request_id` (replies come in order; earlier ones are kept)."""

@@ -18,13 +18,19 @@ submission's forkserver enters once, each worker it forks seals itself):
     workers cannot signal each other or read each other's private copy of the submission;
   - rlimits with the CPU soft limit equal to the hard one (a lower soft limit sends SIGXCPU,
     which student code can catch), death with the grader (PR_SET_PDEATHSIG), no new privileges;
+  - each worker in an IPC namespace of its own, where the kernel lets an unprivileged process
+    make one (through a user namespace mapping its uid to itself, its capabilities dropped);
   - a seccomp filter (libseccomp through ctypes) refusing exec, fork (threads are allowed: some
     numerical code uses them, and RLIMIT_NPROC bounds them), sockets, SysV IPC (pybullet's
     SHARED_MEMORY), ptrace, signals to any other process (kill and its kin, and the kernel's
     own: an fd's owner for SIGIO, F_SETSIG, O_ASYNC), the stop signals even to itself, and
     timers that signal (a stopped worker would cost the grader its whole timeout, not the
     student a crash), io_uring (it bypasses seccomp),
-    namespaces, and every file write (open for writing, create, remove, rename, chmod...).
+    namespaces, and every file write (open for writing, create, remove, rename, chmod...);
+    and what would carry a message between workers that share nothing writable: file locks
+    and leases, POSIX message queues, inotify, shared file mappings (a futex on one), probes
+    of the page cache, a changed parent-death signal, and the resource limits, priority or
+    CPUs of any other process.
 Refused calls fail with EPERM, so the student sees a PermissionError with the line that caused it.
 
 This file has two halves, the grader's (choose, Cell, shield) and the worker's (enter, seal).
@@ -458,10 +464,13 @@ def enter_forked(config, server_pid):
 
 
 def seal(config):
-    """Landlock (basic mode) and seccomp, in that order; returns the layers applied, in words."""
+    """An IPC namespace, Landlock (basic mode) and seccomp, in that order; returns the layers
+    applied, in words."""
     layers = ["namespaces (bubblewrap)"] if config.get("mode") == "jail" else []
     if config.get("uid") is not None:
         layers.append(f"uid {config['uid']}")
+    if _own_ipc_namespace():
+        layers.append("IPC namespace of its own")
     if config.get("landlock"):
         layers.append(f"landlock ABI {_landlock(config['landlock'])}")
     if config.get("seccomp"):
@@ -476,6 +485,36 @@ def _single_threaded():
         return len(os.listdir("/proc/self/task")) == 1
     except OSError:
         return True
+
+
+# --- an IPC namespace per worker: nothing of SysV IPC or message queues outlives it ------------
+CLONE_NEWUSER, CLONE_NEWIPC = 0x10000000, 0x08000000
+PR_SET_DUMPABLE, CAPABILITY_VERSION_3 = 4, 0x20080522
+
+
+def _own_ipc_namespace():
+    """Unshare the IPC namespace, in a user namespace of our own that maps the worker's uid and
+    gid to themselves, then drop the capabilities that come with it. False where the kernel
+    refuses (Docker's default profile, Ubuntu's AppArmor rule): seccomp still refuses IPC."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    if not hasattr(libc, "unshare"):
+        return False
+    uid, gid = os.geteuid(), os.getegid()
+    if libc.unshare(CLONE_NEWUSER | CLONE_NEWIPC) != 0:
+        return False
+    # The maps are written through /proc/self, which a worker that changed uid does not own
+    # until it is dumpable again: only for these lines, before any student code exists.
+    _prctl(PR_SET_DUMPABLE, 1)
+    try:
+        for name, text in (("setgroups", "deny"), ("uid_map", f"{uid} {uid} 1"), ("gid_map", f"{gid} {gid} 1")):
+            with open(f"/proc/self/{name}", "w") as file:
+                file.write(text)
+    finally:
+        _prctl(PR_SET_DUMPABLE, 0)
+    header = struct.pack("Ii", CAPABILITY_VERSION_3, 0)
+    if libc.capset(header, bytes(24)) != 0:
+        raise OSError(ctypes.get_errno(), "capset failed")
+    return True
 
 
 # --- Landlock: an allow-list of readable paths, nothing writable ------------------------------
@@ -537,11 +576,19 @@ F_SETFL, O_ASYNC = 4, 0o20000
 STOP_SIGNALS = (signal.SIGSTOP, signal.SIGTSTP, signal.SIGTTIN, signal.SIGTTOU)
 REFUSED_ARGUMENT = {       # (syscall, argument): the values refused, whatever the others
     # An fd's owner gets SIGIO (or F_SETSIG's signal) from the kernel, past the kill() rules.
-    ("fcntl", 1): (8, 10, 15),                       # F_SETOWN, F_SETSIG, F_SETOWN_EX
+    ("fcntl", 1): (8, 10, 15,                        # F_SETOWN, F_SETSIG, F_SETOWN_EX
+                   5, 6, 7, 36, 37, 38,              # F_GETLK, F_SETLK(W), F_OFD_GETLK, F_OFD_SETLK(W)
+                   1024, 1026),                      # F_SETLEASE, F_NOTIFY
     ("ioctl", 1): (0x5452, 0x8901, 0x8902),          # FIOASYNC, FIOSETOWN, SIOCSPGRP
     ("kill", 1): STOP_SIGNALS, ("tgkill", 2): STOP_SIGNALS,
     ("rt_sigqueueinfo", 1): STOP_SIGNALS, ("rt_tgsigqueueinfo", 2): STOP_SIGNALS,
+    ("prctl", 0): (PR_SET_PDEATHSIG,),
 }
+ONLY_ITSELF = (            # (syscall, argument): refused unless the argument is 0, "this process"
+    ("prlimit64", 0), ("setpriority", 0), ("setpriority", 1), ("sched_setaffinity", 0),
+    ("sched_setscheduler", 0), ("sched_setparam", 0), ("sched_setattr", 0),
+    ("migrate_pages", 0), ("move_pages", 0))
+MAP_SHARED, MAP_ANONYMOUS, RWF_NOWAIT = 0x01, 0x20, 0x08
 
 REFUSED = (  # each fails with EPERM, whatever its arguments
     "execve execveat fork vfork socket socketpair ptrace process_vm_readv process_vm_writev "
@@ -556,7 +603,9 @@ REFUSED = (  # each fails with EPERM, whatever its arguments
     "userfaultfd keyctl add_key request_key personality acct swapon swapoff reboot kexec_load "
     "kexec_file_load init_module finit_module delete_module iopl ioperm syslog quotactl "
     "settimeofday clock_settime clock_adjtime adjtimex sethostname setdomainname vhangup "
-    "process_madvise fanotify_init lookup_dcookie timer_create"
+    "process_madvise fanotify_init lookup_dcookie timer_create "
+    "flock mq_open mq_unlink mq_timedsend mq_timedreceive mq_notify mq_getsetattr "
+    "inotify_init inotify_init1 inotify_add_watch ioprio_set remap_file_pages cachestat"
 ).split()
 UNKNOWN = ("clone3", "openat2")   # flags behind a pointer: ENOSYS makes libc fall back to clone/openat
 
@@ -607,6 +656,11 @@ def _seccomp():
             for value in values:
                 refuse(name, errno.EPERM, (arg, SCMP_CMP_MASKED_EQ, INT, value))
         refuse("fcntl", errno.EPERM, (1, SCMP_CMP_MASKED_EQ, INT, F_SETFL), (2, SCMP_CMP_MASKED_EQ, O_ASYNC, O_ASYNC))
+        for name, arg in ONLY_ITSELF:
+            refuse(name, errno.EPERM, (arg, SCMP_CMP_NE, 0, 0))
+        # A file mapped shared by two workers is a futex between them; anonymous ones stay theirs.
+        refuse("mmap", errno.EPERM, (3, SCMP_CMP_MASKED_EQ, MAP_SHARED | MAP_ANONYMOUS, MAP_SHARED))
+        refuse("preadv2", errno.EPERM, (5, SCMP_CMP_MASKED_EQ, RWF_NOWAIT, RWF_NOWAIT))   # "is it cached?"
         rc = lib.seccomp_load(ctx)
         if rc < 0:
             raise OSError(-rc, "seccomp_load failed")
