@@ -359,3 +359,41 @@ def test_each_worker_has_an_ipc_namespace_of_its_own_without_capabilities(mode, 
     assert first != second and first != os.stat("/proc/self/ns/ipc").st_ino
     assert capabilities == [0] * 6
 
+
+# --- nothing outlives its grading -------------------------------------------------------------
+def squatter(uid):
+    """A process of a worker uid that left its group and session, as a survivor would."""
+    return subprocess.Popen(["sleep", "600"], user=uid, group=uid, extra_groups=[], start_new_session=True)
+
+
+@ROOT_ONLY
+def test_releasing_a_uid_kills_every_process_it_has():
+    slot = jail.UidSlot.acquire()
+    survivors = [squatter(slot.uid) for _ in range(3)]
+    slot.release()
+    assert [p.wait(timeout=60) for p in survivors] == [-signal.SIGKILL] * 3
+
+
+@ROOT_ONLY
+def test_a_uid_is_handed_out_only_once_nothing_holds_it():
+    slot = jail.UidSlot.acquire()
+    left = squatter(slot.uid)
+    os.close(slot._fd)         # the lock dropped with the process still there: a killed grader
+    slot._fd = -1
+    try:
+        again = jail.UidSlot.acquire()      # the same slot: this process starts at the same one
+        try:
+            if again.uid != slot.uid:
+                pytest.skip("another grader on this machine took the slot meanwhile")
+            assert not is_alive(left.pid)
+        finally:
+            again.release()
+    finally:
+        left.kill()
+        left.wait()
+
+
+def test_only_worker_uids_are_ever_swept():
+    for uid in (0, os.getuid(), jail.UID_BASE - 1, jail.UID_BASE + jail.UID_SLOTS):
+        with pytest.raises(ValueError):
+            jail.kill_uid(uid)

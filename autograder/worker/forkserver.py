@@ -134,11 +134,21 @@ class Forkserver:
         raise ForkserverDied(text)
 
     def _exit_description(self):
-        try:
-            code = self.cell.exit_code(self._process.wait(timeout=1.0))
-        except subprocess.TimeoutExpired:
-            return "still running"
-        return f"exit code {code}"
+        """How the server ended, without reaping it: until close() has killed its process
+        group, its pid must keep naming that group."""
+        deadline = time.monotonic() + 1.0
+        while self._process.returncode is None:
+            try:
+                ended = os.waitid(os.P_PID, self._process.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+            except ChildProcessError:
+                break
+            if ended is not None:
+                code = ended.si_status if ended.si_code == os.CLD_EXITED else -ended.si_status
+                return f"exit code {self.cell.exit_code(code)}"
+            if time.monotonic() >= deadline:
+                return "still running"
+            time.sleep(0.01)
+        return f"exit code {self.cell.exit_code(self._process.returncode)}"
 
     def spawn(self, module_name):
         """Fork a worker for `module_name`: a Worker whose pid is known once resolved."""
@@ -165,8 +175,10 @@ class Forkserver:
         return self._reply(self._send({"status": pid, "wait": wait}), REPLY_SECONDS + wait).get("code")
 
     def close(self):
-        """Kill the server and, with it, every worker it forked (their pipes then end)."""
-        if self._process.poll() is None:
+        """Kill the server and, with it, every worker it forked (their pipes then end): its
+        process group, which no worker may leave, even when the server itself is gone; then,
+        under a root grader, every process of the submission's uid (Cell.close)."""
+        if self._process.returncode is None:    # not reaped yet: its pid still names the group
             try:
                 os.killpg(self._process.pid, signal.SIGKILL)
             except (ProcessLookupError, PermissionError):

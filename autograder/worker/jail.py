@@ -16,6 +16,8 @@ submission's forkserver enters once, each worker it forks seals itself):
   - a grader running as root gives each submission being graded its own uid, UID_BASE + slot
     (one lock file per slot), so RLIMIT_NPROC, which the kernel counts per uid, holds, and
     workers cannot signal each other or read each other's private copy of the submission;
+    every process of that uid is killed when the submission is done, and a uid is handed out
+    only once no process holds it (kill_uid), so nothing of one student meets the next;
   - rlimits with the CPU soft limit equal to the hard one (a lower soft limit sends SIGXCPU,
     which student code can catch), death with the grader (PR_SET_PDEATHSIG), no new privileges;
   - each worker in an IPC namespace of its own, where the kernel lets an unprivileged process
@@ -174,7 +176,8 @@ def _libseccomp():
 
 class UidSlot:
     """A worker uid held by this process: slot i is uid UID_BASE + i while /run/robograde-slots/i
-    is flock()ed (the kernel drops the lock if the grader dies, so a crash never leaks a slot)."""
+    is flock()ed (the kernel drops the lock if the grader dies, so a crash never leaks a slot).
+    A slot is handed out with no process of its uid alive, and released after killing them all."""
 
     def __init__(self, index, fd):
         self.index, self._fd = index, fd
@@ -193,13 +196,62 @@ class UidSlot:
             except BlockingIOError:
                 os.close(fd)
                 continue
+            # Free, yet a process of a crashed grader may hold the uid: it must not meet ours.
+            if not kill_uid(UID_BASE + index):
+                os.close(fd)
+                continue
             return cls(index, fd)
         raise SandboxUnavailable(f"all {UID_SLOTS} worker uids ({UID_BASE}-{UID_BASE + UID_SLOTS - 1}) are in use")
 
     def release(self):
         if self._fd >= 0:
+            kill_uid(self.uid)
             os.close(self._fd)
             self._fd = -1
+
+
+def kill_uid(uid, seconds=5.0):
+    """SIGKILL every process of a worker uid, wherever it is (any pid namespace, session or
+    group): a helper forked from the grader becomes the uid and kills all it may signal, the
+    kernel's kill(-1), until nothing of the uid runs. True then; False if a process still
+    runs after `seconds` (an unkillable one: its slot is not handed out)."""
+    import time
+    if not UID_BASE <= uid < UID_BASE + UID_SLOTS:
+        raise ValueError(f"{uid} is not a worker uid")
+    deadline = time.monotonic() + seconds
+    while True:
+        helper = os.fork()
+        if helper == 0:       # only system calls here: the grader may run threads
+            try:
+                os.setgroups([])
+                os.setresgid(uid, uid, uid)
+                os.setresuid(uid, uid, uid)
+                if os.getresuid() == (uid, uid, uid):    # never kill(-1) as anyone else
+                    os.kill(-1, signal.SIGKILL)
+            finally:
+                os._exit(0)
+        os.waitpid(helper, 0)
+        if not _running(uid):
+            return True
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+
+
+def _running(uid):
+    """Whether a process of uid (real, effective or saved) runs; a zombie runs nothing.
+    Without /proc (not Linux), the kill(-1) that came before is all there is."""
+    for entry in os.listdir("/proc") if os.path.isdir("/proc") else ():
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/status") as status:
+                fields = dict(line.split(":", 1) for line in status if line.startswith(("State:", "Uid:")))
+        except (OSError, ValueError):
+            continue          # gone meanwhile
+        if str(uid) in fields.get("Uid", "").split()[:3] and not fields.get("State", "").split()[:1] == ["Z"]:
+            return True
+    return False
 
 
 def _slot_folder():
