@@ -22,11 +22,23 @@ def parent():
     return os.getppid()
 def kill_parent():
     os.kill(os.getppid(), 9)
+def stop_server(group):
+    import signal
+    os.killpg(0, signal.SIGSTOP) if group else os.kill(os.getppid(), signal.SIGSTOP)
 def die(code):
     os._exit(code)
 def segfault():
     import ctypes
     ctypes.string_at(0)
+def signal_server_by_sigio(how):
+    # Each makes the kernel signal the server once the output pipe can be written (at once).
+    import fcntl, signal
+    steps = {"F_SETOWN": lambda: fcntl.fcntl(1, fcntl.F_SETOWN, os.getppid()),
+             "F_SETSIG": lambda: fcntl.fcntl(1, 10, signal.SIGKILL),
+             "O_ASYNC": lambda: fcntl.fcntl(1, fcntl.F_SETFL, fcntl.fcntl(1, fcntl.F_GETFL) | os.O_ASYNC),
+             "FIOASYNC": lambda: fcntl.ioctl(1, 0x5452, b"\\1\\0\\0\\0"),
+             "FIOSETOWN": lambda: fcntl.ioctl(1, 0x8901, os.getppid().to_bytes(4, "little"))}
+    steps[how]()
 """
 
 
@@ -73,6 +85,25 @@ def test_a_worker_cannot_kill_its_server(server):
         assert after.call("count") == 1
 
 
+@pytest.mark.parametrize("group", [False, True])
+def test_a_worker_cannot_stop_its_server(server, group):
+    with worker(server) as w:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox"):
+            w.call("stop_server", group)
+    with worker(server) as after:
+        assert after.call("count") == 1
+
+
+@pytest.mark.parametrize("how", ["F_SETOWN", "F_SETSIG", "O_ASYNC", "FIOASYNC", "FIOSETOWN"])
+def test_a_worker_cannot_have_the_kernel_signal_its_server(server, how):
+    with worker(server) as w:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
+            w.call("signal_server_by_sigio", how)
+        assert info.value.is_a("PermissionError")
+    with worker(server) as after:
+        assert after.call("count") == 1
+
+
 @pytest.mark.parametrize("call, args, said", [("die", (3,), "exit code 3"),
                                               ("segfault", (), "SIGSEGV")])
 def test_a_dying_worker_is_described_and_the_server_forks_on(server, call, args, said):
@@ -102,3 +133,50 @@ def test_a_server_that_cannot_fork_says_so_and_lives_on(write_submission):
             w.call("count")
         w.close()
         assert server.error is None
+
+
+# --- what a worker can tell at import is its place in the run order, not its scenario --------
+WHERE_AM_I = """
+import os, sys
+
+
+def guess():
+    # Which scenario runs, as a worker can count it at import: the server's request in the
+    # stack it inherited (one fork and one kill a scenario), else its pid past the server's.
+    frame = sys._getframe()
+    while frame is not None:
+        request = frame.f_locals.get("request")
+        if isinstance(request, dict) and isinstance(request.get("id"), int) and "fork" in request:
+            if request["id"] < 1000:
+                return (request["id"] - 1) // 2
+        frame = frame.f_back
+    return os.getpid() - os.getppid() - 1
+
+
+AT_IMPORT = guess()
+
+
+def place():
+    return AT_IMPORT
+"""
+SCENARIOS = 12
+
+
+def test_a_worker_cannot_tell_which_scenario_it_serves(tmp_path, monkeypatch):
+    from autograder.labs import load_lab
+    from autograder.pipeline import grade_submission
+    lab_folder = tmp_path / "assignments" / "where"
+    lab_folder.mkdir(parents=True)
+    (lab_folder / "lab.toml").write_text('title = "Where"\nmodule = "where"\n')
+    (lab_folder / "scenarios.py").write_text(
+        "from autograder.scenario import Verdict, scenario\n" + "".join(
+            f"\n\n@scenario(points=1)\ndef s{i:02d}(ctx):\n    '''scenario {i}'''\n"
+            f"    guess = ctx.student.place()\n    return Verdict(float(guess == {i}), f'guessed {{guess}}')\n"
+            for i in range(SCENARIOS)))
+    monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(tmp_path / "assignments"))
+    (tmp_path / "alice").mkdir()
+    (tmp_path / "alice" / "where.py").write_text(WHERE_AM_I)
+    grading = grade_submission(load_lab("where"), tmp_path / "alice", world_factory=lambda: None)
+    guesses = [int(e["reason"].split()[-1]) for e in grading["scenarios"]]
+    assert len(set(guesses)) == SCENARIOS          # it does tell the workers apart...
+    assert guesses != list(range(SCENARIOS))       # ...but not the scenarios (1 chance in 12!)

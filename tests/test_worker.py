@@ -1,8 +1,11 @@
 """The worker: a real subprocess, real pipes, real limits."""
 import importlib.machinery
+import json
 import py_compile
+import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +15,7 @@ from autograder.worker.errors import (BadReturnValue, ImportFailed, MissingFunct
                                       StudentRaised, StudentTimeout)
 from autograder.worker.sandbox import Limits, StudentProcess
 
+ROOT = Path(__file__).resolve().parent.parent
 FAST = Limits(call_seconds=1.0, scenario_seconds=3.0, import_seconds=5.0, output_bytes=1000)
 
 
@@ -246,3 +250,213 @@ def test_sources_are_read_when_the_worker_starts(write_submission):
         (seen / "late.py").write_text("ANSWER = 'late'\n")
         assert p.call("attempt", "helper") == "as staged"
         assert p.call("attempt", "late") == p.call("attempt", "late", ".") == "ModuleNotFoundError"
+
+
+# --- whose fault: only what the student cannot write says "the grader's" --------------------
+RAW = '''
+import fcntl, json, os, stat, struct
+
+
+def reply_pipes():
+    """Every pipe this process may write but its stdout and stderr: the reply pipe among them."""
+    return [fd for fd in range(3, 64) if _writable_pipe(fd)]
+
+
+def _writable_pipe(fd):
+    try:
+        return stat.S_ISFIFO(os.fstat(fd).st_mode) and fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_ACCMODE == os.O_WRONLY
+    except OSError:
+        return False
+
+
+def send(body, leave=True):
+    """body (text, or bytes as they are) as one frame on the reply pipe, as the grader's own."""
+    data = body if isinstance(body, bytes) else body.encode("utf-8", "surrogatepass")
+    for fd in reply_pipes():
+        try:     # first take back what the grader has not read yet, where /proc lets it
+            with open(f"/proc/self/fd/{fd}", "rb", buffering=0) as back:
+                os.set_blocking(back.fileno(), False)
+                back.read(1 << 16)
+        except (OSError, TypeError):
+            pass
+        os.write(fd, struct.pack(">I", len(data)) + data)
+    if leave:
+        os._exit(0)
+'''
+FORGED = json.dumps({"sandbox_error": "RuntimeError: the worker could not seal its jail"})
+
+
+def test_the_graders_own_words_from_the_worker_are_the_students_failure(write_submission):
+    with start(write_submission, RAW + f"send({FORGED!r})\n") as p:
+        with pytest.raises(ImportFailed, match="unexpected message while importing lab.py"):
+            p.wait_ready()
+    with start(write_submission, RAW + f"def f():\n    send({FORGED!r})\n") as p:
+        with pytest.raises(BadReturnValue, match="without a result"):
+            p.call("f")
+
+
+@pytest.mark.parametrize("body, error, said", [
+    ("[1]", BadReturnValue, "without a result"),
+    ("5", BadReturnValue, "without a result"),
+    ('{"error": 5}', StudentRaised, r"f\(\) raised Exception:$"),
+    ('{"error": {"type": [1], "mro": 7, "line": "x", "message": {"a": 1}}}', StudentRaised, "raised Exception"),
+    ('{"error": {"type": "T", "mro": ["T", 3], "message": "m", "line": 4, "file": null}}', StudentRaised,
+     r"raised T: m \(\?, line 4\)"),
+    ('{"result": 1' + "0" * 400 + "}", BadReturnValue, "beyond 64 bits"),
+    ('{"result": -9223372036854775809}', BadReturnValue, "beyond 64 bits"),
+    ('{"result": {"__ndarray__": ["a", 1]}}', BadReturnValue, "not numbers of one shape"),
+    ('{"result": {"__ndarray__": [[1.0], [2.0, 3.0]]}}', BadReturnValue, "not numbers of one shape"),
+    ('{"result": {"__ndarray__": [{"a": 1}]}}', BadReturnValue, "not numbers of one shape"),
+    ('{"result": ' + "[" * 100 + "]" * 100 + "}", BadReturnValue, "nested more than 64"),
+    (b'{"result": "\xed\xa0\x80"}', BadReturnValue, "malformed frame"),
+    (b'{"result": "\xff"}', BadReturnValue, "malformed frame"),
+])
+def test_every_reply_is_checked_before_the_grader_uses_it(write_submission, body, error, said):
+    with start(write_submission, RAW + f"def f():\n    send({body!r})\n") as p:
+        with pytest.raises(error, match=said) as info:
+            p.call("f")
+    info.value.reason.encode("utf-8")
+
+
+def test_text_that_cannot_be_encoded_arrives_encodable(write_submission):
+    text = RAW + ("def echo():\n    return {'\\udcff key': ['\\ud800', ('\\udfff',)]}\n"
+                  "def raw():\n    send(r'{\"result\": [\"\\\\ud800x\", {\"\\\\udc80\": 1}]}')\n"
+                  "def odd():\n    raise KeyError('message \\ud83d and more')\n")
+    with start(write_submission, text) as p:
+        assert p.call("echo") == {"\\udcff key": ["\\ud800", ("\\udfff",)]}
+        with pytest.raises(StudentRaised) as info:
+            p.call("odd")
+        assert p.call("raw") == ["\\ud800x", {"\\udc80": 1}]
+    assert "message \\ud83d and more" in info.value.reason
+    info.value.reason.encode("utf-8")
+    with start(write_submission, "raise ValueError('at import \\udcff')\n") as p:
+        with pytest.raises(ImportFailed, match=r"raised ValueError: at import \\udcff") as info:
+            p.wait_ready()
+    info.value.reason.encode("utf-8")
+
+
+def test_integers_beyond_64_bits_are_refused_as_the_students(write_submission):
+    text = "import numpy as np\ndef big():\n    return [10 ** 400, 1.0]\ndef unsigned():\n" \
+           "    return np.array([2 ** 64 - 1], dtype=np.uint64)\ndef fine():\n    return [2 ** 63 - 1, -2 ** 63]\n"
+    with start(write_submission, text) as p:
+        for name in ("big", "unsigned"):
+            with pytest.raises(BadReturnValue, match="an integer beyond 64 bits"):
+                p.call(name)
+        assert p.call("fine") == [2 ** 63 - 1, -2 ** 63]
+
+
+def test_a_forged_ready_message_is_an_import_failure(write_submission):
+    body = json.dumps({"ready": {"functions": [1, [2]]}})
+    with start(write_submission, RAW + f"send({body!r})\n") as p:
+        with pytest.raises(ImportFailed, match="unexpected message while importing"):
+            p.wait_ready()
+
+
+# --- stalling: a stopped worker would cost the grader its timeout, not the student a crash ---
+STOPS = '''
+import ctypes, os, signal, threading
+
+
+class SigEvent(ctypes.Structure):
+    _fields_ = [("value", ctypes.c_void_p), ("signo", ctypes.c_int), ("notify", ctypes.c_int),
+                ("pad", ctypes.c_int * 12)]
+
+
+def stop(how):
+    if how == "kill":
+        os.kill(os.getpid(), signal.SIGSTOP)
+    elif how == "raise":
+        signal.raise_signal(signal.SIGTSTP)
+    elif how == "thread":
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGTTIN)
+    elif how == "timer":     # a timer that would stop us: created, never armed
+        libc = ctypes.CDLL(None, use_errno=True)
+        timer = ctypes.c_void_p()
+        if libc.timer_create(1, ctypes.byref(SigEvent(None, signal.SIGSTOP, 0)), ctypes.byref(timer)) != 0:
+            raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()))
+        libc.timer_delete(timer)
+    return "still running"
+'''
+
+
+@pytest.mark.parametrize("how", ["kill", "raise", "thread", "timer"])
+def test_a_worker_cannot_stop_itself(write_submission, how):
+    with start(write_submission, STOPS) as p:
+        with pytest.raises(StudentRaised, match="refused by the grader's sandbox") as info:
+            p.call("stop", how)
+        assert info.value.is_a("PermissionError")
+
+
+# --- what a frame may cost the grader: bounded while it is decoded -----------------------------
+FLOODS = RAW + '''
+MAX_BYTES, MAX_VALUES = 16 * 1024 * 1024, 1_000_000
+UNDER = MAX_VALUES - 10
+
+
+def ok():
+    return 1
+
+
+def flood(kind):
+    result = {
+        "empty lists": lambda: b"[" + b"[]," * (MAX_BYTES // 3 - 10) + b"[]]",
+        "nesting": lambda: b"[" * (MAX_BYTES - 20),
+        "lists, just fewer than the limit": lambda: b"[" + b"[]," * (UNDER // 2) + b"[]]",   # 2 each
+        "dicts, just fewer than the limit": lambda: b"[" + b"{}," * (UNDER // 2) + b"{}]",
+        "strings": lambda: b"[" + b'"abcdefghijk",' * UNDER + b'""]',
+        "keys": lambda: b"{" + b",".join(b'"k%07d":0' % i for i in range(UNDER // 2)) + b"}",
+        "one long string": lambda: b'"' + b"x" * (MAX_BYTES - 100) + b'"',
+        "an array": lambda: b'{"__ndarray__": [' + b"0.5," * UNDER + b"0.5]}",
+    }[kind]()
+    send(b'{"result": ' + result + b"}")
+'''
+GRADER = '''
+import json, resource, sys
+sys.path.insert(0, sys.argv[1])
+from autograder.worker.errors import StudentCodeError
+from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
+
+
+def rss_mb():
+    return next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmRSS:")) / 1024
+
+
+folder, floods = sys.argv[2], json.loads(sys.argv[3])
+limits = Limits(call_seconds=120, scenario_seconds=600, import_seconds=60)
+outcomes = {}
+with start_forkserver(folder, limits) as server:
+    with StudentProcess("lab", folder, limits, forkserver=server) as p:
+        p.call("ok")
+    baseline = rss_mb()
+    for kind in floods:
+        with StudentProcess("lab", folder, limits, forkserver=server) as p:
+            try:
+                outcomes[kind] = type(p.call("flood", kind)).__name__
+            except StudentCodeError as exc:
+                outcomes[kind] = exc.reason
+print(json.dumps({"grown": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - baseline,
+                  "outcomes": outcomes}))
+'''
+
+
+def test_the_grader_stays_small_whatever_the_worker_sends(write_submission):
+    """The grading process's peak RSS, measured in a process of its own, against replies built
+    to cost the most memory per byte that crosses the pipe."""
+    folder = write_submission({"lab.py": FLOODS})
+    expected = {"empty lists": "more than 1000000 values", "nesting": "more than 1000000 values",
+                "lists, just fewer than the limit": "list", "dicts, just fewer than the limit": "list",
+                "strings": "list", "keys": "dict", "one long string": "str", "an array": "ndarray"}
+    run = subprocess.run([sys.executable, "-c", GRADER, str(ROOT), str(folder), json.dumps(list(expected))],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    measured = json.loads(run.stdout)
+    assert {k: v for k, v in measured["outcomes"].items() if expected[k] not in v} == {}
+    assert measured["grown"] < 300, measured
+
+
+def test_a_worker_ended_for_an_unreadable_reply_says_why_on_the_next_call(write_submission):
+    with start(write_submission, RAW + "def f():\n    send('[1')\n") as p:
+        with pytest.raises(BadReturnValue, match="malformed frame"):
+            p.call("f")
+        with pytest.raises(StudentCrashed, match=r"ended after f\(\) sent an unreadable reply: malformed"):
+            p.call("f")

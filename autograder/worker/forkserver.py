@@ -22,6 +22,7 @@ Worker pids are the server's (in the jail, its pid namespace's): only the server
 """
 import json
 import os
+import secrets
 import select
 import signal
 import socket
@@ -62,7 +63,7 @@ class Forkserver:
 
     def __init__(self, submission_dir, limits, python=sys.executable):
         self.cell = jail.Cell(jail.choose(), submission_dir, limits)
-        self._next_id, self._replies, self.error, self.sandbox_error = 0, {}, None, False
+        self._replies, self.error, self.sandbox_error = {}, None, False
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._socket = ours
         try:
@@ -89,12 +90,13 @@ class Forkserver:
     def _send(self, message, fds=()):
         if self.error is not None:
             raise ForkserverDied(self.error)
-        self._next_id += 1
+        # Not a counter: the server's memory, a worker's from the fork on, would count scenarios.
+        request_id = secrets.randbits(62)
         try:
-            protocol.send_message(self._socket, {"id": self._next_id, **message}, fds)
+            protocol.send_message(self._socket, {"id": request_id, **message}, fds)
         except OSError as exc:
             self._fail(f"the forkserver is gone ({exc.strerror or exc})")
-        return self._next_id
+        return request_id
 
     def _reply(self, request_id, seconds=REPLY_SECONDS):
         """The reply to request `request_id` (replies come in order; earlier ones are kept)."""
@@ -132,11 +134,21 @@ class Forkserver:
         raise ForkserverDied(text)
 
     def _exit_description(self):
-        try:
-            code = self.cell.exit_code(self._process.wait(timeout=1.0))
-        except subprocess.TimeoutExpired:
-            return "still running"
-        return f"exit code {code}"
+        """How the server ended, without reaping it: until close() has killed its process
+        group, its pid must keep naming that group."""
+        deadline = time.monotonic() + 1.0
+        while self._process.returncode is None:
+            try:
+                ended = os.waitid(os.P_PID, self._process.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+            except ChildProcessError:
+                break
+            if ended is not None:
+                code = ended.si_status if ended.si_code == os.CLD_EXITED else -ended.si_status
+                return f"exit code {self.cell.exit_code(code)}"
+            if time.monotonic() >= deadline:
+                return "still running"
+            time.sleep(0.01)
+        return f"exit code {self.cell.exit_code(self._process.returncode)}"
 
     def spawn(self, module_name):
         """Fork a worker for `module_name`: a Worker whose pid is known once resolved."""
@@ -163,8 +175,10 @@ class Forkserver:
         return self._reply(self._send({"status": pid, "wait": wait}), REPLY_SECONDS + wait).get("code")
 
     def close(self):
-        """Kill the server and, with it, every worker it forked (their pipes then end)."""
-        if self._process.poll() is None:
+        """Kill the server and, with it, every worker it forked (their pipes then end): its
+        process group, which no worker may leave, even when the server itself is gone; then,
+        under a root grader, every process of the submission's uid (Cell.close)."""
+        if self._process.returncode is None:    # not reaped yet: its pid still names the group
             try:
                 os.killpg(self._process.pid, signal.SIGKILL)
             except (ProcessLookupError, PermissionError):
