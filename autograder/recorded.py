@@ -18,6 +18,8 @@ import json
 from functools import lru_cache
 from pathlib import Path
 
+import numpy as np
+
 EXPECTED_FILE = "expected.json"
 ORACLE_MODULE = "oracle"
 # Modules of a lab folder that only the grader runs: `release --bundle` refuses to pack them,
@@ -48,11 +50,27 @@ def expected(scenarios_file):
     return _load(str(Path(scenarios_file).resolve().parent / EXPECTED_FILE))
 
 
+def json_ready(value):
+    """Arrays and tuples as lists, numpy scalars as Python numbers, dict keys as text: what
+    expected() may return, in the form expected.json holds.
+
+    >>> json_ready({"q": np.array([1.0, 2.0]), "n": np.int64(3), "pair": (True, np.bool_(False))})
+    {'q': [1.0, 2.0], 'n': 3, 'pair': [True, False]}
+    """
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
 def compute_expected(lab):
-    """oracle.expected() of the lab, or None for a lab without oracle.py."""
+    """oracle.expected() of the lab, JSON-ready, or None for a lab without oracle.py."""
     if not (lab.folder / f"{ORACLE_MODULE}.py").is_file():
         return None
-    return lab.import_module(ORACLE_MODULE).expected()
+    return json_ready(lab.import_module(ORACLE_MODULE).expected())
 
 
 def stale_expected(lab):

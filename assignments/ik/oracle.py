@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from autograder.recorded import json_ready
 from autograder.scenario import Memo
 from autograder.seeds import public_seed
 
@@ -274,17 +275,4 @@ def expected():
     problems += limited_problems(rng, PUBLIC_LENGTHS, free, 2, start=np.zeros(3))
     descents = [{"target": target, "lengths": lengths, "q0": q0, "joint_limits": limits, "best": best}
                 for target, lengths, q0, limits, best in problems]
-    return _plain({"numerical_gradient_matches": gradients, "gradient_descent_reaches_targets": descents})
-
-
-def _plain(value):
-    """Arrays as lists, numpy scalars as Python numbers: JSON-ready."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
+    return json_ready({"numerical_gradient_matches": gradients, "gradient_descent_reaches_targets": descents})

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from autograder.recorded import json_ready
 from autograder.seeds import public_seed
 
 from . import scenarios
@@ -156,18 +157,5 @@ def expected():
         return starts[scenarios.start_key(q0, lengths)]
 
     scenarios.circle_runs(tool), scenarios.line_runs(tool), scenarios.square_runs(tool), scenarios.singular_run(tool)
-    return _plain({"jacobian_matches_derivative": jacobians, "resolved_rate_matches_formula": rates,
+    return json_ready({"jacobian_matches_derivative": jacobians, "resolved_rate_matches_formula": rates,
                    "tool_at_start": starts})
-
-
-def _plain(value):
-    """Arrays as lists, numpy scalars as Python numbers, tuples as lists: JSON-ready."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
