@@ -80,6 +80,16 @@ def test_huge_output_is_bounded_and_does_not_block(write_submission):
     assert len(output) < 1200 and "more bytes of output not shown" in output
 
 
+def test_long_output_keeps_its_first_and_its_last_lines(write_submission):
+    text = ("def talk():\n    print('FIRST')\n    for i in range(20000):\n        print('x' * 100)\n"
+            "    print('LAST')\n    return 1\n")
+    with start(write_submission, text) as p:
+        assert p.call("talk") == 1
+        output = p.output()
+    assert output.startswith("FIRST") and output.rstrip().endswith("LAST"), output[:80] + output[-80:]
+    assert "more bytes of output not shown" in output
+
+
 def test_missing_function_and_non_plain_return(write_submission):
     with start(write_submission, "def f():\n    return object()\n") as p:
         with pytest.raises(MissingFunction, match="no function g"):

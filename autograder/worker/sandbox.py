@@ -42,30 +42,40 @@ class Limits:
 
 
 class BoundedOutput:
-    """Drains a pipe in a thread, keeping the first `limit` bytes and counting the rest."""
+    """Drains a pipe in a thread, keeping the first and the last `limit` / 2 bytes and
+    counting what lies between: a long output's end (the last prints before a failure) is
+    what a student needs most, and its start shows what ran first."""
 
     def __init__(self, stream, limit):
-        self.limit, self.kept, self.total = limit, bytearray(), 0
+        self.limit, self.head, self.tail, self.total = limit, bytearray(), bytearray(), 0
         self._thread = threading.Thread(target=self._drain, args=(stream,), daemon=True)
         self._thread.start()
 
     def _drain(self, stream):
+        half = self.limit // 2
         while True:
             chunk = stream.read1(65536) if hasattr(stream, "read1") else stream.read(65536)
             if not chunk:
                 break
             self.total += len(chunk)
-            room = self.limit - len(self.kept)
+            room = half - len(self.head)
             if room > 0:
-                self.kept += chunk[:room]
+                self.head += chunk[:room]
+                chunk = chunk[room:]
+            if chunk:
+                self.tail += chunk
+                del self.tail[:-half or len(self.tail)]
         stream.close()
 
     def text(self, timeout=1.0):
         self._thread.join(timeout)
-        text = self.kept.decode("utf-8", errors="replace")
-        if self.total > len(self.kept):
-            text += f"\n[... {self.total - len(self.kept)} more bytes of output not shown]"
-        return text
+        head, tail = bytes(self.head), bytes(self.tail)
+        skipped = self.total - len(head) - len(tail)
+        if skipped <= 0:
+            return (head + tail).decode("utf-8", errors="replace")
+        return (head.decode("utf-8", errors="replace")
+                + f"\n[... {skipped} more bytes of output not shown ...]\n"
+                + tail.decode("utf-8", errors="replace"))
 
 
 def start_forkserver(submission_dir, limits=Limits(), python=sys.executable):
