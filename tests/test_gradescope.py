@@ -298,9 +298,10 @@ def test_before_publication_nothing_visible_shows_a_hidden_score_or_the_total(gr
     result, results = graded_ik
     hidden = [e for e in result["scenarios"] if e["hidden"]]
     public = [e for e in result["scenarios"] if not e["hidden"]]
-    # fractional totals, so that the search for them below cannot pass for want of something to find
-    hidden_score = sum(e["score"] for e in hidden)
-    assert result["score"] != round(result["score"]) and hidden_score != round(hidden_score)
+    # a fractional total, so that the search for it below cannot pass for want of something to
+    # find (the hidden part of this example is a whole 31 on every draw: hidden cases are even)
+    assert result["score"] != round(result["score"])
+    assert 0 < sum(e["score"] for e in hidden) < sum(e["points"] for e in hidden)
     assert_reveals_no_hidden_score(results, result)
     assert results["output"].startswith(
         f"{LAB}: public checks {sum(e['score'] for e in public):g}/{sum(e['points'] for e in public):g} (success); "

@@ -63,7 +63,9 @@ def describe(exc, submission_dir):
         rel = os.path.relpath(f.filename, submission_dir)
         lines.append(f'  File "{rel[:MAX_NAME_CHARS]}", line {f.lineno}, in {f.name[:MAX_NAME_CHARS]}')
         if f.line:
-            lines.append(f"    {f.line.strip()[:MAX_NAME_CHARS]}")
+            line = f.line.strip()
+            cut = f" [... {len(line) - MAX_NAME_CHARS} more characters]" if len(line) > MAX_NAME_CHARS else ""
+            lines.append(f"    {line[:MAX_NAME_CHARS]}{cut}")
     try:
         message = str(exc)
     except BaseException:  # a hostile __str__
