@@ -70,6 +70,8 @@ def shipped_modules(lab, project):
     modules += [importlib.import_module(f"sim.{p.stem}") for p in sorted((project / "sim").glob("*.py"))
                 if p.stem != "__init__"]
     for name in sorted(names):
+        if name.split(".")[:2] == ["autograder", "worker"]:
+            continue   # the sandbox's process machinery: nothing of a lab, and die_with_parent exits
         try:
             modules.append(importlib.import_module(name))
         except ImportError:   # a name imported from a module, not a module
