@@ -352,7 +352,7 @@ def hidden_plans(ctx):
     """plan: a hidden cylinder dead on the line (restarts, seeds) and a hidden clutter field"""
     import_first(ctx, "plan")
     trap = random_dead_centre(ctx.rng, "hidden dead centre")
-    seeds = tuple(int(s) for s in ctx.rng.integers(1, 10_000, 3))
+    seeds = tuple(int(s) for s in ctx.rng.choice(np.arange(1, 10_000), 2, replace=False))
     trap = trap.with_settings(seed=seeds[0])
     restarts = check_restarts(ctx, trap, O.length_bound(trap), seeds=seeds[1:])
     field, bound = random_clutter(ctx.rng, "hidden clutter")

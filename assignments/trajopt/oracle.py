@@ -561,8 +561,8 @@ def public_settings():
     """plan_passes_settings: the trajectories a plan must return when its settings stop the
     descent early (the straight line, a few known steps)."""
     p = ONE_CYLINDER
-    three = descend(line(p.start, p.goal, 16), p.obstacles, p.params, 0.05, 1e-4, 3)[0]
-    other = descend(line(p.start, p.goal, 16), p.obstacles, OTHER_PLAN_PARAMS, 0.05, 1e-4, 3)[0]
+    three = descend(line(p.start, p.goal, 16), p.obstacles, p.params, 0.05, 1e-3, 3)[0]
+    other = descend(line(p.start, p.goal, 16), p.obstacles, OTHER_PLAN_PARAMS, 0.05, 1e-3, 3)[0]
     return {"straight": _plain(line(p.start, p.goal, 16)), "three_steps": _plain(three),
             "three_steps_other_params": _plain(other), "other_params": dict(OTHER_PLAN_PARAMS)}
 

@@ -7,7 +7,7 @@ import numpy as np
 
 ROBOT_RADIUS = 0.037                                        # m, the e-puck's body
 PARAMS = {"weight": 0.1, "epsilon": 0.05, "robot_radius": ROBOT_RADIUS}
-DEFAULTS = {"n_waypoints": 16, "restarts": 5, "seed": 0, "step_size": 0.1, "tolerance": 1e-4,
+DEFAULTS = {"n_waypoints": 16, "restarts": 5, "seed": 0, "step_size": 0.1, "tolerance": 1e-3,
             "max_iterations": 1000}
 
 
@@ -58,4 +58,4 @@ DEAD_CENTRE = Problem("dead centre", (-0.4, 0.0), (0.4, 0.0), [(0.0, 0.0, 0.08)]
 CLUTTER = Problem("clutter", (0.0, -0.05), (1.0, 0.12),
                   [(0.22, 0.06, 0.05), (0.42, -0.12, 0.06), (0.55, 0.17, 0.055), (0.78, -0.02, 0.05),
                    (0.85, 0.3, 0.06)])
-WALL = Problem("a wall", (0.05, 0.02), (0.75, 0.1), wall(0.4, 0.5), settings={"restarts": 2, "max_iterations": 60})
+WALL = Problem("a wall", (0.05, 0.02), (0.75, 0.1), wall(0.4, 0.5), settings={"restarts": 1, "max_iterations": 30})

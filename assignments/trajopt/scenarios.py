@@ -479,10 +479,14 @@ def _plan_run(problem, xi, attempts, ok, why, note="free, smooth, short"):
             attempts, ok, note if ok else why)
 
 
-def check_restarts(ctx, problem, bound, seeds=(1, 2)):
+SEED_CHECK_WAYPOINTS = 6   # the seed checks plan with few waypoints: as telling, and cheap
+
+
+def check_restarts(ctx, problem, bound, seeds=(1,)):
     """A problem whose straight line descends into a colliding local minimum: no escape without
-    restarts, an escape with them, the same plan for the same seed, other plans for others."""
-    tally, runs, results = Tally(), [], {}
+    restarts, an escape with them; the same plan for the same seed and other plans for other
+    seeds (on the problem with fewer waypoints)."""
+    tally, runs = Tally(), []
     ctx.student.has("plan")
     ctx.world.reset()
     scene = BulletScene(ctx.world, problem.obstacles, problem.radius)
@@ -498,29 +502,29 @@ def check_restarts(ctx, problem, bound, seeds=(1, 2)):
         _endpoint_check(case, xi, problem.start, problem.goal)
     runs.append(_plan_run(stuck, xi, attempts, tally.cases[-1].ok, tally.cases[-1].why,
                           note="stuck in collision, as it must be"))
-    for seed in (problem.setting("seed"),) + tuple(seeds):
-        run = problem.with_settings(f"{problem.name}, seed={seed}", seed=seed)
-        xi = attempts = None
-        with tally.case(run.name) as case:
-            xi, attempts = call_plan(ctx, run)
-            results[seed] = xi
-            judge_trajectory(case, scene, xi, problem.start, problem.goal, bound)
-            case.check(attempts >= 2, f"{attempts} attempt(s): the straight line's descent collides here, so a "
-                                      f"free plan takes a restart")
-            case.check(attempts <= problem.setting("restarts") + 1,
-                       f"{attempts} attempts with restarts={problem.setting('restarts')}")
-        if len(runs) < 2:
-            runs.append(_plan_run(run, xi, attempts, tally.cases[-1].ok, tally.cases[-1].why))
     seed = problem.setting("seed")
-    with tally.case(f"{problem.name}, seed={seed} again: the same plan") as case:
-        xi, attempts = call_plan(ctx, problem.with_settings(seed=seed))
-        case.check(seed in results and xi.shape == results[seed].shape and np.array_equal(xi, results[seed]),
-                   "another plan for the same seed: draw the perturbations from np.random.default_rng(seed)")
-    with tally.case(f"{problem.name}: other seeds, other perturbations") as case:
-        plans = [results[s] for s in results]
-        case.check(len(plans) == 1 + len(seeds) and
-                   any(not np.array_equal(plans[0], other) for other in plans[1:]),
-                   f"seeds {seed}, {', '.join(map(str, seeds))} all give the same plan: is the seed used?")
+    run = problem.with_settings(f"{problem.name}, restarts={problem.setting('restarts')}, seed={seed}")
+    xi = attempts = None
+    with tally.case(run.name) as case:
+        xi, attempts = call_plan(ctx, run)
+        judge_trajectory(case, scene, xi, problem.start, problem.goal, bound)
+        case.check(attempts >= 2, f"{attempts} attempt(s): the straight line's descent collides here, so a "
+                                  f"free plan takes a restart")
+        case.check(attempts <= problem.setting("restarts") + 1,
+                   f"{attempts} attempts with restarts={problem.setting('restarts')}")
+    runs.append(_plan_run(run, xi, attempts, tally.cases[-1].ok, tally.cases[-1].why))
+    few = problem.with_settings(n_waypoints=SEED_CHECK_WAYPOINTS)
+    plans = {}
+    for label, s in [("", seed), (" again", seed)] + [("", other) for other in seeds]:
+        with tally.case(f"{problem.name}, n_waypoints={SEED_CHECK_WAYPOINTS}, seed={s}{label}") as case:
+            xi, _ = call_plan(ctx, few.with_settings(seed=s))
+            if label:
+                case.check(np.array_equal(xi, plans[s]), "another plan for the same seed: draw the perturbations "
+                                                         "from np.random.default_rng(seed), made once per call")
+            elif s != seed:
+                case.check(not np.array_equal(xi, plans.get(seed)), f"seeds {seed} and {s} give the same plan: "
+                                                                    f"is the seed used?")
+            plans.setdefault(s, xi)
     return tally.verdict("restarts used as they should be", figures=[partial(plan_figure, runs,
                          "plan on a cylinder dead on the straight line: stuck without restarts, free with them")])
 

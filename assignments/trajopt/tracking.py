@@ -17,7 +17,7 @@ from sim.epuck import AXLE_LENGTH, BODY_RADIUS, CONTROL_PERIOD, MAX_WHEEL_SPEED,
 from sim.obstacles import add_cylinder, closest_distance
 
 LOOKAHEAD = 0.035        # m
-CRUISE_SPEED = 0.08      # m/s, about 60 % of the e-puck's top speed
+CRUISE_SPEED = 0.1       # m/s, about 80 % of the e-puck's top speed
 TURN_IN_PLACE = 1.0      # rad
 ARRIVED = 0.01           # m from the trajectory's goal
 CYLINDER_HEIGHT = 0.08   # m

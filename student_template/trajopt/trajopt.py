@@ -132,7 +132,7 @@ def in_collision(xi, obstacles, robot_radius=ROBOT_RADIUS):
     raise NotImplementedError()
 
 
-def optimize(xi0, obstacles, params, step_size=0.1, tolerance=1e-4, max_iterations=1000):
+def optimize(xi0, obstacles, params, step_size=0.1, tolerance=1e-3, max_iterations=1000):
     """Gradient descent on U from xi0 with the endpoints fixed: xi <- xi - step_size grad U.
 
     Before each step, stop with status "converged" if |grad U| (the norm of the whole gradient
@@ -150,7 +150,7 @@ def optimize(xi0, obstacles, params, step_size=0.1, tolerance=1e-4, max_iteratio
 
 
 def plan(start, goal, obstacles, params, n_waypoints=16, restarts=5, seed=0, step_size=0.1,
-         tolerance=1e-4, max_iterations=1000):
+         tolerance=1e-3, max_iterations=1000):
     """Optimise the straight line; while the result collides (in_collision), restart from the
     straight line plus a random perturbation of its interior waypoints, at most `restarts`
     times. Perturbations come from np.random.default_rng(seed), made once per call.
