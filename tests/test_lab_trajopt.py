@@ -19,7 +19,6 @@ from robograde_labs.trajopt import checks as C          # noqa: E402
 from robograde_labs.trajopt import hidden as H          # noqa: E402
 from robograde_labs.trajopt import oracle as O          # noqa: E402
 from robograde_labs.trajopt import problems as P        # noqa: E402
-from robograde_labs.trajopt import scenarios as S       # noqa: E402
 from robograde_labs.trajopt import tracking as T        # noqa: E402
 from sim.world import shared_world                      # noqa: E402
 

@@ -24,7 +24,7 @@ from .figures import (collision_figure, cost_curve_figure, descent_figure, drive
                       numerical_figure, plan_figure, values_figure)
 from .problems import (CLUTTER, DEAD_CENTRE, ONE_CYLINDER, PARAMS, START_NEAR, TWO_CYLINDERS, WALL,
                        WHOLE_NUMBERS, Problem)
-from .tracking import ARRIVED, follow
+from .tracking import follow
 
 VALUE_RTOL, VALUE_ATOL = 1e-7, 1e-10
 STEP_RTOL, STEP_ATOL = 1e-7, 1e-10
