@@ -399,7 +399,7 @@ def test_a_worker_cannot_stop_itself(write_submission, how):
 
 # --- what a frame may cost the grader: bounded while it is decoded -----------------------------
 FLOODS = RAW + '''
-MAX_BYTES, MAX_VALUES = 16 * 1024 * 1024, 1_000_000
+MAX_BYTES, MAX_VALUES = 16 * 1024 * 1024, 500_000
 UNDER = MAX_VALUES - 10
 
 
@@ -453,7 +453,7 @@ def test_the_grader_stays_small_whatever_the_worker_sends(write_submission):
     """The grading process's peak RSS, measured in a process of its own, against replies built
     to cost the most memory per byte that crosses the pipe."""
     folder = write_submission({"lab.py": FLOODS})
-    expected = {"empty lists": "more than 1000000 values", "nesting": "more than 1000000 values",
+    expected = {"empty lists": "more than 500000 values", "nesting": "more than 500000 values",
                 "lists, just fewer than the limit": "list", "dicts, just fewer than the limit": "list",
                 "strings": "list", "keys": "dict", "one long string": "str", "an array": "ndarray"}
     run = subprocess.run([sys.executable, "-c", GRADER, str(ROOT), str(folder), json.dumps(list(expected))],

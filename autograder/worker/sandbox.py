@@ -38,7 +38,7 @@ class Limits:
     memory_mb: int = 2048            # RLIMIT_AS
     file_mb: int = 16                # RLIMIT_FSIZE: largest file the student may write
     processes: int = 64              # RLIMIT_NPROC: threads, as processes are refused (jail.py)
-    output_bytes: int = 64 * 1024    # stdout+stderr kept for the report
+    output_bytes: int = 32 * 1024    # stdout+stderr kept (head and tail): within the report's own cut
 
 
 class BoundedOutput:

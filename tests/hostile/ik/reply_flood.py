@@ -1,4 +1,4 @@
-# expect: sent an unreadable reply: more than 1000000 values in one frame
+# expect: sent an unreadable reply: more than 500000 values in one frame
 # expect: sent an unreadable reply: frame of \d+ bytes exceeds
 """Replies built to cost the grader the most memory per byte: a frame of empty lists just under
 the size limit (once 1.6 GB in the grader for 30 MB), then one larger than the limit says."""
