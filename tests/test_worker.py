@@ -421,14 +421,14 @@ def flood(kind):
     send(b'{"result": ' + result + b"}")
 '''
 GRADER = '''
-import json, resource, sys
+import json, sys
 sys.path.insert(0, sys.argv[1])
 from autograder.worker.errors import StudentCodeError
 from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
 
 
-def rss_mb():
-    return next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmRSS:")) / 1024
+def status_mb(field):
+    return next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith(field)) / 1024
 
 
 folder, floods = sys.argv[2], json.loads(sys.argv[3])
@@ -437,14 +437,15 @@ outcomes = {}
 with start_forkserver(folder, limits) as server:
     with StudentProcess("lab", folder, limits, forkserver=server) as p:
         p.call("ok")
-    baseline = rss_mb()
+    baseline = status_mb("VmRSS:")
     for kind in floods:
         with StudentProcess("lab", folder, limits, forkserver=server) as p:
             try:
                 outcomes[kind] = type(p.call("flood", kind)).__name__
             except StudentCodeError as exc:
                 outcomes[kind] = exc.reason
-print(json.dumps({"grown": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - baseline,
+# VmHWM, not ru_maxrss: after subprocess's vfork + exec, ru_maxrss starts from the parent's peak.
+print(json.dumps({"grown": status_mb("VmHWM:") - baseline,
                   "outcomes": outcomes}))
 '''
 
