@@ -27,7 +27,7 @@ system-packages:
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(SYSTEM_PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[all]'
-	$(PY) -c "from autograder.seeds import ensure_secret_file; ensure_secret_file()"
+	$(PY) -c "from autograder.grade.seeds import ensure_secret_file; ensure_secret_file()"
 	touch $(STAMP)
 
 test: install browser
@@ -62,7 +62,7 @@ demo: install
 	$(VENV)/bin/robograde demo
 
 bench: install
-	$(PY) -m autograder.bench --write docs/benchmarks.md
+	$(PY) -m bench.bench --write docs/benchmarks.md
 
 clean:
 	rm -rf $(VENV) demo-out

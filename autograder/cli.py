@@ -14,11 +14,11 @@ import importlib
 import pkgutil
 import sys
 
-from . import commands
-from .commands.common import CliError, printable
-from .labs import UnknownLab
-from .seeds import MissingSecret
-from .worker.jail import SandboxUnavailable
+from autograder import commands
+from autograder.commands.common import CliError, printable
+from autograder.lab.discovery import UnknownLab
+from autograder.grade.seeds import MissingSecret
+from autograder.worker.jail import SandboxUnavailable
 
 EXIT_BAD_INPUT = 2
 

@@ -1,11 +1,12 @@
-"""autograder.agg_text: cached text must land where matplotlib's own would, at the right size."""
+"""autograder.lab.agg_text: cached text must land where matplotlib's own would, at the right size."""
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from autograder import agg_text, plots
-from autograder.agg_text import CachedTextCanvasAgg
+from autograder.lab import agg_text
+from autograder.lab import plots
+from autograder.lab.agg_text import CachedTextCanvasAgg
 
 STRINGS = ["0.5", "−2", "q1 (rad)  [row i]", "10⁻² × 3", "two\nlines", "exact C-obstacle boundary"]
 

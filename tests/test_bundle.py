@@ -13,10 +13,10 @@ import pytest
 
 from autograder.commands.release import write_student_bundle
 from autograder.commands.common import CliError
-from autograder.labs import Lab, all_lab_names, load_lab
-from autograder.platforms.bundle import (BundleError, audit, bundle_entries, reference_samples,
+from autograder.lab.discovery import Lab, all_lab_names, load_lab
+from autograder.release.bundle import (BundleError, audit, bundle_entries, reference_samples,
                                          write_bundle)
-from autograder.platforms.behaviour_audit import reproductions
+from autograder.release.behaviour_audit import reproductions
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = "rrt"     # a lab with helper modules beside scenarios.py

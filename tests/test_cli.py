@@ -20,7 +20,7 @@ TINY_LAB = {
     "lab.toml": 'title = "Adding numbers"\nmodule = "adder"\nfunctions = ["add", "halve"]\n'
                 "[limits]\ncall_seconds = 2\nscenario_seconds = 5\n",
     "scenarios.py": '''
-from autograder.scenario import Tally, expect_scalar, scenario
+from autograder.lab.scenario import Tally, expect_scalar, scenario
 
 
 @scenario(points=6)
@@ -38,11 +38,11 @@ def adds(ctx):
 def halves(ctx):
     """halve(x) returns x / 2"""
     got = expect_scalar(ctx.student.halve(3.0), "halve")
-    from autograder.scenario import Verdict
+    from autograder.lab.scenario import Verdict
     return Verdict(float(abs(got - 1.5) < 1e-9), f"halve(3) = {got}, expected 1.5")
 ''',
     "hidden.py": '''
-from autograder.scenario import Verdict, expect_scalar, scenario
+from autograder.lab.scenario import Verdict, expect_scalar, scenario
 
 
 @scenario(points=5)
@@ -264,8 +264,8 @@ def test_bad_batch_input_is_one_line_and_grades_nothing(tiny_lab, tmp_path, prob
 
 def test_missing_secret_stops_a_hidden_grading(tiny_lab, tmp_path, monkeypatch):
     monkeypatch.delenv("ROBOGRADE_SECRET")
-    monkeypatch.setattr("autograder.seeds.SECRET_FILE", tmp_path / "none")
-    from autograder.seeds import MissingSecret, course_secret
+    monkeypatch.setattr("autograder.grade.seeds.SECRET_FILE", tmp_path / "none")
+    from autograder.grade.seeds import MissingSecret, course_secret
     with pytest.raises(MissingSecret):
         course_secret()
 
@@ -288,8 +288,8 @@ def test_ik_end_to_end_report_shows_plots_and_the_failing_scenario(tmp_path):
 
 
 def test_pictures_of_every_public_scenario_and_of_hidden_ones_that_lost_points():
-    from autograder.labs import load_lab
-    from autograder.pipeline import grade_submission
+    from autograder.lab.discovery import load_lab
+    from autograder.grade.pipeline import grade_submission
     lab = load_lab("ik")
     result = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True)
     hidden_passed = [e for e in result["scenarios"] if e["hidden"] and e["score"] >= e["points"]]
@@ -304,8 +304,8 @@ def test_pictures_of_every_public_scenario_and_of_hidden_ones_that_lost_points()
 
 
 LAZY_PICTURES = '''
-from autograder.plots import new_figure
-from autograder.scenario import Verdict, expect_scalar, scenario
+from autograder.lab.plots import new_figure
+from autograder.lab.scenario import Verdict, expect_scalar, scenario
 
 DRAWN = []
 
@@ -328,8 +328,8 @@ def NAME(ctx):
 def test_a_picture_given_as_a_function_is_drawn_only_when_the_report_shows_it(tiny_lab, tmp_path):
     (tiny_lab / "adder" / "scenarios.py").write_text(LAZY_PICTURES.replace("NAME", "public_sum"))
     (tiny_lab / "adder" / "hidden.py").write_text(LAZY_PICTURES.replace("NAME", "hidden_sum"))
-    from autograder.labs import load_lab
-    from autograder.pipeline import grade_submission
+    from autograder.lab.discovery import load_lab
+    from autograder.grade.pipeline import grade_submission
     lab = load_lab("adder")
     drawn = {spec.name: spec.function.__globals__["DRAWN"] for spec in lab.scenarios(include_hidden=True)}
     for name, source, hidden_drawn in (("good", GOOD, []), ("wrong", GOOD.replace("a + b", "a - b"), ["hidden_sum"])):
@@ -346,8 +346,8 @@ def test_a_picture_given_as_a_function_is_drawn_only_when_the_report_shows_it(ti
 def test_a_picture_that_fails_to_draw_keeps_the_score_and_marks_a_grader_error(tiny_lab, tmp_path):
     broken = LAZY_PICTURES.replace("NAME", "public_sum").replace("DRAWN.append(name)", "raise KeyError(name)")
     (tiny_lab / "adder" / "scenarios.py").write_text(broken)
-    from autograder.labs import load_lab
-    from autograder.pipeline import grade_submission
+    from autograder.lab.discovery import load_lab
+    from autograder.grade.pipeline import grade_submission
     (tmp_path / "good").mkdir()
     (tmp_path / "good" / "adder.py").write_text(GOOD)
     result = grade_submission(load_lab("adder"), tmp_path / "good", name="good", include_hidden=True, secret="s")
@@ -398,13 +398,13 @@ def test_replay_reproduces_a_hidden_scenario_from_its_seed(tiny_lab, tmp_path):
 
 
 def test_a_lab_of_the_same_name_in_another_folder_is_loaded_afresh(tmp_path, monkeypatch):
-    from autograder.labs import load_lab
+    from autograder.lab.discovery import load_lab
     for version, points in (("one", 3), ("two", 5)):
         root = tmp_path / version
         (root / "same").mkdir(parents=True)
         (root / "same" / "lab.toml").write_text('title = "Same"\nmodule = "same"\n')
         (root / "same" / "scenarios.py").write_text(
-            f"from autograder.scenario import Verdict, scenario\n\n\n@scenario(points={points})\n"
+            f"from autograder.lab.scenario import Verdict, scenario\n\n\n@scenario(points={points})\n"
             "def only(ctx):\n    '''only'''\n    return Verdict(1.0, 'ok')\n")
         monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(root))
         assert load_lab("same").points() == points
@@ -418,7 +418,7 @@ def modules_of_lab(lab_name):
 def test_a_batchs_pool_starts_at_once_and_imports_the_lab_before_its_first_submission(jobs):
     """Its processes import the lab while the batch reads the class, not when grading starts."""
     import multiprocessing
-    from autograder import batch
+    from autograder.batch import grading as batch
 
     before = set(multiprocessing.active_children())
     with batch._start_pool(jobs, "ik") as pool:

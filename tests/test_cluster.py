@@ -23,7 +23,7 @@ ADDER_LAB = {
     "lab.toml": 'title = "Adding numbers"\nmodule = "adder"\nfunctions = ["add"]\n'
                 "[limits]\ncall_seconds = 2\nscenario_seconds = 5\n",
     "scenarios.py": '''
-from autograder.scenario import Verdict, expect_scalar, scenario
+from autograder.lab.scenario import Verdict, expect_scalar, scenario
 
 
 @scenario(points=4)
@@ -33,7 +33,7 @@ def adds(ctx):
     return Verdict(float(got == 3), f"add(1, 2) = {got}")
 ''',
     "hidden.py": '''
-from autograder.scenario import Verdict, expect_scalar, scenario
+from autograder.lab.scenario import Verdict, expect_scalar, scenario
 
 
 @scenario(points=6)
@@ -197,9 +197,9 @@ def test_an_unreachable_scheduler_is_one_line(assignments, tmp_path):
 def test_the_course_secret_is_not_sent_with_a_task(assignments, monkeypatch):
     """The arguments of a Dask task: a zip, the submission's seeds and the lab's fingerprint."""
     monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(assignments))
-    from autograder.cluster import prepare
-    from autograder.labs import load_lab
-    from autograder.batch import lab_fingerprint
+    from autograder.batch.cluster import prepare
+    from autograder.lab.discovery import load_lab
+    from autograder.batch.work import lab_fingerprint
     import tempfile
     lab = load_lab("adder")
     with tempfile.TemporaryDirectory() as tmp:

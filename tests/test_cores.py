@@ -1,13 +1,13 @@
-"""autograder.cores: a grading process and its student's workers share one core; two grading
+"""autograder.sandbox.cores: a grading process and its student's workers share one core; two grading
 processes of a batch never share one."""
 import os
 import time
 
 import pytest
 
-from autograder import batch
-from autograder.cores import one_core
-from autograder.worker.sandbox import StudentProcess
+from autograder.batch import grading as batch
+from autograder.sandbox.cores import one_core
+from autograder.sandbox.student_process import StudentProcess
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
                                 reason="needs Linux and two cores")

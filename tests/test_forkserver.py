@@ -5,8 +5,8 @@ import signal
 import pytest
 
 from autograder.worker import jail
-from autograder.worker.errors import StudentCrashed, StudentRaised
-from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
+from autograder.sandbox.errors import StudentCrashed, StudentRaised
+from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
 
 COUNTER = """
 import os, random
@@ -163,13 +163,13 @@ SCENARIOS = 12
 
 
 def test_a_worker_cannot_tell_which_scenario_it_serves(tmp_path, monkeypatch):
-    from autograder.labs import load_lab
-    from autograder.pipeline import grade_submission
+    from autograder.lab.discovery import load_lab
+    from autograder.grade.pipeline import grade_submission
     lab_folder = tmp_path / "assignments" / "where"
     lab_folder.mkdir(parents=True)
     (lab_folder / "lab.toml").write_text('title = "Where"\nmodule = "where"\n')
     (lab_folder / "scenarios.py").write_text(
-        "from autograder.scenario import Verdict, scenario\n" + "".join(
+        "from autograder.lab.scenario import Verdict, scenario\n" + "".join(
             f"\n\n@scenario(points=1)\ndef s{i:02d}(ctx):\n    '''scenario {i}'''\n"
             f"    guess = ctx.student.place()\n    return Verdict(float(guess == {i}), f'guessed {{guess}}')\n"
             for i in range(SCENARIOS)))

@@ -25,12 +25,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from autograder import outputs
-from autograder.batch import grade_batch
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission
+from autograder.report import outputs
+from autograder.batch.grading import grade_batch
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission
 from autograder.platforms.gradescope import submission_name, write_results
-from autograder.seeds import course_secret
+from autograder.grade.seeds import course_secret
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = "ik"
@@ -93,7 +93,7 @@ def run_autograder(root, engine):
                           capture_output=True, text=True, timeout=900)
 
 
-# Gradescope's documented results.json fields (GRADESCOPE_SPECS in autograder/outputs.py)
+# Gradescope's documented results.json fields (GRADESCOPE_SPECS in autograder/report/outputs.py)
 SPEC_TOP_KEYS = {"score", "execution_time", "output", "output_format", "test_output_format", "test_name_format",
                  "visibility", "stdout_visibility", "extra_data", "tests", "leaderboard"}
 SPEC_TEST_KEYS = {"score", "max_score", "status", "name", "name_format", "number", "output", "output_format",
@@ -176,7 +176,7 @@ def test_scripts_parse_and_the_engine_installs_outside_the_source(autograder_zip
     for module in ("autograder/worker/child.py", "autograder/platforms/gradescope.py", "sim/world.py"):
         assert (installed_engine / module).is_file()
     assert not (installed_engine / "assignments").exists()     # grading data stays in source/
-    probe = subprocess.run([sys.executable, "-c", "import autograder.worker.forkserver as s; print(s.CHILD_SCRIPT)"],
+    probe = subprocess.run([sys.executable, "-c", "import autograder.sandbox.forkserver as s; print(s.CHILD_SCRIPT)"],
                            env={**os.environ, "PYTHONPATH": str(installed_engine)}, cwd=tmp_path,
                            capture_output=True, text=True)
     assert probe.stdout.strip().startswith(str(installed_engine))   # the worker is not read from source/

@@ -37,8 +37,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from autograder import outputs
-from autograder.submission import MAX_FILES, SubmissionError, stage
+from autograder.report import outputs
+from autograder.grade.staging import MAX_FILES, SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
 HOSTILE = ROOT / "tests" / "hostile" / "ik"
@@ -480,7 +480,7 @@ def test_only_the_top_level_sources_are_staged_as_code(tmp_path, packed):
 
 
 def test_a_submission_of_bytecode_alone_is_empty(tmp_path):
-    from autograder.submission import missing_module_reason
+    from autograder.grade.staging import missing_module_reason
     pyc = f"__pycache__/ik.{sys.implementation.cache_tag}.pyc"
     staged = stage(make_zip(tmp_path / "alice.zip", {pyc: b"\x00"}))
     try:
@@ -516,13 +516,13 @@ def test_atomic_write_leaves_the_old_file_when_writing_fails(tmp_path):
 
 
 def test_grader_errors_are_graded_again_on_rerun(tmp_path, monkeypatch):
-    from autograder.batch import grade_batch
-    from autograder.labs import load_lab
+    from autograder.batch.grading import grade_batch
+    from autograder.lab.discovery import load_lab
     lab_folder = tmp_path / "assignments" / "adder"
     lab_folder.mkdir(parents=True)
     (lab_folder / "lab.toml").write_text('title = "Adding"\nmodule = "adder"\n')
     (lab_folder / "scenarios.py").write_text(
-        "from autograder.scenario import Verdict, expect_scalar, scenario\n\n\n"
+        "from autograder.lab.scenario import Verdict, expect_scalar, scenario\n\n\n"
         "@scenario(points=1)\ndef adds(ctx):\n    '''add'''\n"
         "    return Verdict(float(expect_scalar(ctx.student.add(1, 2), 'add') == 3), 'sum')\n")
     monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(tmp_path / "assignments"))
@@ -621,7 +621,7 @@ def test_the_grading_peak_memory_is_an_honest_batchs(amplified, baseline):
 
 
 def test_similarity_reads_a_bounded_part_of_each_submission(amplified):
-    from autograder import similarity
+    from autograder.batch import similarity
     folder = amplified.submissions / "helper_flood"
     texts = similarity.python_texts(folder)
     assert sum(map(len, texts)) == similarity.SOURCE_CHARS < sum(p.stat().st_size for p in folder.iterdir())
@@ -656,13 +656,15 @@ def test_a_folder_listing_too_many_entries_is_refused(tmp_path):
 
 
 def test_each_submission_is_staged_once_per_batch(tmp_path, monkeypatch):
-    from autograder import batch, similarity, submission
-    from autograder.labs import load_lab
+    from autograder.batch import grading as batch
+    from autograder.batch import similarity
+    from autograder.grade import staging as submission
+    from autograder.lab.discovery import load_lab
     lab_folder = tmp_path / "assignments" / "adder"
     lab_folder.mkdir(parents=True)
     (lab_folder / "lab.toml").write_text('title = "Adding"\nmodule = "adder"\n')
     (lab_folder / "scenarios.py").write_text(
-        "from autograder.scenario import Verdict, expect_scalar, scenario\n\n\n"
+        "from autograder.lab.scenario import Verdict, expect_scalar, scenario\n\n\n"
         "@scenario(points=1)\ndef adds(ctx):\n    '''add'''\n"
         "    return Verdict(float(expect_scalar(ctx.student.add(1, 2), 'add') == 3), 'sum')\n")
     monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(tmp_path / "assignments"))

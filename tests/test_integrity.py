@@ -4,8 +4,8 @@ import json
 import re
 from pathlib import Path
 
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission
 
 ROOT = Path(__file__).resolve().parent.parent
 SECRET = "integrity-test-secret-0123456789"

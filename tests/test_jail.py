@@ -21,8 +21,8 @@ import pytest
 
 from autograder.commands.doctor import PROBE, probe
 from autograder.worker import jail
-from autograder.worker.errors import StudentCrashed, StudentRaised
-from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
+from autograder.sandbox.errors import StudentCrashed, StudentRaised
+from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
 
 ROOT = Path(__file__).resolve().parent.parent
 ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0, reason="worker uids need a root grader")
@@ -116,7 +116,7 @@ def test_a_worker_dies_with_its_grader(mode, tmp_path):
     grader = textwrap.dedent(f"""
         import sys, time
         sys.path.insert(0, {str(ROOT)!r})
-        from autograder.worker.sandbox import StudentProcess
+        from autograder.sandbox.student_process import StudentProcess
         p = StudentProcess("lab", {str(tmp_path / "s")!r})
         p.call("ready")
         print(p.server.pid, flush=True)

@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission
 
 LAB = load_lab("cspace")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package

@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from autograder.labs import load_lab
-from autograder.scenario import angle_gap
+from autograder.lab.discovery import load_lab
+from autograder.lab.scenario import angle_gap
 from ideal_kinematics import unicycle_prediction
 from sim.epuck import AXLE_LENGTH, MAX_WHEEL_SPEED, WHEEL_RADIUS
 from sim.world import shared_world
@@ -165,7 +165,7 @@ def test_redrawing_the_hidden_cases_does_not_pay():
     """The partly wrong example (wrap_angle wraps once, wheel_speeds clips each wheel) loses
     hidden points in every draw, and about as many: 20 draws of the hidden cases move its
     hidden total by at most 2% of the lab's points."""
-    from autograder.pipeline import grade_submission
+    from autograder.grade.pipeline import grade_submission
     hidden = [s for s in LAB.scenarios() if s.hidden]
     totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
                                only={s.name for s in hidden})["score"] for i in range(20)]

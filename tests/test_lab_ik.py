@@ -6,9 +6,9 @@ does not pay.
 import numpy as np
 import pytest
 
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission
-from autograder.recorded import expected
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission
+from autograder.lab.recorded import expected
 
 LAB = load_lab("ik")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package

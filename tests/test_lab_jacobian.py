@@ -8,10 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission, run_scenarios
-from autograder.recorded import expected
-from autograder.submission import stage
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission, run_scenarios
+from autograder.lab.recorded import expected
+from autograder.grade.staging import stage
 
 LAB = load_lab("jacobian")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package

@@ -6,7 +6,7 @@ import importlib.util
 import numpy as np
 import pytest
 
-from autograder.labs import load_lab
+from autograder.lab.discovery import load_lab
 
 LAB = load_lab("potential")
 LAB.hidden_scenarios   # makes robograde_labs.potential.* importable
@@ -59,7 +59,7 @@ def test_path_clearance_sees_segments_that_cut_through_an_obstacle():
 
 
 def test_long_steps_fail_but_a_last_hop_onto_the_goal_is_allowed():
-    from autograder.scenario import Case
+    from autograder.lab.scenario import Case
     f = F.Field("t", (0.0, 0.0), (0.095, 0.0), [])
     jump = np.array([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0], [0.085, 0.0]])
     case = Case("jump")
@@ -127,7 +127,7 @@ def test_redrawing_the_hidden_cases_does_not_pay():
     """The partly wrong example (cut-off on the centre distance, no trap detection) loses
     hidden points in every draw, and about as many: 20 draws of the hidden cases move its
     hidden total by at most 2% of the lab's points."""
-    from autograder.pipeline import grade_submission
+    from autograder.grade.pipeline import grade_submission
     hidden = [s for s in LAB.scenarios() if s.hidden]
     totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
                                only={s.name for s in hidden})["score"] for i in range(20)]

@@ -4,8 +4,8 @@ import importlib
 
 import numpy as np
 
-from autograder.labs import PACKAGE_PREFIX, load_lab
-from autograder.pipeline import grade_submission
+from autograder.lab.discovery import PACKAGE_PREFIX, load_lab
+from autograder.grade.pipeline import grade_submission
 
 
 def lab_module(name):

@@ -10,8 +10,8 @@ import shutil
 import numpy as np
 import pytest
 
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission
 
 LAB = load_lab("trajopt")
 LAB.hidden_scenarios   # makes robograde_labs.trajopt.* importable

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from autograder.labs import all_lab_names, load_lab
-from autograder.pipeline import grade_submission
+from autograder.lab.discovery import all_lab_names, load_lab
+from autograder.grade.pipeline import grade_submission
 
 ROOT = Path(__file__).resolve().parent.parent
 SUBMISSIONS = Path(__file__).resolve().parent / "submissions"
@@ -60,7 +60,7 @@ def test_verdict(lab_name, label, folder, expectation):
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
 def test_committed_template_is_generated_from_reference(lab_name):
-    from autograder.release import leaked_lines, stale_templates
+    from autograder.release.templates import leaked_lines, stale_templates
     lab = load_lab(lab_name)
     assert stale_templates(lab) == [], f"run: robograde release {lab_name}"
     for path in lab.reference_file.parent.glob("*.py"):
@@ -69,9 +69,9 @@ def test_committed_template_is_generated_from_reference(lab_name):
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
 def test_committed_expected_answers_are_what_the_oracle_computes(lab_name):
-    from autograder.recorded import GRADER_ONLY_MODULES
-    from autograder.platforms.bundle import public_modules
-    from autograder.recorded import stale_expected
+    from autograder.lab.recorded import GRADER_ONLY_MODULES
+    from autograder.release.bundle import public_modules
+    from autograder.lab.recorded import stale_expected
     lab = load_lab(lab_name)
     assert stale_expected(lab) == [], f"run: robograde release {lab_name}"
     assert not public_modules(lab) & set(GRADER_ONLY_MODULES), "public scenarios import grader-only code"

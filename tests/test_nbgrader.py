@@ -18,15 +18,16 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder import similarity, summary
-from autograder.batch import BatchError, find_submissions
-from autograder.labs import load_lab
-from autograder.pipeline import grade_submission
+from autograder.batch import similarity
+from autograder.report import summary
+from autograder.batch.grading import BatchError, find_submissions
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import grade_submission
 from autograder.platforms.nbgrader import lab_notebook
 from autograder.platforms.nbgrader_grades import GradesError, NbgraderScores, read_scores
 from autograder.platforms.notebook import notebook_file_module, notebook_module, submission_name
-from autograder.release import solution_lines
-from autograder.submission import SubmissionError, stage
+from autograder.release.templates import solution_lines
+from autograder.grade.staging import SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = "ik"

@@ -81,7 +81,7 @@ def test_new_never_overwrites(project):
 
 
 # The extension points a lab may use (assignments/README.md): nothing else of the engine.
-ALLOWED = {"autograder.scenario", "autograder.plots", "autograder.recorded", "autograder.seeds"}
+ALLOWED = {"autograder.lab.scenario", "autograder.lab.plots", "autograder.lab.recorded", "autograder.grade.seeds"}
 
 
 def imported_modules(path):

@@ -1,11 +1,11 @@
-"""autograder.plots: the cheaper drawing must still say what the figure says."""
+"""autograder.lab.plots: the cheaper drawing must still say what the figure says."""
 import io
 
 import numpy as np
 from PIL import Image
 
-from autograder import plots
-from autograder.plots import MAX_TICK_BINS, PlainLogFormatter, figure_png, light_ticks, new_figure
+from autograder.lab import plots
+from autograder.lab.plots import MAX_TICK_BINS, PlainLogFormatter, figure_png, light_ticks, new_figure
 
 
 def test_figure_png_is_an_opaque_png_of_the_figure_size():

@@ -1,7 +1,7 @@
 """verify_release: the reference full, the template zero, for the right reasons."""
-from autograder.labs import load_lab
-from autograder.pipeline import failed_submission
-from autograder.release import verify_release
+from autograder.lab.discovery import load_lab
+from autograder.grade.pipeline import failed_submission
+from autograder.release.templates import verify_release
 
 
 def graded(lab, score_of, outcome="ok"):

@@ -14,8 +14,10 @@ from pathlib import Path
 
 import pytest
 
-from autograder import gradebook, similarity, summary
-from autograder.labs import load_lab
+from autograder.platforms import canvas as gradebook
+from autograder.batch import similarity
+from autograder.report import summary
+from autograder.lab.discovery import load_lab
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -23,7 +25,7 @@ LAB = {
     "lab.toml": 'title = "Vectors"\nmodule = "vec"\nfunctions = ["norm", "unit"]\n'
                 "[limits]\ncall_seconds = 2\nscenario_seconds = 4\n",
     "scenarios.py": '''
-from autograder.scenario import Tally, Verdict, expect_scalar, scenario
+from autograder.lab.scenario import Tally, Verdict, expect_scalar, scenario
 
 
 @scenario(points=5)
@@ -135,7 +137,7 @@ def test_summary_shows_histogram_rates_failures_and_links(graded):
 
 
 def _results(tmp):
-    from autograder import outputs
+    from autograder.report import outputs
     return [outputs.read_grading(folder) for folder in sorted((tmp / "out").iterdir()) if folder.is_dir()]
 
 
@@ -234,7 +236,7 @@ def test_a_file_that_does_not_tokenize_still_fingerprints_its_start():
 
 
 def test_csv_cells_that_a_spreadsheet_would_run_are_neutralised():
-    from autograder.outputs import csv_cell, csv_text
+    from autograder.report.outputs import csv_cell, csv_text
     for formula in ("=1+1", "+SUM(A1)", "-2+3", "@cmd", "\tx", "\r=1", "-", "-inf"):
         assert csv_cell(formula) == "'" + formula
     for plain in ("alice", "15", "-1.5", "+3", "2.5e-3", " =x", "a=b", ""):
@@ -243,7 +245,7 @@ def test_csv_cells_that_a_spreadsheet_would_run_are_neutralised():
 
 
 def test_submission_folders_are_unique_safe_and_never_a_class_file():
-    from autograder.outputs import CLASS_FILES, submission_folder
+    from autograder.report.outputs import CLASS_FILES, submission_folder
     names = ["alice", "Alice Smith", "José", "grades.csv", "Summary.HTML", "canvas.csv", "..x", "-rf",
              "a/b", "x.", "a" * 300, "", "\x1b]0;t\x07", os.fsdecode(b"caf\xe9"), "caf\\xe9", "a\u202eb",
              "alice ", "grades.csv~a71edd094cac548c"]

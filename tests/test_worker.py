@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from autograder.worker import protocol
-from autograder.worker.errors import (BadReturnValue, ImportFailed, MissingFunction, StudentCrashed,
+from autograder.sandbox.errors import (BadReturnValue, ImportFailed, MissingFunction, StudentCrashed,
                                       StudentRaised, StudentTimeout)
-from autograder.worker.sandbox import Limits, StudentProcess
+from autograder.sandbox.student_process import Limits, StudentProcess
 
 ROOT = Path(__file__).resolve().parent.parent
 FAST = Limits(call_seconds=1.0, scenario_seconds=3.0, import_seconds=5.0, output_bytes=1000)
@@ -423,8 +423,8 @@ def flood(kind):
 GRADER = '''
 import json, sys
 sys.path.insert(0, sys.argv[1])
-from autograder.worker.errors import StudentCodeError
-from autograder.worker.sandbox import Limits, StudentProcess, start_forkserver
+from autograder.sandbox.errors import StudentCodeError
+from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
 
 
 def status_mb(field):

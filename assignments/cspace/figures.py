@@ -5,7 +5,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon  # noqa: F401 (Patch is used by scenarios)
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from sim.arm_points import planar_arm_points
 from sim.draw import draw_planar_arm
 
@@ -20,7 +20,7 @@ GRID_CMAP = ListedColormap(["white", OCCUPIED_GREY])
 
 
 def panels(count, rows=1, width=4.6, height=4.0, title=None):
-    """A Figure with rows x count Axes styled like autograder.plots.new_figure, but with fixed
+    """A Figure with rows x count Axes styled like autograder.lab.plots.new_figure, but with fixed
     margins instead of constrained layout (which costs more than the drawing itself here)."""
     figure = blank_figure(width * count, height * rows)
     axes = np.array([[figure.add_subplot(rows, count, r * count + c + 1) for c in range(count)]

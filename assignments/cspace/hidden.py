@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from autograder.scenario import scenario
+from autograder.lab.scenario import scenario
 
 from . import bullet_check
 from .geometry import arm_step_margin, cell_angles, centre_of_cell, offset_polygon

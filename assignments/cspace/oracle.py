@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from autograder.scenario import Memo
-from autograder.seeds import public_seed
+from autograder.lab.scenario import Memo
+from autograder.grade.seeds import public_seed
 
 from .geometry import SQRT2, cell_centres, cell_of_angles, edge_normals, joint_grid, pack_bits, pack_floats
 

@@ -18,8 +18,8 @@ from functools import partial
 
 import numpy as np
 
-from autograder.recorded import expected
-from autograder.scenario import BadReturnValue, Tally, scenario
+from autograder.lab.recorded import expected
+from autograder.lab.scenario import BadReturnValue, Tally, scenario
 
 from . import bullet_check, figures
 from .geometry import (arm_step_margin, as_cells, cell_angles, cell_centres, cell_of_angles, cell_of_point,

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
-from autograder.scenario import BadReturnValue, StudentRaised, angle_gap, expect_vector
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
+from autograder.lab.scenario import BadReturnValue, StudentRaised, angle_gap, expect_vector
 from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck, draw_epuck
 
 POSITION_TOLERANCE = 0.02     # m

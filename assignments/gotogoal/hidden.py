@@ -6,7 +6,7 @@ The formula scenarios draw many cases (calls are cheap): a partly wrong function
 about the same share of points whatever the draw, so resubmitting for other cases does not pay."""
 import math
 
-from autograder.scenario import scenario
+from autograder.lab.scenario import scenario
 
 from .oracle import errors_case, odometry_case, wheel_case, wrap, wrap_case
 from .scenarios import (SCRIPTS, check_errors, check_odometry, check_wheel_speeds, check_wrap_angle,

@@ -16,10 +16,10 @@ from functools import partial
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
-from autograder.recorded import expected as recorded
-from autograder.scenario import Tally as BaseTally
-from autograder.scenario import Memo, angle_gap, expect_scalar, expect_vector, scenario
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
+from autograder.lab.recorded import expected as recorded
+from autograder.lab.scenario import Tally as BaseTally
+from autograder.lab.scenario import Memo, angle_gap, expect_scalar, expect_vector, scenario
 from sim.epuck import CONTROL_PERIOD, MAX_WHEEL_SPEED, EPuck
 
 from .driving import (COMMAND_SLACK, HEADING_TOLERANCE, POSITION_TOLERANCE, drive, ghost_path,

@@ -7,7 +7,7 @@ exactly the half behind it), and gradient descent meets a fixed number of proble
 missing clip shows whatever the descent's rounding, and others where it cannot."""
 import numpy as np
 
-from autograder.scenario import scenario
+from autograder.lab.scenario import scenario
 
 from .oracle import gradient_problems, limited_problems, stiff_joint_problems
 from .scenarios import (analytic_problems, check_analytic_ik, check_forward_kinematics,

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from autograder.recorded import json_ready
-from autograder.scenario import Memo
-from autograder.seeds import public_seed
+from autograder.lab.recorded import json_ready
+from autograder.lab.scenario import Memo
+from autograder.grade.seeds import public_seed
 
 from .scenarios import LARGE_DELTA, PUBLIC_LENGTHS
 

@@ -12,9 +12,9 @@ from functools import partial
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, blank_figure, new_figure
-from autograder.recorded import expected
-from autograder.scenario import StudentRaised, Tally, expect_scalar, expect_vector, scenario
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, blank_figure, new_figure
+from autograder.lab.recorded import expected
+from autograder.lab.scenario import StudentRaised, Tally, expect_scalar, expect_vector, scenario
 from sim.draw import draw_planar_arm
 from sim.planar_arm import shared_arm
 

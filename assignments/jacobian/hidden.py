@@ -14,7 +14,7 @@ arm's proportions).
 """
 import numpy as np
 
-from autograder.scenario import scenario
+from autograder.lab.scenario import scenario
 
 from .oracle import feasible, fk, jacobian_case, rate_case, rate_problem
 from .scenarios import (CIRCLE_LIMITS, LINE_LIMITS, LINE_SETTLE, SQUARE_LIMITS, check_jacobian,

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from autograder.recorded import json_ready
-from autograder.seeds import public_seed
+from autograder.lab.recorded import json_ready
+from autograder.grade.seeds import public_seed
 
 from . import scenarios
 from .tracking import CONTROL_PERIOD, JOINT_SPEED_LIMIT

@@ -16,9 +16,9 @@ from functools import partial
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR
-from autograder.recorded import expected
-from autograder.scenario import Tally, Verdict, expect_array, expect_vector, linear_credit, scenario
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR
+from autograder.lab.recorded import expected
+from autograder.lab.scenario import Tally, Verdict, expect_array, expect_vector, linear_credit, scenario
 from sim.draw import draw_planar_arm
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm, shared_arm
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
-from autograder.scenario import BadReturnValue, StudentRaised, expect_vector, linear_credit
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
+from autograder.lab.scenario import BadReturnValue, StudentRaised, expect_vector, linear_credit
 from sim.draw import draw_planar_arm
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
 

@@ -15,7 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from autograder.scenario import Verdict, scenario
+from autograder.lab.scenario import Verdict, scenario
 
 from .fields import Field, trap_obstacles, wall_with_gap
 from .oracle import field_picture, reliably_reached, reliably_trapped, repulsive_case, total_case, trap_minimum

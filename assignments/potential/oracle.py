@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from autograder.seeds import public_seed
+from autograder.grade.seeds import public_seed
 
 from .fields import PARAMS, path_clearance
 from .plotting import field_extent

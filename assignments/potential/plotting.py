@@ -9,7 +9,7 @@ import textwrap
 import numpy as np
 from matplotlib.patches import Circle
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
 from sim.epuck import draw_epuck
 
 from .fields import EPUCK_RADIUS

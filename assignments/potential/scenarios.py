@@ -18,8 +18,8 @@ from functools import partial
 
 import numpy as np
 
-from autograder.recorded import expected as recorded
-from autograder.scenario import BadReturnValue, Tally, expect_array, expect_vector, scenario
+from autograder.lab.recorded import expected as recorded
+from autograder.lab.scenario import BadReturnValue, Tally, expect_array, expect_vector, scenario
 
 from .fields import Field, path_clearance, step_lengths, trap_obstacles, wall_with_gap
 from .plotting import drive_figures, force_figure, overlay_figure, path_figures

@@ -2,7 +2,7 @@
 answers and prints configurations."""
 import numpy as np
 
-from autograder.scenario import BadReturnValue
+from autograder.lab.scenario import BadReturnValue
 
 TURN_TOLERANCE = 1e-9         # rad
 END_TOLERANCE = 1e-6          # rad: a path starts at start and ends at goal

@@ -6,7 +6,7 @@ from functools import partial
 
 import numpy as np
 
-from autograder.scenario import Tally
+from autograder.lab.scenario import Tally
 
 from . import figures
 from .answers import as_input, expect_bool, fmt

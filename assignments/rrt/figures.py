@@ -5,7 +5,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
 from sim.arm_points import planar_arm_points
 from sim.draw import draw_planar_arm
 

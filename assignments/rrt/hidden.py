@@ -6,7 +6,7 @@ Re-rolling must not pay: a submission that changes its code meets new cases, so 
 score must hang on the submission, not on the draw. The mix of cases is fixed (so many queries
 across a seam, so many near targets, seam edges of one kind), and every planning problem is
 one whose outcome does not hang on the planner's luck (oracle.band_problem)."""
-from autograder.scenario import Verdict, scenario
+from autograder.lab.scenario import Verdict, scenario
 
 from . import oracle
 from .collision_checks import check_configurations, check_edges

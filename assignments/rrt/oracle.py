@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from autograder.scenario import Memo
-from autograder.seeds import public_seed
+from autograder.lab.scenario import Memo
+from autograder.grade.seeds import public_seed
 
 from .collision_checks import bullet_clearance
 from .figures import IMAGE_CELLS

@@ -5,7 +5,7 @@ from functools import partial
 
 import numpy as np
 
-from autograder.scenario import BadReturnValue, StudentRaised, Tally, angle_gap, expect_array
+from autograder.lab.scenario import BadReturnValue, StudentRaised, Tally, angle_gap, expect_array
 
 from . import figures
 from .answers import END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, wrapped

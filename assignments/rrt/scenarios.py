@@ -6,8 +6,8 @@ that returns a valid path passes, whatever tree it grew.
 The checks live beside this file (torus_checks, collision_checks, planning_checks) and take
 explicit cases that carry their answers; hidden.py feeds them random ones from oracle.py.
 """
-from autograder.recorded import expected
-from autograder.scenario import scenario
+from autograder.lab.recorded import expected
+from autograder.lab.scenario import scenario
 
 from .collision_checks import check_configurations, check_edges
 from .planning_checks import check_failures, check_planning

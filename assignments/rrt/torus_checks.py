@@ -7,8 +7,8 @@ from functools import partial
 import numpy as np
 from matplotlib.patches import Rectangle
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR
-from autograder.scenario import Tally, angle_gap, expect_scalar, expect_vector
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR
+from autograder.lab.scenario import Tally, angle_gap, expect_scalar, expect_vector
 
 from . import figures
 from .answers import ANGLE_SLACK, END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, wrapped

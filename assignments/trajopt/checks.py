@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from autograder.scenario import BadReturnValue, expect_array, expect_scalar
+from autograder.lab.scenario import BadReturnValue, expect_array, expect_scalar
 from sim.obstacles import add_cylinder, closest_distance
 
 CYLINDER_HEIGHT = 0.08     # m

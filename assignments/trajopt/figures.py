@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
 from sim.epuck import draw_epuck
 
 CYLINDER_COLOR, FOOTPRINT_COLOR, MARGIN_COLOR = "#757575", "#c62828", "#ef9a9a"

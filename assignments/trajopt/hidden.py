@@ -9,7 +9,7 @@ check over many draws; the clutter fields are also screened here with the oracle
 """
 import numpy as np
 
-from autograder.scenario import Verdict, scenario
+from autograder.lab.scenario import Verdict, scenario
 
 from . import oracle as O
 from .checks import TURN_LIMIT, close, length, sharpest_turn

@@ -15,8 +15,8 @@ from functools import partial
 
 import numpy as np
 
-from autograder.recorded import expected
-from autograder.scenario import BadReturnValue, Tally, expect_array, scenario
+from autograder.lab.recorded import expected
+from autograder.lab.scenario import BadReturnValue, Tally, expect_array, scenario
 
 from .checks import (ENDPOINT_TOLERANCE, TURN_LIMIT, BulletScene, as_input, boolean, close, fmt,
                      gradient_rows, int_hint, length, matching_hint, scalar, sharpest_turn, worst_row)
@@ -108,7 +108,7 @@ def check_straight_line(ctx, cases):
 
 def _lines_figure(panels):
     """All the cases in one panel: the expected waypoints (grey) under the student's."""
-    from autograder.plots import REFERENCE_COLOR, new_figure
+    from autograder.lab.plots import REFERENCE_COLOR, new_figure
     from .figures import _color, draw_trajectory
     figure, axes = new_figure(5.6, 4.2)
     for label, want, answer, ok in panels:

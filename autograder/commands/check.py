@@ -5,8 +5,8 @@ Works from a student install: no reference, no hidden scenarios, no course secre
 import sys
 from pathlib import Path
 
-from ..labs import load_lab
-from .common import CliError, print_result
+from autograder.lab.discovery import load_lab
+from autograder.commands.common import CliError, print_result
 
 
 def register(sub):
@@ -17,10 +17,10 @@ def register(sub):
 
 
 def run(args):
-    from ..cores import one_core
-    from ..outputs import atomic_write, report_html
-    from ..pipeline import grade_submission
-    from ..submission import SubmissionError
+    from autograder.sandbox.cores import one_core
+    from autograder.report.outputs import atomic_write, report_html
+    from autograder.grade.pipeline import grade_submission
+    from autograder.grade.staging import SubmissionError
 
     lab = load_lab(args.lab)
     folder = Path(args.dir).resolve()

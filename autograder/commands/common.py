@@ -4,7 +4,7 @@ import shutil
 import sys
 import textwrap
 
-from ..outputs import printable
+from autograder.report.outputs import printable
 
 
 class CliError(Exception):

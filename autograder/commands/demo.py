@@ -1,9 +1,9 @@
 """`robograde demo`: grade the bundled example submissions of every lab (what `make demo` runs)."""
 from pathlib import Path
 
-from .. import PROJECT_ROOT
-from ..labs import all_lab_names, load_lab
-from .common import CliError
+from autograder import PROJECT_ROOT
+from autograder.lab.discovery import all_lab_names, load_lab
+from autograder.commands.common import CliError
 
 
 def register(sub):
@@ -14,7 +14,7 @@ def register(sub):
 
 
 def run(args):
-    from ..batch import grade_batch
+    from autograder.batch.grading import grade_batch
 
     out_root = Path(args.out)
     done = []

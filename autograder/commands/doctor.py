@@ -12,9 +12,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from .. import PROJECT_ROOT
-from ..worker import jail
-from .common import CliError, table
+from autograder import PROJECT_ROOT
+from autograder.worker import jail
+from autograder.commands.common import CliError, table
 
 PROBE = '''
 import ctypes, os, socket, threading
@@ -110,8 +110,8 @@ def describe(isolation):
 
 def probe(tmp):
     """Run the probe in a real worker; returns ([(attempt, result, as expected)], start s, layers)."""
-    from ..submission import stage
-    from ..worker.sandbox import StudentProcess
+    from autograder.grade.staging import stage
+    from autograder.sandbox.student_process import StudentProcess
 
     (tmp / "probe").mkdir()
     (tmp / "probe" / "probe.py").write_text(PROBE)

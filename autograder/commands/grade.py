@@ -2,8 +2,8 @@
 course too: its notebooks' code, set beside the scores nbgrader recorded)."""
 from pathlib import Path
 
-from ..labs import load_lab
-from .common import CliError, printable
+from autograder.lab.discovery import load_lab
+from autograder.commands.common import CliError, printable
 
 
 def register(sub):
@@ -27,10 +27,10 @@ def register(sub):
 
 
 def run(args):
-    from .. import gradebook
-    from ..batch import BatchError, grade_batch
-    from ..platforms import nbgrader_grades
-    from ..summary import nbgrader_differences
+    from autograder.platforms import canvas as gradebook
+    from autograder.batch.grading import BatchError, grade_batch
+    from autograder.platforms import nbgrader_grades
+    from autograder.report.summary import nbgrader_differences
 
     lab = load_lab(args.lab)
     try:

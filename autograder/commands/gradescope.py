@@ -1,7 +1,7 @@
 """`robograde gradescope LAB --out autograder.zip`: the lab as a Gradescope autograder."""
-from ..labs import load_lab
-from ..seeds import course_secret
-from .common import CliError
+from autograder.lab.discovery import load_lab
+from autograder.grade.seeds import course_secret
+from autograder.commands.common import CliError
 
 
 def register(sub):
@@ -12,7 +12,7 @@ def register(sub):
 
 
 def run(args):
-    from ..platforms.gradescope import build_autograder_zip
+    from autograder.platforms.gradescope import build_autograder_zip
 
     lab = load_lab(args.lab)
     secret = course_secret()   # hidden cases on Gradescope must be the ones a batch draws

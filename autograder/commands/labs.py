@@ -1,6 +1,6 @@
 """`robograde labs`: each lab with its points and public/hidden scenario counts."""
-from ..labs import all_lab_names, load_lab
-from .common import table
+from autograder.lab.discovery import all_lab_names, load_lab
+from autograder.commands.common import table
 
 
 def register(sub):

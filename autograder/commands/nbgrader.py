@@ -1,6 +1,6 @@
 """`robograde nbgrader LAB --course DIR`: an nbgrader course directory for a lab."""
-from ..labs import load_lab
-from .common import CliError
+from autograder.lab.discovery import load_lab
+from autograder.commands.common import CliError
 
 
 def register(sub):
@@ -11,7 +11,7 @@ def register(sub):
 
 
 def run(args):
-    from ..platforms.nbgrader import NotebookError, write_course
+    from autograder.platforms.nbgrader import NotebookError, write_course
 
     lab = load_lab(args.lab)
     if not lab.reference_file.is_file():

@@ -1,6 +1,6 @@
 """`robograde new LAB [--title T]`: scaffold a lab that grades out of the box."""
-from ..labs import load_lab
-from .common import CliError
+from autograder.lab.discovery import load_lab
+from autograder.commands.common import CliError
 
 
 def register(sub):
@@ -11,8 +11,8 @@ def register(sub):
 
 
 def run(args):
-    from ..pipeline import grade_submission
-    from ..platforms.scaffold import ScaffoldError, scaffold
+    from autograder.grade.pipeline import grade_submission
+    from autograder.release.scaffold import ScaffoldError, scaffold
 
     try:
         paths = scaffold(args.lab, title=args.title)

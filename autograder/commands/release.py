@@ -1,9 +1,9 @@
 """`robograde release LAB [--check] [--bundle ZIP]`: regenerate the student template and the
 public scenarios' recorded answers (expected.json, from the grader-side oracle.py), verify them,
 and optionally pack the students' bundle (template, handout, public scenarios, checker)."""
-from .. import PROJECT_ROOT
-from ..labs import load_lab
-from .common import CliError
+from autograder import PROJECT_ROOT
+from autograder.lab.discovery import load_lab
+from autograder.commands.common import CliError
 
 
 def register(sub):
@@ -15,9 +15,9 @@ def register(sub):
 
 
 def run(args):
-    from ..pipeline import grade_submission
-    from ..recorded import stale_expected, write_expected
-    from ..release import stale_templates, verify_release, write_template
+    from autograder.grade.pipeline import grade_submission
+    from autograder.lab.recorded import stale_expected, write_expected
+    from autograder.release.templates import stale_templates, verify_release, write_template
 
     lab = load_lab(args.lab)
     if not lab.reference_file.is_file():
@@ -48,8 +48,8 @@ def _shown(path):
 
 
 def write_student_bundle(lab, out):
-    from ..platforms.bundle import BundleError, write_bundle
-    from ..seeds import MissingSecret, course_secret
+    from autograder.release.bundle import BundleError, write_bundle
+    from autograder.grade.seeds import MissingSecret, course_secret
 
     try:
         secret = course_secret()

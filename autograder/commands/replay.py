@@ -1,8 +1,8 @@
 """`robograde replay LAB DIR SCENARIO --seed N`: rerun one scenario with the seed a report shows."""
 from pathlib import Path
 
-from ..labs import load_lab
-from .common import CliError, print_result
+from autograder.lab.discovery import load_lab
+from autograder.commands.common import CliError, print_result
 
 
 def register(sub):
@@ -17,8 +17,8 @@ def register(sub):
 
 
 def run(args):
-    from ..outputs import atomic_write, report_html
-    from ..pipeline import grade_submission
+    from autograder.report.outputs import atomic_write, report_html
+    from autograder.grade.pipeline import grade_submission
 
     lab = load_lab(args.lab)
     names = [s.name for s in lab.scenarios(include_hidden=True)]

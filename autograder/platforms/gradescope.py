@@ -33,8 +33,8 @@ import sys
 import traceback
 from pathlib import Path
 
-from .archive import write_zip
-from .bundle import engine_files, lab_files
+from autograder.release.archive import write_zip
+from autograder.release.bundle import engine_files, lab_files
 
 ROOT_ENV = "ROBOGRADE_GRADESCOPE_ROOT"
 PYTHON_ENV = "ROBOGRADE_GRADESCOPE_PYTHON"
@@ -125,10 +125,10 @@ def read_metadata(root):
 
 def grade_in_container(lab_name, root):
     """Grade root/submission with every scenario; returns the result (plain data)."""
-    from ..cores import one_core
-    from ..labs import load_lab
-    from ..pipeline import failed_submission, grade_submission
-    from ..submission import SubmissionError
+    from autograder.sandbox.cores import one_core
+    from autograder.lab.discovery import load_lab
+    from autograder.grade.pipeline import failed_submission, grade_submission
+    from autograder.grade.staging import SubmissionError
 
     root = Path(root)
     lab = load_lab(lab_name)
@@ -143,7 +143,7 @@ def grade_in_container(lab_name, root):
 
 
 def write_results(root, result):
-    from ..outputs import atomic_write, results_json
+    from autograder.report.outputs import atomic_write, results_json
     text = results_json(result)   # within outputs.FILE_BYTES, whatever the student printed
     atomic_write(Path(root) / "results" / "results.json", text)
     return json.loads(text)
@@ -159,7 +159,7 @@ def main(argv=None):
     except Exception as exc:  # the grader's fault: Gradescope still needs a results.json
         reason = f"the autograder failed: {type(exc).__name__}: {exc}"
         print(traceback.format_exc(), file=sys.stderr)
-        from ..outputs import atomic_write
+        from autograder.report.outputs import atomic_write
         atomic_write(Path(args.root) / "results" / "results.json",
                      json.dumps({"score": 0.0, "output": reason, "tests": [], "visibility": "visible"}, indent=2))
         return 1

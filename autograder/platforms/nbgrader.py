@@ -18,7 +18,7 @@ import ast
 import json
 from pathlib import Path
 
-from ..release import BEGIN
+from autograder.release.templates import BEGIN
 
 CONFIG_FILE = "nbgrader_config.py"
 CONFIG_MARK = "# written by `robograde nbgrader`"

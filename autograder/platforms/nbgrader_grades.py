@@ -20,7 +20,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from .nbgrader import CONFIG_FILE
+from autograder.platforms.nbgrader import CONFIG_FILE
 
 SUBMITTED = "submitted"
 GRADEBOOK_FILE = "gradebook.db"

@@ -215,7 +215,7 @@ class NotebookChecks:
     """checks = NotebookChecks("ik"); checks.run("forward_kinematics_matches_pybullet")."""
 
     def __init__(self, lab_name):
-        from ..labs import load_lab
+        from autograder.lab.discovery import load_lab
         self.lab = load_lab(lab_name)
         self.scenarios = {s.name: s for s in self.lab.scenarios(include_hidden=True)}
 
@@ -226,8 +226,8 @@ class NotebookChecks:
 
     def grade(self, scenario_name):
         """The scenario's result entry (plain data, as in results.json) for this notebook's code."""
-        from ..cores import one_core
-        from ..pipeline import grade_submission
+        from autograder.sandbox.cores import one_core
+        from autograder.grade.pipeline import grade_submission
         spec = self.scenarios[scenario_name]
         with tempfile.TemporaryDirectory(prefix="robograde-notebook-") as folder:
             (Path(folder) / f"{self.lab.module}.py").write_text(self.module_source())

@@ -1,4 +1,9 @@
-"""Isolation of student code: a subprocess that imports the submission and answers calls.
+"""What runs inside the sandbox: standard library only (numpy optional), loaded by path.
+
+    child      the worker: imports the submission and answers calls, one frame at a time
+    protocol   length-prefixed JSON frames of plain data, read by a side that trusts nothing
+    sources    the submission's top-level .py files, the only modules it may import
+    jail       entering and sealing the sandbox, and the grader's choice of isolation
 
 Gymnasium-sized on purpose: the grader sends {"call": name, "args": [...], "kwargs": {...}}
 and gets back {"result": value} or {"error": {...}}. Nothing but JSON crosses the pipe.

@@ -25,9 +25,10 @@ import zipfile
 from collections import deque
 from pathlib import Path
 
-from . import outputs
-from .pipeline import failed_submission, scenario_seed
-from .seeds import folder_code_key
+from autograder.report import outputs
+from autograder.grade.pipeline import failed_submission, scenario_seed
+from autograder.grade.seeds import folder_code_key
+from autograder.batch.work import grade_one, lab_fingerprint, stage_or_finish
 
 CONNECT_TIMEOUT = "10s"
 _ONE_AT_A_TIME = threading.Lock()
@@ -60,8 +61,7 @@ def submission_seeds(lab, folder, secret):
 def grade_packed(lab_name, name, packed, seeds, fingerprint):
     """Runs on a Dask worker: grade one zipped submission; returns batch.grade_one's triple
     with the full result (plots included) for the client to write."""
-    from .batch import grade_one, lab_fingerprint
-    from .labs import load_lab
+    from autograder.lab.discovery import load_lab
 
     with _ONE_AT_A_TIME:
         here = lab_fingerprint(load_lab(lab_name))
@@ -90,7 +90,6 @@ def connect(address):
 def prepare(lab, name, source, out, secret, fingerprint, force):
     """Client side of one submission: ("done", triple) when nothing needs the cluster (an
     unreadable submission, or unchanged since the last run), else ("submit", (key, args))."""
-    from .batch import stage_or_finish
 
     staged, key, finished = stage_or_finish(lab, source, name, Path(out) / outputs.submission_folder(name),
                                             fingerprint, force)

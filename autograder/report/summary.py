@@ -16,9 +16,9 @@ from collections import Counter, defaultdict
 from html import escape
 from urllib.parse import quote
 
-from .outputs import REPORT_FILE
-from .report import STYLE as REPORT_STYLE
-from .submission import LINK_NOTES
+from autograder.report.outputs import REPORT_FILE
+from autograder.report.page import STYLE as REPORT_STYLE
+from autograder.grade.staging import LINK_NOTES
 
 SUMMARY_FILE = "summary.html"
 HISTOGRAM_BINS = 10

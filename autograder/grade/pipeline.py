@@ -17,11 +17,12 @@ import traceback
 
 import numpy as np
 
-from . import plots, seeds
-from .scenario import Context, Student, Verdict
-from .submission import missing_module_reason, stage
-from .worker.errors import ImportFailed, StudentCodeError, StudentTimeout
-from .worker.sandbox import StudentProcess, start_forkserver
+from autograder.lab import plots
+from autograder.grade import seeds
+from autograder.lab.scenario import Context, Student, Verdict
+from autograder.grade.staging import missing_module_reason, stage
+from autograder.sandbox.errors import ImportFailed, StudentCodeError, StudentTimeout
+from autograder.sandbox.student_process import StudentProcess, start_forkserver
 
 SUBMISSION_STATUSES = ("success", "failed", "timeout", "error")
 

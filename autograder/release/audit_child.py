@@ -120,7 +120,7 @@ def main():
     import autograder
     if not Path(autograder.__file__).resolve().is_relative_to(project):
         raise SystemExit(f"the audit imported {autograder.__file__}, not the bundle's engine")
-    from autograder.labs import load_lab
+    from autograder.lab.discovery import load_lab
     from autograder.worker.protocol import from_plain, to_plain
     lab = load_lab(request["lab"])
     found = []

@@ -1,6 +1,6 @@
 """make bench: seconds per submission per lab (1 and 2 workers) beside nbgrader's, in one run.
 
-    python -m autograder.bench [--copies N] [--rounds R] [--labs ik,cspace] [--write docs/benchmarks.md]
+    python -m bench.bench [--copies N] [--rounds R] [--labs ik,cspace] [--write docs/benchmarks.md]
 
 What it measures, all on this machine and in the same run (the machine may be shared: the
 load average before and after is printed with the tables, read the numbers against it):
@@ -32,11 +32,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import plots
-from .cores import one_core
-from .labs import all_lab_names, load_lab
-from .pipeline import grade_submission
-from .worker.sandbox import StudentProcess, start_forkserver
+from autograder.lab import plots
+from autograder.sandbox.cores import one_core
+from autograder.lab.discovery import all_lab_names, load_lab
+from autograder.grade.pipeline import grade_submission
+from autograder.sandbox.student_process import StudentProcess, start_forkserver
 
 
 def worker_costs(rounds=2000):
@@ -141,7 +141,7 @@ def cpu_breakdown_basic(lab_name):
     """cpu_breakdown in a fresh process whose workers run in the basic sandbox (same worker
     code, limits and seccomp; no bubblewrap, whose own start, about 6 ms, is not counted)."""
     env = {**os.environ, "ROBOGRADE_SANDBOX": "basic"}
-    run = subprocess.run([sys.executable, "-m", "autograder.bench", "--breakdown", lab_name],
+    run = subprocess.run([sys.executable, "-m", "bench.bench", "--breakdown", lab_name],
                          capture_output=True, text=True, env=env, timeout=1800)
     if run.returncode != 0:
         raise RuntimeError(f"the CPU breakdown of {lab_name} failed: {run.stderr[-600:]}")

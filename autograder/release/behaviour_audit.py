@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..worker.protocol import NotPlainData, from_plain, to_plain
+from autograder.worker.protocol import NotPlainData, from_plain, to_plain
 
 SAMPLES_PER_FUNCTION = 6
 MIN_AGREEMENTS = 3

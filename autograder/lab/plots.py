@@ -20,7 +20,7 @@ from matplotlib.figure import Figure, SubplotParams
 from matplotlib.ticker import AutoLocator, LogFormatterSciNotation, NullLocator, ScalarFormatter
 from PIL import Image
 
-from .agg_text import CachedTextCanvasAgg
+from autograder.lab.agg_text import CachedTextCanvasAgg
 
 PASS_COLOR, FAIL_COLOR, REFERENCE_COLOR = "#2e7d32", "#c62828", "#9e9e9e"
 

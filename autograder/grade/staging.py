@@ -31,8 +31,8 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from .worker.jail import TempFolder
-from .worker.sources import RULE, module_files
+from autograder.worker.jail import TempFolder
+from autograder.worker.sources import RULE, module_files
 
 MAX_FILES = 200
 MAX_ZIP_ENTRIES = 10 * MAX_FILES   # skipped entries too: the central directory itself is bounded
@@ -310,7 +310,7 @@ NBGRADER_FILES = {"timestamp.txt"}   # nbgrader's own, beside every submitted no
 def _rebuild_from_notebook(folder, module, notes):
     """Replace the staged copy of a notebook submission by the MODULE.py its checks grade;
     returns whether it was one."""
-    from .platforms.notebook import NotebookUnreadable, notebook_file_module
+    from autograder.platforms.notebook import NotebookUnreadable, notebook_file_module
     notebook = folder / f"{module}.ipynb"
     if not notebook.is_file():
         return False

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 
-from . import PROJECT_ROOT
-from .scenario import SCENARIO_ATTRIBUTE, ScenarioSpec
-from .worker.sandbox import Limits
+from autograder import PROJECT_ROOT
+from autograder.lab.scenario import SCENARIO_ATTRIBUTE, ScenarioSpec
+from autograder.sandbox.student_process import Limits
 
 ASSIGNMENTS_ENV = "ROBOGRADE_ASSIGNMENTS"
 PACKAGE_PREFIX = "robograde_labs"

@@ -24,7 +24,7 @@ import tempfile
 from html import escape
 from pathlib import Path
 
-from . import report
+from autograder.report import page as report
 
 GRADING_FILE, RESULTS_FILE, REPORT_FILE = "grading.json", "results.json", "report.html"
 GRADES_FILE = "grades.csv"
@@ -197,7 +197,7 @@ def gradescope_results(result, scale=1.0):
     not the default `simple_format` that renders HTML) states the public checks' score and
     status only, and how many points the hidden checks hold. stdout stays `hidden`
     (instructors only). Every test's output is HTML (gradescope_test_output)."""
-    from .pipeline import submission_status
+    from autograder.grade.pipeline import submission_status
     scenarios = result["scenarios"]
     public = [e for e in scenarios if not e["hidden"]]
     hidden_points = sum(e["points"] for e in scenarios if e["hidden"])

@@ -30,8 +30,8 @@ import keyword
 import tokenize
 from collections import Counter, defaultdict
 
-from .submission import SubmissionError, stage
-from .worker.sources import module_files
+from autograder.grade.staging import SubmissionError, stage
+from autograder.worker.sources import module_files
 
 K = 12                 # tokens per hashed run
 WINDOW = 6             # hashes per winnowing window

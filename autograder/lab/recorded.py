@@ -8,7 +8,7 @@ bundle holds the cases and their answers but no code that could produce them.
     assignments/LAB/expected.json  what expected() returned, written by `robograde release LAB`
                                    and shipped in the bundle beside scenarios.py
 
-    from autograder.recorded import expected
+    from autograder.lab.recorded import expected
     for case in expected(__file__)["numerical_gradient"]:      # in scenarios.py
         ...
 

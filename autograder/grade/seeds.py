@@ -15,8 +15,8 @@ import os
 import secrets
 from pathlib import Path
 
-from . import PROJECT_ROOT
-from .worker.sources import module_files
+from autograder import PROJECT_ROOT
+from autograder.worker.sources import module_files
 
 SECRET_ENV = "ROBOGRADE_SECRET"
 SECRET_FILE = PROJECT_ROOT / "course.secret"

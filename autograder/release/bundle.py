@@ -13,11 +13,11 @@ solutions). The engine is not secret: security never rests on hiding the grader.
 import ast
 from pathlib import Path
 
-from .. import PROJECT_ROOT
-from ..recorded import EXPECTED_FILE, GRADER_ONLY_MODULES
-from ..release import BEGIN, END, MIN_LEAK_CHARS
-from .archive import write_zip
-from .behaviour_audit import contract_samples, reproductions
+from autograder import PROJECT_ROOT
+from autograder.lab.recorded import EXPECTED_FILE, GRADER_ONLY_MODULES
+from autograder.release.templates import BEGIN, END, MIN_LEAK_CHARS
+from autograder.release.archive import write_zip
+from autograder.release.behaviour_audit import contract_samples, reproductions
 
 ENGINE_PACKAGES = ("autograder", "sim")
 SIMULATOR = "sim"
@@ -226,7 +226,7 @@ def reference_samples(lab):
     a reference, then nothing can be compared)."""
     if not lab.reference_file.is_file():
         return None
-    from ..pipeline import grade_submission
+    from autograder.grade.pipeline import grade_submission
 
     def grade_reference(call_log):
         grade_submission(lab, lab.reference_file.parent, name="bundle-audit", include_hidden=False,

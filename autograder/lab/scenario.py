@@ -2,7 +2,7 @@
 
 A scenario is a function of one argument, decorated with its points:
 
-    from autograder.scenario import scenario, Tally
+    from autograder.lab.scenario import scenario, Tally
 
     @scenario(points=10)
     def forward_kinematics_matches_pybullet(ctx):
@@ -27,9 +27,9 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from .worker.errors import (BadReturnValue, ImportFailed, MissingFunction,  # noqa: F401
+from autograder.sandbox.errors import (BadReturnValue, ImportFailed, MissingFunction,  # noqa: F401
                             StudentCodeError, StudentCrashed, StudentRaised, StudentTimeout)
-from .worker.protocol import to_plain
+from autograder.worker.protocol import to_plain
 
 SCENARIO_ATTRIBUTE = "__robograde_scenario__"
 

@@ -30,7 +30,7 @@ import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .outputs import csv_text
+from autograder.report.outputs import csv_text
 
 CANVAS_FILE = "canvas.csv"
 IDENTITY_COLUMNS = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]

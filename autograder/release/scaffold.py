@@ -10,8 +10,8 @@ import keyword
 from pathlib import Path
 from string import Template
 
-from ..labs import all_lab_names, assignments_root
-from ..release import strip_solutions
+from autograder.lab.discovery import all_lab_names, assignments_root
+from autograder.release.templates import strip_solutions
 
 SCENARIO = "tip_matches_pybullet"
 
@@ -19,7 +19,7 @@ LAB_TOML = Template('''title = "$title"
 module = "$module"                  # students submit $module.py
 functions = ["tip_position"]
 
-[limits]                            # see autograder/worker/sandbox.py Limits
+[limits]                            # see autograder/sandbox/student_process.py Limits
 call_seconds = 10                   # one call of a student function
 scenario_seconds = 60               # all student calls of one scenario together
 ''')
@@ -56,8 +56,8 @@ Hidden scenarios go into hidden.py (same checks, cases from ctx.rng: the hidden 
 """
 import numpy as np
 
-from autograder.plots import FAIL_COLOR, PASS_COLOR, new_figure
-from autograder.scenario import Tally, expect_vector, scenario
+from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, new_figure
+from autograder.lab.scenario import Tally, expect_vector, scenario
 from sim.draw import draw_planar_arm
 from sim.planar_arm import PlanarArm
 

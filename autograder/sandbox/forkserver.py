@@ -31,9 +31,9 @@ import sys
 import time
 from pathlib import Path
 
-from . import jail, protocol
+from autograder.worker import jail, protocol
 
-CHILD_SCRIPT = Path(__file__).with_name("child.py")
+CHILD_SCRIPT = Path(__file__).resolve().parent.parent / "worker" / "child.py"
 REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
 
 

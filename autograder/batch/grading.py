@@ -23,25 +23,25 @@ Crash-safe: a batch killed at any moment, even by SIGKILL, takes its grading pro
 their workers with it (jail.die_with_parent), leaves only whole files (outputs.atomic_write),
 and a rerun grades what had not finished and rebuilds the class files from every grading.json.
 """
-import hashlib
 import itertools
 import os
 import stat
 import sys
 import time
-import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 
-from . import __version__, outputs, seeds, similarity
-from .cores import one_core, pool_cores, take_core
-from .labs import load_lab
-from .platforms import nbgrader_grades
-from .submission import SubmissionError, stage
-from .worker import jail
+from autograder.report import outputs
+from autograder.grade import seeds
+from autograder.batch import similarity
+from autograder.batch.work import grade_one, lab_fingerprint
+from autograder.sandbox.cores import one_core, pool_cores, take_core
+from autograder.lab.discovery import load_lab
+from autograder.platforms import nbgrader_grades
+from autograder.worker import jail
 
 
 class BatchError(Exception):
@@ -105,15 +105,6 @@ def find_submissions(folder, lab=None):
     return found
 
 
-def lab_fingerprint(lab):
-    """Changes whenever the lab's scenarios or the engine version change: results then go stale."""
-    digest = hashlib.sha256(__version__.encode())
-    for path in sorted(lab.folder.rglob("*")):
-        if path.is_file() and "__pycache__" not in path.parts:
-            digest.update(path.name.encode() + path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
 def check_output_folder(out):
     out = Path(out)
     try:
@@ -124,65 +115,6 @@ def check_output_folder(out):
     except OSError as exc:
         raise BatchError(f"cannot write to {out}: {exc.strerror or exc}") from None
     return out
-
-
-def stage_or_finish(lab, source, name, folder, fingerprint, force):
-    """(staged, key, None) when the submission needs grading, else (None, None, triple): it is
-    unreadable (its zero result is written to folder, if any) or unchanged since the last run.
-    The module rebuilt from a notebook goes to folder too (OUT/NAME/MODULE.py, beside the report).
-    The caller cleans the staged copy up."""
-    from .pipeline import failed_submission
-    try:
-        staged = stage(source, name, lab.module)
-    except SubmissionError as exc:
-        result = failed_submission(lab, name, str(exc))
-        if folder is None:
-            return None, None, (name, result, False)
-        outputs.write_submission(folder, result, key=f"unreadable:{fingerprint}")
-        return None, None, (name, outputs.without_plots(result), False)
-    if staged.from_notebook and folder is not None:   # the code graded, for the TA to read
-        rebuilt = (staged.folder / f"{lab.module}.py").read_text(encoding="utf-8")
-        outputs.atomic_write(folder / f"{lab.module}.py", rebuilt)
-    key = f"{staged.sha256}:{fingerprint}"
-    previous = outputs.read_grading(folder) if folder is not None else None
-    if not force and previous is not None and previous.get("key") == key \
-            and previous.get("status") != "error" \
-            and "fingerprints" in previous:   # a grader error is retried, an older grading.json too
-        staged.cleanup()
-        return None, None, (name, previous, True)
-    return staged, key, None
-
-
-def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=None):
-    """One submission, start to finish: the unit of work of the local pool and of a Dask task.
-
-    Returns (name, result, skipped). With out=None (a Dask worker) nothing is written and the
-    result keeps its plots for the client to write; seeds ({scenario: seed}) replace the
-    secret there, so the course secret never leaves the TA's machine.
-    """
-    from .pipeline import failed_submission, grade_staged
-    lab = load_lab(lab_name)
-    folder = Path(out) / outputs.submission_folder(name) if out is not None else None
-    staged, key, finished = stage_or_finish(lab, source, name, folder, fingerprint, force)
-    if finished is not None:
-        return finished
-    try:
-        try:
-            result = grade_staged(lab, staged, include_hidden=True, secret=secret,
-                                  reference=None, seeds_override=seeds)
-            # Bounded at once: the batch holds every result, and writes each in several forms.
-            result = {**outputs.bounded(result),
-                      "fingerprints": sorted(similarity.folder_fingerprints(staged.folder))}
-        except Exception as exc:  # the grader's fault: record it, keep the batch going
-            result = failed_submission(lab, name, f"grader error: {type(exc).__name__}: {exc}")
-            result["status"] = "error"
-            result["notes"].append(traceback.format_exc()[-2000:])
-    finally:
-        staged.cleanup()
-    if folder is None:
-        return name, result, False
-    outputs.write_submission(folder, result, key)
-    return name, outputs.without_plots(result), False
 
 
 class Progress:
@@ -213,7 +145,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     """Grade every submission; returns the list of results (without plots).
 
     scheduler: a Dask scheduler address (tcp://HOST:PORT) to grade on that cluster instead of
-    local processes (autograder/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
+    local processes (autograder/batch/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
     nbgrader: nbgrader_grades.NbgraderScores, set beside robograde's in summary.html.
     """
     found = find_submissions(submissions_dir, lab)
@@ -256,7 +188,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
 def _not_graded(lab, found, out):
     """grade_one's triples for the Skipped entries of `found`, their reports written (every
     run: their reason costs nothing to find again)."""
-    from .pipeline import failed_submission
+    from autograder.grade.pipeline import failed_submission
     for name, entry in found.items():
         if isinstance(entry, Skipped):
             result = {**failed_submission(lab, name, entry.reason), "status": "skipped"}
@@ -314,7 +246,6 @@ def _import_lab(lab_name):
     second) before the first submission arrives. A lab that fails to import is left to
     grade_one, which reports it as a grader error: a failing initializer would break the pool."""
     try:
-        from . import pipeline  # noqa: F401
         load_lab(lab_name).scenarios(include_hidden=True)
     except Exception:
         pass
@@ -350,14 +281,14 @@ def _in_pool(lab, tasks, pool, lost):
 
 
 def _grader_error(lab, name, what):
-    from .pipeline import failed_submission
+    from autograder.grade.pipeline import failed_submission
     result = failed_submission(lab, name, f"grader error: {what}")
     result["status"] = "error"
     return result
 
 
 def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
-    from .cluster import ClusterUnreachable, LabVersionMismatch, grade_on_cluster
+    from autograder.batch.cluster import ClusterUnreachable, LabVersionMismatch, grade_on_cluster
     try:
         yield from grade_on_cluster(scheduler, lab, list(submissions.items()), out, secret,
                                     fingerprint, force)
@@ -368,7 +299,8 @@ def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
 def write_class_files(lab, out, results, gradebook=None, nbgrader=None):
     """grades.csv, and for the TA: canvas.csv and summary.html (with similarity flags, and
     nbgrader's scores where they differ from robograde's)."""
-    from . import gradebook as canvas, summary
+    from autograder.platforms import canvas
+    from autograder.report import summary
 
     results = list(results)
     names = [s.name for s in lab.scenarios(include_hidden=True)]

@@ -21,9 +21,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import jail, protocol
-from .forkserver import Forkserver, ForkserverDied
-from .errors import (ImportFailed, MissingFunction, StudentCrashed, StudentRaised,
+from autograder.worker import jail, protocol
+from autograder.sandbox.forkserver import Forkserver, ForkserverDied
+from autograder.sandbox.errors import (ImportFailed, MissingFunction, StudentCrashed, StudentRaised,
                      StudentTimeout, BadReturnValue)
 
 
