@@ -5,7 +5,7 @@ secret; a Dask task gets only what grading one submission needs:
 
     client: stage NAME (safe copy, sha256) -> resume check -> zip the staged copy and compute
             its seeds (the secret stays here) -> submit grade_packed(...)
-    worker: grade_packed unpacks into a temporary folder and calls batch.grade_one, the same
+    worker: grade_packed unpacks into a temporary folder and calls work.grade_one, the same
             unit of work as the local pool, with out=None: the full result comes back
     client: write OUT/FOLDER/ (report.html, results.json, grading.json) as a local run does
 
@@ -59,7 +59,7 @@ def submission_seeds(lab, folder, secret):
 
 
 def grade_packed(lab_name, name, packed, seeds, fingerprint):
-    """Runs on a Dask worker: grade one zipped submission; returns batch.grade_one's triple
+    """Runs on a Dask worker: grade one zipped submission; returns work.grade_one's triple
     with the full result (plots included) for the client to write."""
     from autograder.lab.discovery import load_lab
 

@@ -21,7 +21,7 @@ Pairs are counted through an inverted index (fingerprint -> submissions), so a M
 batch costs about the number of shared fingerprints, not n squared.
 
 A batch takes each submission's fingerprints from its staged copy while grading it
-(batch.grade_one keeps them in grading.json), so nothing is staged again for this check, and
+(work.grade_one keeps them in grading.json), so nothing is staged again for this check, and
 SOURCE_CHARS bounds its cost per submission whatever the submission holds.
 """
 import hashlib
