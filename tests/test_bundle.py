@@ -43,6 +43,9 @@ def test_bundle_holds_template_handout_public_scenarios_and_checker(bundle):
     for helper in ("scenarios.py", "geometry.py", "problems.py", "figures.py", "bullet_scene.py", "lab.toml"):
         assert (top / "robograde" / "assignments" / LAB / helper).is_file()
     assert (top / "robograde" / "autograder" / "worker" / "child.py").is_file()
+    templates = [p.relative_to(ROOT) for p in (ROOT / "autograder").rglob("*")
+                 if p.is_file() and p.suffix not in (".py", ".pyc") and "__pycache__" not in p.parts]
+    assert templates and all((top / "robograde" / t).is_file() for t in templates)   # report.html's among them
 
 
 def solution_windows(source, size=3):
@@ -89,7 +92,8 @@ def test_bundle_checks_on_its_own_without_reference_or_secret(bundle, tmp_path):
                            capture_output=True, text=True, timeout=600)
     assert check.returncode == 0, check.stderr
     assert f"total: 0/{load_lab(LAB).points(include_hidden=False):g}" in check.stdout
-    assert (top / LAB / "feedback" / LAB / "report.html").is_file()
+    report = (top / LAB / "feedback" / LAB / "report.html").read_text()
+    assert report.count('<section class="card zero"') == len(load_lab(LAB).public_scenarios)   # from its templates
 
 
 def test_audit_refuses_reference_code_hidden_scenarios_and_the_secret():

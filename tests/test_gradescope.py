@@ -8,7 +8,6 @@ installed the way setup.sh installs it (pip, not editable, outside the source fo
 dependencies (numpy, pybullet...) come from the test's interpreter instead of a fresh venv.
 """
 import base64
-import html
 import io
 import json
 import os
@@ -23,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from markupsafe import escape
 from PIL import Image
 
 from autograder.report import outputs
@@ -35,6 +35,10 @@ from autograder.grade.seeds import course_secret
 ROOT = Path(__file__).resolve().parent.parent
 LAB = "ik"
 EMAIL = "ada@example.edu"
+# Every file of the engine that is not a module: its templates, which a zip and a non-editable
+# install (pyproject's package data) must hold.
+TEMPLATES = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "autograder").rglob("*")
+                   if p.is_file() and p.suffix not in (".py", ".pyc") and "__pycache__" not in p.parts)
 
 
 def extract_with_modes(archive_path, folder):
@@ -162,6 +166,7 @@ def test_zip_holds_the_scripts_the_grader_and_no_reference(autograder_zip):
     names = set(modes)
     assert {"robograde/pyproject.toml", "robograde/autograder/worker/child.py", "robograde/sim/planar_arm.py",
             f"robograde/assignments/{LAB}/hidden.py", f"robograde/assignments/{LAB}/scenarios.py"} <= names
+    assert {f"robograde/{t}" for t in TEMPLATES} <= names and TEMPLATES   # results.json is rendered from them
     assert not [n for n in names if n.split("/")[1:2] in (["reference"], ["examples"], ["tests"])]
     reference = (ROOT / "reference" / LAB / f"{LAB}.py").read_bytes()
     with zipfile.ZipFile(autograder_zip) as archive:
@@ -173,8 +178,8 @@ def test_scripts_parse_and_the_engine_installs_outside_the_source(autograder_zip
     for script in ("setup.sh", "run_autograder"):
         check = subprocess.run(["bash", "-n", str(tmp_path / "source" / script)], capture_output=True, text=True)
         assert check.returncode == 0, check.stderr
-    for module in ("autograder/worker/child.py", "autograder/platforms/gradescope.py", "sim/world.py"):
-        assert (installed_engine / module).is_file()
+    for module in ("autograder/worker/child.py", "autograder/platforms/gradescope.py", "sim/world.py", *TEMPLATES):
+        assert (installed_engine / module).is_file()              # templates too: pyproject's package data
     assert not (installed_engine / "assignments").exists()     # grading data stays in source/
     probe = subprocess.run([sys.executable, "-c", "import autograder.sandbox.forkserver as s; print(s.CHILD_SCRIPT)"],
                            env={**os.environ, "PYTHONPATH": str(installed_engine)}, cwd=tmp_path,
@@ -330,7 +335,7 @@ def test_tests_are_html_reason_first_with_their_pictures(graded_ik):
     for entry, test in zip(result["scenarios"], results["tests"], strict=True):
         output = test["output"]
         assert test["output_format"] == "html" and len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
-        assert output.startswith(f"<p>{html.escape(entry['reason'])}</p>")
+        assert output.startswith(f"<p>{escape(entry['reason'])}</p>")
         sources = image_sources(output)
         assert sources == entry["plots"] and output.count("<img") == len(sources)     # all fit the budget
         if not entry["hidden"]:
@@ -364,7 +369,7 @@ def test_pictures_beyond_the_budget_are_shrunk_or_left_out_and_said(graded_ik):
     for source in smaller:
         assert outputs.MIN_PICTURE_WIDTH <= picture(source).width < picture(figure).width
     note = f"{len(smaller)} shown smaller and {7 - len(sources)} left out of 7 pictures"
-    assert output.startswith(f"<p>{html.escape(entry['reason'])}</p>") and note in output
+    assert output.startswith(f"<p>{escape(entry['reason'])}</p>") and note in output
     assert output.index(note) < output.index("<img")
 
 
@@ -393,7 +398,7 @@ def test_the_students_text_is_escaped(write_submission):
     result = grade_submission(load_lab(LAB), write_submission({f"{LAB}.py": HOSTILE_IK}), name=EMAIL,
                               include_hidden=True, secret=course_secret(), reference=None)
     results = outputs.gradescope_results(result)
-    escaped = html.escape(HOSTILE)
+    escaped = escape(HOSTILE)     # as the templates escape it (autoescape)
     fk = results["tests"][0]
     assert escaped in fk["output"].split("</p>")[0]                       # the reason quotes the exception
     assert f"Your program's output</b></p><pre>{escaped}" in fk["output"]  # and the student printed it

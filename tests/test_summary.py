@@ -12,6 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import jinja2
 import pytest
 
 from autograder.platforms import canvas as gradebook
@@ -256,3 +257,12 @@ def test_submission_folders_are_unique_safe_and_never_a_class_file():
         assert folder.lower() not in CLASS_FILES and "/" not in folder and len(folder) <= 100
         assert re.fullmatch(r"[^\W_][\w .@+~-]*", folder) and not folder.endswith((" ", ".")), folder
         assert folder == submission_folder(name)          # the same folder on every run
+
+
+def test_a_template_missing_a_value_fails_loudly():
+    """StrictUndefined: a value the code forgot to pass is an error, never an empty cell."""
+    from autograder.report.page import TEMPLATES
+    with pytest.raises(jinja2.UndefinedError):
+        TEMPLATES.get_template("summary.html").render(lab=load_lab("ik"))
+    with pytest.raises(jinja2.UndefinedError):
+        TEMPLATES.get_template("report.html").render(result={"lab": "ik", "name": "a"})

@@ -23,6 +23,7 @@ ENGINE_PACKAGES = ("autograder", "sim")
 SIMULATOR = "sim"
 ENGINE_FILES = ("pyproject.toml",)
 SKIPPED = {"__pycache__", "feedback"}
+TEMPLATE_FOLDERS = {"templates", "bundle_templates"}   # the engine's files besides its modules
 PROJECT = "robograde"
 
 
@@ -36,13 +37,23 @@ def _tree(folder, suffixes=(".py",)):
             yield path
 
 
+def _engine_tree(package):
+    """The package's modules and templates (its package data in pyproject.toml)."""
+    for path in sorted((PROJECT_ROOT / package).rglob("*")):
+        parts = set(path.relative_to(PROJECT_ROOT).parts)
+        if (path.is_file() and not path.name.startswith(".") and not SKIPPED & parts
+                and (path.suffix == ".py" or path.parent.name in TEMPLATE_FOLDERS)):
+            yield path
+
+
 def engine_files(lab=None):
-    """(path inside the project, file) for everything `robograde` needs to run; for a lab's
-    students' bundle, of the simulator only the modules that lab's public side and the engine
-    import (sim_modules): a model one lab draws may be another lab's graded answer."""
+    """(path inside the project, file) for everything `robograde` needs to run, its templates
+    included; for a lab's students' bundle, of the simulator only the modules that lab's public
+    side and the engine import (sim_modules): a model one lab draws may be another lab's
+    graded answer."""
     files = [(name, PROJECT_ROOT / name) for name in ENGINE_FILES]
     for package in ENGINE_PACKAGES:
-        paths = list(_tree(PROJECT_ROOT / package))
+        paths = list(_engine_tree(package))
         if package == SIMULATOR and lab is not None:
             needed = sim_modules(lab)
             paths = [p for p in paths if p.stem in needed]

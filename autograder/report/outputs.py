@@ -21,7 +21,6 @@ import json
 import os
 import re
 import tempfile
-from html import escape
 from pathlib import Path
 
 from autograder.report import page as report
@@ -217,8 +216,9 @@ def gradescope_results(result, scale=1.0):
 
 
 def gradescope_test_output(entry, scale=1.0):
-    """A test's HTML: the one-line reason first, then the metrics, the pictures, and (public
-    scenarios only) the student's traceback and printed output, in at most TEST_OUTPUT_BYTES.
+    """A test's HTML (templates/gradescope_test.html): the one-line reason first, then the
+    metrics, the pictures, and (public scenarios only) the student's traceback and printed
+    output, in at most TEST_OUTPUT_BYTES.
 
     Everything but the pictures is escaped: reasons quote the student's values, and the rest is
     the student's text. Gradescope shows images embedded as data URIs, not files. A hidden
@@ -226,31 +226,35 @@ def gradescope_test_output(entry, scale=1.0):
     nothing), and a hidden one never shows the student's output, which could print its cases.
     Pictures beyond the budget are shrunk or left out (fit_pictures), and the output says so."""
     hidden = entry["hidden"]
-    head = [f"<p>{escape(entry['reason'])}</p>"]
-    if entry.get("metrics"):
-        head.append("<table>" + "".join(f"<tr><td>{escape(k)}</td><td>{escape(report._fmt(v))}</td></tr>"
-                                        for k, v in entry["metrics"].items()) + "</table>")
-    tail = []
+    texts = []
     for key, title in (("details", "Traceback (your code)"), ("student_output", "Your program's output")):
         text = "" if hidden else entry.get(key) or ""
         if text:
-            tail.append(f"<p><b>{title}</b></p><pre>{escape(cut(text, int(TEXT_CHARS[key] * scale)))}</pre>")
+            texts.append((title, cut(text, int(TEXT_CHARS[key] * scale))))
     full_marks = entry["score"] >= entry["points"] - 1e-9
     uris = [] if hidden and full_marks else entry.get("plots") or []
-    budget = int(TEST_OUTPUT_BYTES * scale) - NOTE_RESERVE - sum(len(part.encode()) for part in head + tail)
-    kept, note = fit_pictures(uris, budget, alt=escape(entry["title"]))
-    return "\n".join(head + ([f"<p><i>{escape(note)}</i></p>"] if note else []) + kept + tail)
+    render = report.TEMPLATES.get_template("gradescope_test.html").render
+    words = render(entry=entry, note="", pictures=[], texts=texts)
+    budget = int(TEST_OUTPUT_BYTES * scale) - NOTE_RESERVE - len(words.encode())
+    kept, note = fit_pictures(uris, budget, picture_bytes(entry["title"]))
+    return render(entry=entry, note=note, pictures=kept, texts=texts)
 
 
-def fit_pictures(uris, budget, alt=""):
-    """<img> tags for the data URIs, in order, within budget bytes in all: a picture that does
-    not fit what is left is redrawn smaller (fewer pixels, same aspect), or left out when even
-    that fails. Returns (tags, note) where note names what was shrunk or left out ("" if none)."""
-    kept, shrunk, dropped = fit_uris(uris, budget, len(f'<img alt="{alt}" src="">\n'.encode()))
+def picture_bytes(alt):
+    """The bytes a picture's tag (templates/macros.html) takes beside its data URI, newline included."""
+    return len(str(report.TEMPLATES.get_template("macros.html").module.picture(alt, "")).encode()) + 1
+
+
+def fit_pictures(uris, budget, frame=0):
+    """The data URIs, in order, within budget bytes in all (each taking `frame` bytes more): a
+    picture that does not fit what is left is redrawn smaller (fewer pixels, same aspect), or
+    left out when even that fails. Returns (URIs, note) where note names what was shrunk or
+    left out ("" if none)."""
+    kept, shrunk, dropped = fit_uris(uris, budget, frame)
     parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
     note = (f"{' and '.join(parts)} of {len(uris)} picture{'s' if len(uris) != 1 else ''}: Gradescope's "
             f"output is kept under {TEST_OUTPUT_BYTES // 1000} kB per test") if parts else ""
-    return [f'<img alt="{alt}" src="{uri}">' for uri in kept], note
+    return kept, note
 
 
 def fit_uris(uris, budget, frame=0):
@@ -315,7 +319,7 @@ def report_html(result, limit=FILE_BYTES):
 def _fit_report_pictures(result, limit):
     """The result with its scenarios' pictures within what the page's text leaves of `limit`:
     each scenario gets an equal share of it, or less if it needs less."""
-    frame = lambda entry: len(f'<img alt="{escape(entry["title"])}" src="">\n'.encode())
+    frame = lambda entry: picture_bytes(entry["title"])
     need = {i: sum(len(u) + frame(e) for u in e.get("plots") or []) for i, e in enumerate(result["scenarios"])}
     bare = {**result, "scenarios": [{**e, "plots": []} for e in result["scenarios"]]}
     room = limit - len(report.render(bare).encode()) - NOTE_RESERVE
