@@ -19,6 +19,7 @@ import tempfile
 import zipfile
 from html.parser import HTMLParser
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -29,6 +30,7 @@ from autograder.report import outputs
 from autograder.batch.grading import grade_batch
 from autograder.lab.discovery import load_lab
 from autograder.grade.pipeline import grade_submission
+from autograder.platforms import gradescope
 from autograder.platforms.gradescope import submission_name, write_results
 from autograder.grade.seeds import course_secret
 
@@ -243,6 +245,31 @@ def test_a_grader_that_dies_still_leaves_results(autograder_zip, tmp_path):
     assert run.returncode == 1
     results = json.loads((root / "results" / "results.json").read_text())
     assert results["score"] == 0 and "exit status 1" in results["output"]
+
+
+def test_the_scripts_quote_every_value_for_the_shell(tmp_path, monkeypatch):
+    """A value with spaces, quotes and a command substitution reaches the command as one word,
+    and nothing of it runs."""
+    marker = tmp_path / "ran"
+    monkeypatch.setattr(gradescope, "VENV", f"/opt/my venv's $(touch {marker})")
+    monkeypatch.setattr(gradescope, "PROJECT", "robo grade")
+    lab = "i k;touch $HOME/x"
+    script = tmp_path / "run_autograder"
+    script.write_text(gradescope.render_script("run_autograder", SimpleNamespace(name=lab)))
+    root = tmp_path / "autograder"
+    (root / "source").mkdir(parents=True)
+    env = {**os.environ, "ROBOGRADE_GRADESCOPE_ROOT": str(root), "HOME": str(tmp_path)}
+    run = subprocess.run(["bash", str(script)], env={**env, "ROBOGRADE_GRADESCOPE_PYTHON": sys.executable},
+                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    results = json.loads((root / "results" / "results.json").read_text())
+    assert run.returncode == 1 and f"unknown lab {lab!r}" in results["output"]     # the lab name: one word
+    run = subprocess.run(["bash", str(script)], env=env, cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert run.returncode == 127 and f"/opt/my venv's $(touch {marker})/bin/python" in run.stderr
+    assert not marker.exists() and not (tmp_path / "x").exists()
+    setup = gradescope.render_script("setup.sh", SimpleNamespace(name=lab))
+    assert '"$SOURCE"/\'robo grade\'/course.secret' in setup
+    check = subprocess.run(["bash", "-n"], input=setup, capture_output=True, text=True)
+    assert check.returncode == 0, check.stderr
 
 
 def test_submission_name_is_the_submitters_emails():

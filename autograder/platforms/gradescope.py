@@ -10,6 +10,7 @@ The zip (`robograde gradescope LAB --out autograder.zip`):
                      /autograder/submission into /autograder/results/results.json.
     robograde/       pyproject.toml, autograder/, sim/, assignments/LAB/ (hidden scenarios
                      included) and course.secret (the seed of hidden cases). Never the reference.
+The two scripts are templates/setup.sh and templates/run_autograder, rendered by render_script.
 
 What keeps the hidden scenarios and the secret from the student's code, which Gradescope would
 run as root in the same container: the worker (autograder/worker/) runs it as its own uid, under
@@ -29,9 +30,12 @@ reproduces the score when its folder has that name. ROBOGRADE_GRADESCOPE_ROOT mo
 import argparse
 import json
 import os
+import shlex
 import sys
 import traceback
 from pathlib import Path
+
+import jinja2
 
 from autograder.release.archive import write_zip
 from autograder.release.bundle import engine_files, lab_files
@@ -43,64 +47,23 @@ PROJECT = "robograde"          # the folder of the zip (and of /autograder/sourc
 SECRET_FILE = "course.secret"
 EXECUTABLE = 0o755
 
-SETUP_SH = f"""#!/usr/bin/env bash
-# Gradescope runs this once, as root, when it builds the autograder image.
-set -euo pipefail
-SOURCE="$(cd "$(dirname "${{BASH_SOURCE[0]}}")" && pwd)"
-VENV="${{ROBOGRADE_VENV:-{VENV}}}"
-# robograde needs Python 3.11 or newer (tomllib); Gradescope's Ubuntu images ship older ones.
-# The worker's isolation without namespaces (Gradescope refuses them) needs libseccomp.
-PYTHON=""
-for candidate in python3.13 python3.12 python3.11 python3; do
-    if command -v "$candidate" >/dev/null && "$candidate" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
-        PYTHON="$(command -v "$candidate")"; break
-    fi
-done
-PACKAGES=""
-[ -n "$PYTHON" ] || PACKAGES="python3.11 python3.11-venv"
-ldconfig -p | grep -q 'libseccomp[.]so[.]2' || PACKAGES="$PACKAGES libseccomp2"
-if [ -n "$PACKAGES" ]; then
-    apt-get update
-    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $PACKAGES
-    [ -n "$PYTHON" ] || PYTHON="$(command -v python3.11)"
-fi
-# The venv lives outside /autograder/source and is world-readable: the student's uid runs
-# this interpreter. The engine is copied in (no editable install), so nothing of it is read
-# from the locked source folder.
-"$PYTHON" -m venv "$VENV"
-"$VENV/bin/pip" install --quiet --disable-pip-version-check "$SOURCE/{PROJECT}"
-chmod -R a+rX "$VENV"
-chmod 700 "$SOURCE"
-chmod 600 "$SOURCE/{PROJECT}/{SECRET_FILE}"
-"""
+TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).with_name("templates")),
+                               undefined=jinja2.StrictUndefined, trim_blocks=True, keep_trailing_newline=True)   # shell: no HTML escaping
 
-RUN_AUTOGRADER = """#!/usr/bin/env bash
-# Gradescope runs this as root for every submission; it writes results/results.json.
-set -uo pipefail
-ROOT="${{{root_env}:-/autograder}}"
-PYTHON="${{{python_env}:-{venv}/bin/python}}"
-RESULTS="$ROOT/results/results.json"
-chmod 700 "$ROOT/source"          # hidden scenarios and the course secret: root only
-mkdir -p "$ROOT/results" && chmod 755 "$ROOT/results" && rm -f "$RESULTS"
-export ROBOGRADE_ASSIGNMENTS="$ROOT/source/{project}/assignments"
-cd "$ROOT"
-"$PYTHON" -m autograder.platforms.gradescope {lab} --root "$ROOT"
-status=$?
-if [ ! -s "$RESULTS" ]; then      # the grader died without a word: Gradescope still needs results
-    printf '{{"score": 0, "output": "the autograder failed (exit status %s) before writing results", "tests": []}}\\n' \\
-        "$status" > "$RESULTS"
-fi
-exit "$status"
-"""
+
+def render_script(name, lab):
+    """templates/NAME (setup.sh or run_autograder) for the lab, every value quoted for the
+    shell (shlex.quote); ROOT_ENV and PYTHON_ENV go in as they are, as variable names."""
+    values = {"venv": VENV, "project": PROJECT, "secret_file": SECRET_FILE, "lab": lab.name}
+    return TEMPLATES.get_template(name).render(root_env=ROOT_ENV, python_env=PYTHON_ENV,
+                                               **{key: shlex.quote(value) for key, value in values.items()})
 
 
 def build_autograder_zip(lab, out, secret):
     """Write autograder.zip for the lab; returns the names it holds."""
-    run_script = RUN_AUTOGRADER.format(root_env=ROOT_ENV, python_env=PYTHON_ENV, venv=VENV, project=PROJECT,
-                                       lab=lab.name)
-    entries = {"setup.sh": (SETUP_SH, EXECUTABLE), "run_autograder": (run_script, EXECUTABLE),
-               f"{PROJECT}/{SECRET_FILE}": (secret + "\n", 0o600),
-               f"{PROJECT}/README.md": (f"The grader of lab {lab.name} for Gradescope (see ../setup.sh).\n", 0o644)}
+    entries = {script: (render_script(script, lab), EXECUTABLE) for script in ("setup.sh", "run_autograder")}
+    entries[f"{PROJECT}/{SECRET_FILE}"] = (secret + "\n", 0o600)
+    entries[f"{PROJECT}/README.md"] = (f"The grader of lab {lab.name} for Gradescope (see ../setup.sh).\n", 0o644)
     for relative, path in engine_files() + lab_files(lab, include_hidden=True):
         entries[f"{PROJECT}/{relative}"] = (path.read_bytes(), 0o644)
     write_zip(out, entries)

@@ -1,6 +1,7 @@
 """The student's release bundle of a lab (`robograde release LAB --bundle dist/LAB.zip`).
 
     LAB/README.md          how to install the checker and run `robograde check`
+                           (bundle_templates/README.md)
     LAB/handout.md         assignments/LAB/README.md
     LAB/LAB/LAB.py         the template: the student's work folder, what they submit
     LAB/robograde/         the engine (pyproject.toml, autograder/, sim/) and the lab's public
@@ -12,6 +13,8 @@ solutions). The engine is not secret: security never rests on hiding the grader.
 """
 import ast
 from pathlib import Path
+
+import jinja2
 
 from autograder import PROJECT_ROOT
 from autograder.lab.recorded import EXPECTED_FILE, GRADER_ONLY_MODULES
@@ -25,6 +28,8 @@ ENGINE_FILES = ("pyproject.toml",)
 SKIPPED = {"__pycache__", "feedback"}
 TEMPLATE_FOLDERS = {"templates", "bundle_templates"}   # the engine's files besides its modules
 PROJECT = "robograde"
+README_TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).with_name("bundle_templates")),
+                                      undefined=jinja2.StrictUndefined, keep_trailing_newline=True)   # Markdown: no escaping
 
 
 class BundleError(Exception):
@@ -133,32 +138,8 @@ def lab_files(lab, include_hidden):
 
 
 def student_readme(lab):
-    m, n = lab.module, lab.name
-    return f"""# Lab `{n}`: {lab.title}
-
-Your work goes into **`{n}/{m}.py`**: it is the template, with a `# YOUR CODE HERE` wherever
-code is missing. The handout is [handout.md](handout.md). Submit the `{n}/` folder ({m}.py and
-any helper `.py` files of yours beside it).
-
-## Install the checker (once)
-
-You need Python 3.11 or newer. In this folder:
-
-    python3 -m venv .venv
-    .venv/bin/pip install -e robograde          # Windows: .venv\\Scripts\\pip install -e robograde
-
-(`-e` keeps the checker here, where it finds this lab.) It installs numpy, pybullet and
-matplotlib.
-
-## Check your work
-
-    .venv/bin/robograde check {n} {n}            # or, in the {n}/ folder with the venv active: robograde check {n}
-
-prints a table (scenario, score, reason) and writes `{n}/feedback/{n}/report.html`, with a plot per
-scenario. These are the public scenarios of the grader, run on your code exactly as your TA's
-grading runs them; the grading adds hidden scenarios, the same checks on random cases of your
-own. Your code runs in a separate, restricted process: use the standard library and numpy.
-"""
+    """The bundle's README.md (bundle_templates/README.md): how to install the checker and run it."""
+    return README_TEMPLATES.get_template("README.md").render(lab=lab)
 
 
 def bundle_entries(lab):
