@@ -226,18 +226,15 @@ def gradescope_test_output(entry, scale=1.0):
     nothing), and a hidden one never shows the student's output, which could print its cases.
     Pictures beyond the budget are shrunk or left out (fit_pictures), and the output says so."""
     hidden = entry["hidden"]
-    texts = []
-    for key, title in (("details", "Traceback (your code)"), ("student_output", "Your program's output")):
-        text = "" if hidden else entry.get(key) or ""
-        if text:
-            texts.append((title, cut(text, int(TEXT_CHARS[key] * scale))))
+    texts = {key: "" if hidden else cut(entry.get(key) or "", int(TEXT_CHARS[key] * scale))
+             for key in ("details", "student_output")}
     full_marks = entry["score"] >= entry["points"] - 1e-9
     uris = [] if hidden and full_marks else entry.get("plots") or []
     render = report.TEMPLATES.get_template("gradescope_test.html").render
-    words = render(entry=entry, note="", pictures=[], texts=texts)
+    words = render(entry=entry, note="", pictures=[], **texts)
     budget = int(TEST_OUTPUT_BYTES * scale) - NOTE_RESERVE - len(words.encode())
     kept, note = fit_pictures(uris, budget, picture_bytes(entry["title"]))
-    return render(entry=entry, note=note, pictures=kept, texts=texts)
+    return render(entry=entry, note=note, pictures=kept, **texts)
 
 
 def picture_bytes(alt):
