@@ -47,8 +47,9 @@ PROJECT = "robograde"          # the folder of the zip (and of /autograder/sourc
 SECRET_FILE = "course.secret"
 EXECUTABLE = 0o755
 
+# Shell scripts: no HTML escaping; render_script quotes every value for the shell instead.
 TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).with_name("templates")),
-                               undefined=jinja2.StrictUndefined, trim_blocks=True, keep_trailing_newline=True)   # shell: no HTML escaping
+                               undefined=jinja2.StrictUndefined, trim_blocks=True, keep_trailing_newline=True)
 
 
 def render_script(name, lab):

@@ -28,8 +28,9 @@ ENGINE_FILES = ("pyproject.toml",)
 SKIPPED = {"__pycache__", "feedback"}
 TEMPLATE_FOLDERS = {"templates", "bundle_templates"}   # the engine's files besides its modules
 PROJECT = "robograde"
-README_TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).with_name("bundle_templates")),
-                                      undefined=jinja2.StrictUndefined, keep_trailing_newline=True)   # Markdown: no escaping
+README_TEMPLATES = jinja2.Environment(   # Markdown: no escaping
+    loader=jinja2.FileSystemLoader(Path(__file__).with_name("bundle_templates")),
+    undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
 
 
 class BundleError(Exception):

@@ -157,7 +157,8 @@ def render(lab, results, pairs=(), nbgrader=None):
              ("similar pairs", str(len(pairs)))]
     if nbgrader is not None:
         tiles.append(("nbgrader differs", str(len(nbgrader_differences(results, nbgrader)))))
-    linked = [(r, "not graded", r["notes"][0] if r.get("notes") else "") for r in results if r["status"] == "skipped"]
+    linked = [(r, "not graded", r["notes"][0] if r.get("notes") else "")
+              for r in results if r["status"] == "skipped"]
     linked += [(r, "graded without it", note) for r in results if r["status"] != "skipped"
                for note in r.get("notes", []) if any(mark in note for mark in LINK_NOTES)]
     by_folder = {r.get("folder", r["name"]): r for r in results}   # pairs name submissions by folder
