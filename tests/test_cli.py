@@ -292,15 +292,15 @@ def test_pictures_of_every_public_scenario_and_of_hidden_ones_that_lost_points()
     from autograder.grade.pipeline import grade_submission
     lab = load_lab("ik")
     result = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True)
-    hidden_passed = [e for e in result["scenarios"] if e["hidden"] and e["score"] >= e["points"]]
-    hidden_lost = [e for e in result["scenarios"] if e["hidden"] and e["score"] < e["points"]]
+    hidden_passed = [e for e in result.scenarios if e.hidden and e.score >= e.points]
+    hidden_lost = [e for e in result.scenarios if e.hidden and e.score < e.points]
     assert hidden_passed and hidden_lost
-    assert all(e["plots"] for e in result["scenarios"] if not e["hidden"])
-    assert all(e["plots"] for e in hidden_lost) and not any(e["plots"] for e in hidden_passed)
+    assert all(e.plots for e in result.scenarios if not e.hidden)
+    assert all(e.plots for e in hidden_lost) and not any(e.plots for e in hidden_passed)
     # a replay shows everything: the TA asked for that scenario
     replay = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True,
-                              only={hidden_passed[0]["name"]}, every_picture=True)
-    assert replay["scenarios"][0]["score"] == hidden_passed[0]["score"] and replay["scenarios"][0]["plots"]
+                              only={hidden_passed[0].name}, every_picture=True)
+    assert replay.scenarios[0].score == hidden_passed[0].score and replay.scenarios[0].plots
 
 
 LAZY_PICTURES = '''
@@ -338,7 +338,7 @@ def test_a_picture_given_as_a_function_is_drawn_only_when_the_report_shows_it(ti
         for pictures in drawn.values():
             pictures.clear()
         result = grade_submission(lab, tmp_path / name, name=name, include_hidden=True, secret="s")
-        plots = {e["name"]: len(e["plots"]) for e in result["scenarios"]}
+        plots = {e.name: len(e.plots) for e in result.scenarios}
         assert drawn["public_sum"] == ["public_sum"] and plots["public_sum"] == 1
         assert drawn["hidden_sum"] == hidden_drawn and plots["hidden_sum"] == len(hidden_drawn)
 
@@ -351,10 +351,10 @@ def test_a_picture_that_fails_to_draw_keeps_the_score_and_marks_a_grader_error(t
     (tmp_path / "good").mkdir()
     (tmp_path / "good" / "adder.py").write_text(GOOD)
     result = grade_submission(load_lab("adder"), tmp_path / "good", name="good", include_hidden=True, secret="s")
-    entries = {e["name"]: e for e in result["scenarios"]}
-    assert entries["public_sum"]["score"] == 2 and entries["public_sum"]["outcome"] == "error"
-    assert "grader error drawing its picture: KeyError" in entries["public_sum"]["reason"]
-    assert entries["hidden_adds"]["outcome"] == "ok" and result["status"] == "error"
+    entries = {e.name: e for e in result.scenarios}
+    assert entries["public_sum"].score == 2 and entries["public_sum"].outcome == "error"
+    assert "grader error drawing its picture: KeyError" in entries["public_sum"].reason
+    assert entries["hidden_adds"].outcome == "ok" and result.status == "error"
 
 
 @pytest.mark.parametrize("jobs", ["2", "1"])

@@ -177,6 +177,6 @@ def test_a_worker_cannot_tell_which_scenario_it_serves(tmp_path, monkeypatch):
     (tmp_path / "alice").mkdir()
     (tmp_path / "alice" / "where.py").write_text(WHERE_AM_I)
     grading = grade_submission(load_lab("where"), tmp_path / "alice", world_factory=lambda: None)
-    guesses = [int(e["reason"].split()[-1]) for e in grading["scenarios"]]
+    guesses = [int(e.reason.split()[-1]) for e in grading.scenarios]
     assert len(set(guesses)) == SCENARIOS          # it does tell the workers apart...
     assert guesses != list(range(SCENARIOS))       # ...but not the scenarios (1 chance in 12!)

@@ -18,9 +18,11 @@ import subprocess
 import sys
 import tempfile
 import zipfile
+from dataclasses import replace
 from html.parser import HTMLParser
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import pytest
 from PIL import Image
@@ -29,6 +31,7 @@ from autograder.report import outputs
 from autograder.batch.grading import grade_batch
 from autograder.lab.discovery import load_lab
 from autograder.grade.pipeline import grade_submission
+from autograder.grade.result import SubmissionResult
 from autograder.platforms.gradescope import submission_name, write_results
 from autograder.grade.seeds import course_secret
 
@@ -100,6 +103,51 @@ SPEC_TEST_KEYS = {"score", "max_score", "status", "name", "name_format", "number
                   "tags", "visibility", "extra_data"}
 SPEC_FORMATS = {"text", "simple_format", "html", "md", "ansi"}
 SPEC_VISIBILITIES = {"hidden", "after_due_date", "after_published", "visible"}
+_FORMAT = {"enum": sorted(SPEC_FORMATS)}
+_VISIBILITY = {"enum": sorted(SPEC_VISIBILITIES)}
+# results.json as Gradescope's autograder specifications document it (GRADESCOPE_SPECS), closed
+# to fields they do not name; our own rules (no top-level score, ...) are asserted beside it.
+RESULTS_SCHEMA = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "type": "object",
+    "additionalProperties": False,
+    "properties": {
+        "score": {"type": "number"},
+        "execution_time": {"type": "number", "minimum": 0},
+        "output": {"type": "string"},
+        "output_format": _FORMAT,
+        "test_output_format": _FORMAT,
+        "test_name_format": _FORMAT,
+        "visibility": _VISIBILITY,
+        "stdout_visibility": _VISIBILITY,
+        "extra_data": {"type": "object"},
+        "tests": {"type": "array", "items": {
+            "type": "object",
+            "additionalProperties": False,
+            "properties": {
+                "score": {"type": "number"},
+                "max_score": {"type": "number"},
+                "status": {"enum": ["passed", "failed"]},
+                "name": {"type": "string"},
+                "name_format": _FORMAT,
+                "number": {"type": "string"},
+                "output": {"type": "string"},
+                "output_format": _FORMAT,
+                "tags": {"type": "array", "items": {"type": "string"}},
+                "visibility": _VISIBILITY,
+                "extra_data": {"type": "object"},
+            },
+        }},
+        "leaderboard": {"type": "array", "items": {
+            "type": "object",
+            "required": ["name", "value"],
+            "properties": {"name": {"type": "string"}, "value": {"type": ["number", "string"]},
+                           "order": {"enum": ["asc", "desc"]}},
+        }},
+    },
+    "anyOf": [{"required": ["score"]},
+              {"required": ["tests"], "properties": {"tests": {"items": {"required": ["score"]}}}}],
+}
 DATA_URI = re.compile(r"data:image/[a-z]+;base64,[A-Za-z0-9+/=]*")
 
 
@@ -131,16 +179,16 @@ def assert_reveals_no_hidden_score(results, result):
     """results (results.json) shows no hidden scenario, no hidden score (those that are not
     whole numbers, which any count could spell), their sum or the total, in any spelling."""
     assert "score" not in results and results["stdout_visibility"] == "hidden"
-    hidden = [e for e in result["scenarios"] if e["hidden"]]
-    secrets = [result["score"], sum(e["score"] for e in hidden), *(e["score"] for e in hidden)]
+    hidden = [e for e in result.scenarios if e.hidden]
+    secrets = [result.score, sum(e.score for e in hidden), *(e.score for e in hidden)]
     spellings = {spell(x) for x in secrets if x != round(x)
                  for spell in ("{:g}".format, "{:.1f}".format, "{:.2f}".format, "{:.3f}".format, lambda x: str(round(x, 4)))}
     text = "\n".join(visible_before_publication(results))
     for spelling in spellings:
         assert not re.search(rf"(?<![\d.]){re.escape(spelling)}(?!\d)", text), spelling
-    assert not re.search(rf"/\s*{result['max_score']:g}(?!\d)", text)     # "x/100": a total
+    assert not re.search(rf"/\s*{result.max_score:g}(?!\d)", text)     # "x/100": a total
     for entry in hidden:
-        assert entry["title"] not in text and entry["name"] not in text
+        assert entry.title not in text and entry.name not in text
 
 
 def image_sources(output):
@@ -206,7 +254,7 @@ def test_run_autograder_scores_like_a_plain_batch(autograder_zip, installed_engi
     visibility = {t["tags"][1]: t["visibility"] for t in results["tests"]}
     assert {visibility[s.name] for s in lab.hidden_scenarios} == {"after_published"}
     assert {visibility[s.name] for s in lab.public_scenarios} == {"visible"}
-    assert_reveals_no_hidden_score(results, grading)
+    assert_reveals_no_hidden_score(results, SubmissionResult.from_json(grading))
     assert "total, hidden checks included" in run.stdout      # instructors' log: stdout stays hidden
 
 
@@ -296,18 +344,18 @@ def graded_ik(tmp_path_factory):
 
 def test_before_publication_nothing_visible_shows_a_hidden_score_or_the_total(graded_ik):
     result, results = graded_ik
-    hidden = [e for e in result["scenarios"] if e["hidden"]]
-    public = [e for e in result["scenarios"] if not e["hidden"]]
+    hidden = [e for e in result.scenarios if e.hidden]
+    public = [e for e in result.scenarios if not e.hidden]
     # a fractional total, so that the search for it below cannot pass for want of something to
     # find (the hidden part of this example is a whole 31 on every draw: hidden cases are even)
-    assert result["score"] != round(result["score"])
-    assert 0 < sum(e["score"] for e in hidden) < sum(e["points"] for e in hidden)
+    assert result.score != round(result.score)
+    assert 0 < sum(e.score for e in hidden) < sum(e.points for e in hidden)
     assert_reveals_no_hidden_score(results, result)
     assert results["output"].startswith(
-        f"{LAB}: public checks {sum(e['score'] for e in public):g}/{sum(e['points'] for e in public):g} (success); "
-        f"{sum(e['points'] for e in hidden):g} more points from hidden checks are shown when grades are published")
+        f"{LAB}: public checks {sum(e.score for e in public):g}/{sum(e.points for e in public):g} (success); "
+        f"{sum(e.points for e in hidden):g} more points from hidden checks are shown when grades are published")
     assert {t["visibility"] for t in results["tests"]} == {"visible", "after_published"}
-    assert sum(t["score"] for t in results["tests"]) == pytest.approx(result["score"])   # the grade, once published
+    assert sum(t["score"] for t in results["tests"]) == pytest.approx(result.score)   # the grade, once published
 
 
 def test_results_follow_gradescopes_schema(graded_ik):
@@ -325,20 +373,38 @@ def test_results_follow_gradescopes_schema(graded_ik):
         assert isinstance(test["name"], str) and all(isinstance(tag, str) for tag in test["tags"])
 
 
+def schema_errors(results):
+    return [f"{'/'.join(map(str, e.absolute_path))}: {e.message}"
+            for e in jsonschema.Draft202012Validator(RESULTS_SCHEMA).iter_errors(results)]
+
+
+def test_results_json_validates_against_gradescopes_documented_fields(graded_ik):
+    _, results = graded_ik
+    assert schema_errors(results) == []
+    lab = load_lab(LAB)
+    for result in (SubmissionResult.failed(lab, EMAIL, "no ik.py in the submission"),
+                   SubmissionResult.grader_error(lab, EMAIL, "KeyError: 'x'", trace="Traceback ...")):
+        assert schema_errors(json.loads(outputs.results_json(result))) == []
+    # the schema is no formality: what Gradescope would reject fails it
+    assert schema_errors({**results, "tests": [{**results["tests"][0], "status": "ok"}]})
+    assert schema_errors({**results, "visibility": "public"})
+    assert schema_errors({"tests": [{"name": "x", "max_score": 1}]})    # no score anywhere
+
+
 def test_tests_are_html_reason_first_with_their_pictures(graded_ik):
     result, results = graded_ik
-    for entry, test in zip(result["scenarios"], results["tests"], strict=True):
+    for entry, test in zip(result.scenarios, results["tests"], strict=True):
         output = test["output"]
         assert test["output_format"] == "html" and len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
-        assert output.startswith(f"<p>{html.escape(entry['reason'])}</p>")
+        assert output.startswith(f"<p>{html.escape(entry.reason)}</p>")
         sources = image_sources(output)
-        assert sources == entry["plots"] and output.count("<img") == len(sources)     # all fit the budget
-        if not entry["hidden"]:
+        assert sources == list(entry.plots) and output.count("<img") == len(sources)     # all fit the budget
+        if not entry.hidden:
             assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
             assert all(picture(s).format == "PNG" for s in sources)
-        elif entry["score"] == entry["points"]:
+        elif entry.score == entry.points:
             assert not sources            # a hidden scenario at full marks shows none, as in report.html
-    assert any(e["hidden"] and e["plots"] for e in result["scenarios"])    # a hidden loss shows its picture
+    assert any(e.hidden and e.plots for e in result.scenarios)    # a hidden loss shows its picture
 
 
 def noise_gif(width=320, height=240, frames=8):
@@ -352,9 +418,9 @@ def noise_gif(width=320, height=240, frames=8):
 
 def test_pictures_beyond_the_budget_are_shrunk_or_left_out_and_said(graded_ik):
     result, _ = graded_ik
-    entry = next(e for e in result["scenarios"] if not e["hidden"] and e["plots"])
-    figure, animation = entry["plots"][0], noise_gif()
-    crowded = {**entry, "plots": [figure] * 6 + [animation]}       # 6 x 85 kB + 1.1 MB
+    entry = next(e for e in result.scenarios if not e.hidden and e.plots)
+    figure, animation = entry.plots[0], noise_gif()
+    crowded = replace(entry, plots=(figure,) * 6 + (animation,))       # 6 x 85 kB + 1.1 MB
     output = outputs.gradescope_test_output(crowded)
     assert len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
     sources = image_sources(output)

@@ -38,6 +38,7 @@ from types import SimpleNamespace
 import pytest
 
 from autograder.report import outputs
+from autograder.grade.result import SubmissionResult
 from autograder.grade.staging import MAX_FILES, SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -535,7 +536,7 @@ def test_grader_errors_are_graded_again_on_rerun(tmp_path, monkeypatch):
     log = tempfile.TemporaryFile("w+")
     again = grade_batch(lab, tmp_path / "class", out, jobs=1, progress_stream=log)[0]
     log.seek(0)
-    assert first["score"] == again["score"] == 1 and "unchanged, kept" not in log.read()
+    assert first.score == again.score == 1 and "unchanged, kept" not in log.read()
 
 
 # --- amplification: what one submission may cost the TA ----------------------------------------
@@ -676,7 +677,7 @@ def test_each_submission_is_staged_once_per_batch(tmp_path, monkeypatch):
     monkeypatch.setattr(similarity, "stage", counting)
     lab, out = load_lab("adder"), tmp_path / "out"
     for run in range(2):                         # graded, then kept as unchanged
-        assert batch.grade_batch(lab, tmp_path / "class", out, jobs=1)[0]["score"] == 1
+        assert batch.grade_batch(lab, tmp_path / "class", out, jobs=1)[0].score == 1
         assert staged == ["alice"] * (run + 1)
 
 
@@ -697,7 +698,7 @@ def test_a_result_of_any_size_is_written_within_the_file_budget(tmp_path):
     result = {"lab": "ik", "title": "IK", "name": "alice", "score": 0.0, "max_score": 30, "status": "failed",
               "execution_time": 1.0, "sha256": "", "notes": ["'" * 10_000] * 1_000,
               "scenarios": [entry(i) for i in range(30)]}
-    outputs.write_submission(tmp_path, result, "key")
+    outputs.write_submission(tmp_path, SubmissionResult.from_json(result), "key")
     sizes = {p.name: p.stat().st_size for p in tmp_path.iterdir()}
     assert sorted(sizes) == ["grading.json", "report.html", "results.json"]
     assert max(sizes.values()) <= outputs.FILE_BYTES, sizes

@@ -42,13 +42,13 @@ def submission(tmp_path, name, fk_code):
 
 
 def hidden_fk(result):
-    return next(e for e in result["scenarios"] if e["name"] == HIDDEN_FK)
+    return next(e for e in result.scenarios if e.name == HIDDEN_FK)
 
 
 def test_a_lookup_table_of_spied_hidden_cases_earns_nothing(tmp_path):
     lab = load_lab("ik")
     spy = grade_submission(lab, submission(tmp_path, "spy", SPY), secret=SECRET, only={HIDDEN_FK})
-    seen = [json.loads(line[3:]) for line in hidden_fk(spy)["student_output"].splitlines()
+    seen = [json.loads(line[3:]) for line in hidden_fk(spy).student_output.splitlines()
             if line.startswith("FK [")]
     assert seen, "the spy printed its hidden cases"
     reference = lab.load_reference()
@@ -56,12 +56,12 @@ def test_a_lookup_table_of_spied_hidden_cases_earns_nothing(tmp_path):
     lookup = submission(tmp_path, "lookup", LOOKUP.format(table=json.dumps(table)))
     # the table answers the spied cases: met again, they would score full marks
     replayed = grade_submission(lab, lookup, secret=SECRET, only={HIDDEN_FK},
-                                seeds_override={HIDDEN_FK: hidden_fk(spy)["seed"]})
-    assert hidden_fk(replayed)["score"] == hidden_fk(replayed)["points"]
+                                seeds_override={HIDDEN_FK: hidden_fk(spy).seed})
+    assert hidden_fk(replayed).score == hidden_fk(replayed).points
     # but the lookup is other code, so it meets other cases
     graded = grade_submission(lab, lookup, secret=SECRET, only={HIDDEN_FK})
-    assert hidden_fk(graded)["seed"] != hidden_fk(spy)["seed"]
-    assert hidden_fk(graded)["score"] == 0.0, hidden_fk(graded)["reason"]
+    assert hidden_fk(graded).seed != hidden_fk(spy).seed
+    assert hidden_fk(graded).score == 0.0, hidden_fk(graded).reason
 
 
 def test_the_same_code_under_two_names_gets_the_same_grade(tmp_path):
@@ -74,6 +74,6 @@ def test_the_same_code_under_two_names_gets_the_same_grade(tmp_path):
     hidden = {s.name for s in lab.hidden_scenarios}
     ann = grade_submission(lab, tmp_path / "ann", secret=SECRET, only=hidden)
     bo = grade_submission(lab, tmp_path / "bo", secret=SECRET, only=hidden)
-    assert ann["score"] == bo["score"] < ann["max_score"]
-    assert [e["seed"] for e in ann["scenarios"]] == [e["seed"] for e in bo["scenarios"]]
-    assert [e["reason"] for e in ann["scenarios"]] == [e["reason"] for e in bo["scenarios"]]
+    assert ann.score == bo.score < ann.max_score
+    assert [e.seed for e in ann.scenarios] == [e.seed for e in bo.scenarios]
+    assert [e.reason for e in ann.scenarios] == [e.reason for e in bo.scenarios]

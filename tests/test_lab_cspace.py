@@ -256,7 +256,7 @@ def test_rerolling_the_hidden_cases_does_not_pay():
     """Issue 20.3: 20 draws of the hidden cases (other secrets) give the partly wrong example
     totals within 2% of the lab's points, and it earns some hidden points but not all."""
     hidden = {s.name for s in LAB.hidden_scenarios}
-    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
+    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden).score
               for i in range(20)]
     assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
     assert 0 < min(totals) and max(totals) < LAB.points() - LAB.points(include_hidden=False), totals

@@ -168,6 +168,6 @@ def test_redrawing_the_hidden_cases_does_not_pay():
     from autograder.grade.pipeline import grade_submission
     hidden = [s for s in LAB.scenarios() if s.hidden]
     totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
-                               only={s.name for s in hidden})["score"] for i in range(20)]
+                               only={s.name for s in hidden}).score for i in range(20)]
     assert max(totals) < sum(s.points for s in hidden)
     assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

@@ -105,7 +105,7 @@ def test_stiff_joint_problems_narrow_one_joint_of_the_arms_limits():
 def test_rerolling_the_hidden_cases_does_not_pay():
     """The partly wrong example (atan instead of atan2, joint limits ignored) over 20 secrets."""
     hidden = {s.name for s in LAB.hidden_scenarios}
-    totals = [grade_submission(LAB, ROOT / "examples/ik/partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
+    totals = [grade_submission(LAB, ROOT / "examples/ik/partly_wrong", secret=f"secret-{i}", only=hidden).score
               for i in range(20)]
     assert 0 < min(totals) and max(totals) < LAB.points(include_hidden=True) - LAB.points(include_hidden=False)
     assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

@@ -183,7 +183,7 @@ def test_recorded_public_answers_agree_with_pybullet():
 ])
 def test_public_hints_come_from_the_recorded_variants(submission, scenario_name, hint):
     entry = _grade_one(ROOT / "tests" / "submissions" / "jacobian" / submission, scenario_name)
-    assert entry["score"] < entry["points"] and f"(looks like {hint}" in entry["reason"], entry["reason"]
+    assert entry.score < entry.points and f"(looks like {hint}" in entry.reason, entry.reason
 
 
 def test_hidden_generators_find_feasible_runs():
@@ -209,33 +209,33 @@ def test_closed_loop_is_deterministic_and_scored_on_pybullet():
     folder = ROOT / "examples" / "jacobian" / "partly_wrong"
     first = _grade_one(folder, "tracks_square_corners")
     second = _grade_one(folder, "tracks_square_corners")
-    assert first["outcome"] == "ok"
-    assert first["score"] == second["score"] and first["metrics"] == second["metrics"]
-    assert 0 < first["score"] < first["points"]          # no feed-forward: lags at 0.3 m/s
-    assert "RMS error" in first["reason"]
+    assert first.outcome == "ok"
+    assert first.score == second.score and first.metrics == second.metrics
+    assert 0 < first.score < first.points          # no feed-forward: lags at 0.3 m/s
+    assert "RMS error" in first.reason
 
 
 def test_reference_tracks_with_margin():
     entry = _grade_one(LAB.reference_file.parent, "tracks_fast_circle")
-    assert entry["score"] == entry["points"]
-    rms = [v for k, v in entry["metrics"].items() if k.endswith("RMS error (m)")]
+    assert entry.score == entry.points
+    rms = [v for k, v in entry.metrics.items() if k.endswith("RMS error (m)")]
     assert max(rms) < 0.5 * scenarios.CIRCLE_LIMITS.rms_full
     entry = _grade_one(LAB.reference_file.parent, "damping_bounds_speed_at_singularity")
-    assert entry["score"] == entry["points"]
-    assert entry["metrics"]["peak requested joint speed (rad/s)"] < 0.5 * scenarios.SINGULAR_SPEED_FULL
+    assert entry.score == entry.points
+    assert entry.metrics["peak requested joint speed (rad/s)"] < 0.5 * scenarios.SINGULAR_SPEED_FULL
 
 
 def test_a_crash_in_the_loop_is_the_students_failure_with_its_time(write_submission):
     folder = write_submission({"jacobian.py": (ROOT / "examples/jacobian/crashing/jacobian.py").read_text()})
     entry = _grade_one(folder, "damping_bounds_speed_at_singularity")
-    assert entry["outcome"] == "ok" and entry["score"] == 0
-    assert "at t = " in entry["reason"] and "ZeroDivisionError" in entry["reason"]
+    assert entry.outcome == "ok" and entry.score == 0
+    assert "at t = " in entry.reason and "ZeroDivisionError" in entry.reason
 
 
 def test_rerolling_the_hidden_cases_does_not_pay():
     """The partly wrong example (no feed-forward, lambda for lambda^2) over 20 secrets."""
     folder = ROOT / "examples" / "jacobian" / "partly_wrong"
     hidden_names = {s.name for s in LAB.hidden_scenarios}
-    totals = [grade_submission(LAB, folder, secret=f"secret-{i}", only=hidden_names)["score"] for i in range(20)]
+    totals = [grade_submission(LAB, folder, secret=f"secret-{i}", only=hidden_names).score for i in range(20)]
     assert 0 < min(totals) and max(totals) < LAB.points(include_hidden=True) - LAB.points(include_hidden=False)
     assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

@@ -74,7 +74,7 @@ def test_rerolling_the_hidden_cases_does_not_pay():
     totals within 2% of the lab's points, and it earns some hidden points but not all."""
     lab = load_lab("rrt")
     hidden = {s.name for s in lab.hidden_scenarios}
-    totals = [grade_submission(lab, lab.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
+    totals = [grade_submission(lab, lab.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden).score
               for i in range(20)]
     assert max(totals) - min(totals) <= 0.02 * lab.points(), totals
     assert 0 < min(totals) and max(totals) < lab.points() - lab.points(include_hidden=False), totals

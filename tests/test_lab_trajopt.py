@@ -301,7 +301,7 @@ def test_ignoring_a_parameter_costs_points_where_the_table_says(function, parame
     scenarios = handout_table()[(function, parameter)]
     folder = _pinned_submission(tmp_path / "pinned", function, parameter, PINS[parameter])
     result = grade_submission(LAB, folder, name="pinned", include_hidden=False, only=scenarios)
-    lost = [e["name"] for e in result["scenarios"] if e["score"] < e["points"]]
+    lost = [e.name for e in result.scenarios if e.score < e.points]
     assert lost, f"{function} ignoring {parameter} keeps full marks in {scenarios}"
     shutil.rmtree(folder)
 
@@ -311,6 +311,6 @@ def test_rerolling_the_hidden_cases_does_not_pay():
     lab's points."""
     hidden = [s.name for s in LAB.hidden_scenarios]
     totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", name="p", only=hidden,
-                               secret=f"draw-{k:02d}" * 4)["score"] for k in range(20)]
+                               secret=f"draw-{k:02d}" * 4).score for k in range(20)]
     assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
     assert max(totals) < sum(s.points for s in LAB.hidden_scenarios)     # the bugs cost hidden points too

@@ -38,24 +38,24 @@ def test_verdict(lab_name, label, folder, expectation):
     lab = load_lab(lab_name)
     kind, scenarios = expectation or declared(folder, lab)
     result = grade_submission(lab, folder, name=label)
-    by_name = {e["name"]: e for e in result["scenarios"]}
-    lost = {n: (e["score"], e["points"], e["reason"]) for n, e in by_name.items() if e["score"] < e["points"]}
-    assert not [e for e in result["scenarios"] if e["outcome"] == "error"], \
-        f"grader errors: {[(e['name'], e['reason']) for e in result['scenarios'] if e['outcome'] == 'error']}"
+    by_name = {e.name: e for e in result.scenarios}
+    lost = {n: (e.score, e.points, e.reason) for n, e in by_name.items() if e.score < e.points}
+    assert not [e for e in result.scenarios if e.outcome == "error"], \
+        f"grader errors: {[(e.name, e.reason) for e in result.scenarios if e.outcome == 'error']}"
     if kind == "full":
-        assert result["score"] == pytest.approx(result["max_score"]), f"{label} lost points: {lost}"
+        assert result.score == pytest.approx(result.max_score), f"{label} lost points: {lost}"
     elif kind == "zero":
-        won = {n: e["score"] for n, e in by_name.items() if e["score"] > 0}
-        assert result["score"] == 0, f"{label} scored {won}"
+        won = {n: e.score for n, e in by_name.items() if e.score > 0}
+        assert result.score == 0, f"{label} scored {won}"
     else:
         assert kind == "fails", f"unknown expectation {kind!r}"
         assert scenarios, f"{folder}: name the scenarios that must catch the bug"
-        assert result["score"] < result["max_score"]
+        assert result.score < result.max_score
         for name in scenarios:
             assert name in by_name, f"{folder}: no scenario {name} in lab {lab_name}"
             entry = by_name[name]
-            assert entry["score"] < entry["points"], f"{name} did not catch {label}: {entry['reason']}"
-            assert entry["reason"], f"{name} gives no reason"
+            assert entry.score < entry.points, f"{name} did not catch {label}: {entry.reason}"
+            assert entry.reason, f"{name} gives no reason"
 
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
@@ -84,5 +84,5 @@ def test_grading_is_deterministic(lab_name):
     folder = next((f for f in examples if "partly" in f.name), examples[0])
     first = grade_submission(lab, folder, name="same-student")
     second = grade_submission(lab, folder, name="same-student")
-    assert [e["score"] for e in first["scenarios"]] == [e["score"] for e in second["scenarios"]]
-    assert [e["reason"] for e in first["scenarios"]] == [e["reason"] for e in second["scenarios"]]
+    assert [e.score for e in first.scenarios] == [e.score for e in second.scenarios]
+    assert [e.reason for e in first.scenarios] == [e.reason for e in second.scenarios]

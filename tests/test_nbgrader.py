@@ -271,7 +271,7 @@ def test_same_scores_as_robograde_for_the_same_code(course, tmp_path):
     expected = grade_submission(lab, tmp_path, name="someone-else")   # seeds follow the code
     scores, _ = cell_scores(course, "partial")
     assert 0 < sum(scores.values()) < lab.points()
-    assert scores == pytest.approx({e["name"]: e["score"] for e in expected["scenarios"]}, abs=1e-4)
+    assert scores == pytest.approx({e.name: e.score for e in expected.scenarios}, abs=1e-4)
 
 
 def test_feedback_shows_scores_reasons_and_plots(course):

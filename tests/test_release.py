@@ -1,20 +1,20 @@
 """verify_release: the reference full, the template zero, for the right reasons."""
+from dataclasses import replace
+
+from autograder.grade.result import SubmissionResult
 from autograder.lab.discovery import load_lab
-from autograder.grade.pipeline import failed_submission
 from autograder.release.templates import verify_release
 
 
 def graded(lab, score_of, outcome="ok"):
-    result = failed_submission(lab, "check", "")
-    for entry in result["scenarios"]:
-        entry["score"], entry["outcome"] = score_of(entry), outcome
-    result["score"] = sum(e["score"] for e in result["scenarios"])
-    return result
+    result = SubmissionResult.failed(lab, "check", "")
+    entries = tuple(replace(e, score=score_of(e), outcome=outcome) for e in result.scenarios)
+    return replace(result, scenarios=entries, score=sum(e.score for e in entries))
 
 
 def test_a_template_at_zero_because_the_grader_broke_is_not_a_release():
     lab = load_lab("ik")
-    full = graded(lab, lambda e: e["points"])
+    full = graded(lab, lambda e: e.points)
     broken = graded(lab, lambda e: 0.0, outcome="error")
     check = verify_release(lab, lambda folder: full if folder == lab.reference_file.parent else broken)
     assert not check.ok and check.template_score == 0
@@ -23,6 +23,6 @@ def test_a_template_at_zero_because_the_grader_broke_is_not_a_release():
 
 def test_reference_full_and_template_zero_pass():
     lab = load_lab("ik")
-    full, zero = graded(lab, lambda e: e["points"]), graded(lab, lambda e: 0.0, outcome="failed")
+    full, zero = graded(lab, lambda e: e.points), graded(lab, lambda e: 0.0, outcome="failed")
     check = verify_release(lab, lambda folder: full if folder == lab.reference_file.parent else zero)
     assert check.ok, check.problems

@@ -10,10 +10,12 @@ import re
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
+from autograder.grade.result import SubmissionResult
 from autograder.platforms import canvas as gradebook
 from autograder.batch import similarity
 from autograder.report import summary
@@ -128,7 +130,7 @@ def test_summary_shows_histogram_rates_failures_and_links(graded):
     assert "<title>0 to 1: 2</title>" in page          # carol and dave scored 0 of 10
     assert "<title>9 to 10: 3</title>" in page         # alice, frank and gina: full marks
     assert "<title>5 to 6: 1</title>" in page          # erin: norm right, unit never returns
-    rates = {r["name"]: r for r in summary.scenario_rates(_results(tmp))}
+    rates = {r["name"]: r for r in summary.scenario_rates([r.to_json() for r in _results(tmp)])}
     assert rates["norm_of_vectors"]["full"] == pytest.approx(4 / 7)   # all but bob, carol, dave
     assert rates["unit_vectors"]["not_ok"] == 3        # carol's import, dave's file, erin's loop
     assert "every scenario" in page                    # carol's and dave's one reason, counted once
@@ -168,7 +170,8 @@ def test_canvas_csv_uses_the_roster_and_the_assignment_column(graded):
 
 def test_a_grader_error_leaves_the_canvas_cell_empty():
     lab = load_lab("ik")
-    results = [{"name": "x", "score": 0.0, "status": "error"}, {"name": "y", "score": 12.5, "status": "failed"}]
+    results = [SubmissionResult.grader_error(lab, "x", "KeyError: 'q'"),
+               replace(SubmissionResult.failed(lab, "y", "no ik.py"), score=12.5)]
     rows = gradebook.canvas_rows(lab, results, gradebook.CanvasOptions())
     assert rows[2][-1] == "" and rows[3][-1] == "12.5"
 

@@ -26,7 +26,8 @@ from collections import deque
 from pathlib import Path
 
 from autograder.report import outputs
-from autograder.grade.pipeline import failed_submission, scenario_seed
+from autograder.grade.pipeline import scenario_seed
+from autograder.grade.result import SubmissionResult
 from autograder.grade.seeds import folder_code_key
 from autograder.batch.work import grade_one, lab_fingerprint, stage_or_finish
 
@@ -60,7 +61,7 @@ def submission_seeds(lab, folder, secret):
 
 def grade_packed(lab_name, name, packed, seeds, fingerprint):
     """Runs on a Dask worker: grade one zipped submission; returns batch.grade_one's triple
-    with the full result (plots included) for the client to write."""
+    with the full result (plots included, as to_json's plain data) for the client to write."""
     from autograder.lab.discovery import load_lab
 
     with _ONE_AT_A_TIME:
@@ -72,7 +73,8 @@ def grade_packed(lab_name, name, packed, seeds, fingerprint):
         with tempfile.TemporaryDirectory(prefix="robograde-task-") as folder:
             archive = Path(folder, "submission.zip")
             archive.write_bytes(packed)
-            return grade_one(lab_name, archive, name, None, None, fingerprint, True, seeds=seeds)
+            name, result, skipped = grade_one(lab_name, archive, name, None, None, fingerprint, True, seeds=seeds)
+            return name, result.to_json(), skipped
 
 
 def connect(address):
@@ -139,13 +141,13 @@ def grade_on_cluster(address, lab, tasks, out, secret, fingerprint, force, windo
         for future in futures:
             name, key = keys.pop(future.key)
             try:
-                _, result, _ = future.result()
+                _, data, _ = future.result()
+                result = SubmissionResult.from_json(data)
             except LabVersionMismatch:
                 raise
             except Exception as exc:  # the worker died or the task failed: the grader's fault
-                result = failed_submission(lab, name, f"grader error on the cluster: "
-                                                      f"{type(exc).__name__}: {exc}")
-                result["status"] = "error"
+                result = SubmissionResult.grader_error(lab, name, f"{type(exc).__name__}: {exc}",
+                                                       where="on the cluster")
                 key = f"retry:{key}"  # not the content's key: the next run grades it again
             finally:
                 future.release()

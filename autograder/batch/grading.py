@@ -30,12 +30,13 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 
 from autograder.report import outputs
 from autograder.grade import seeds
+from autograder.grade.result import SubmissionResult
 from autograder.batch import similarity
 from autograder.batch.work import grade_one, lab_fingerprint
 from autograder.sandbox.cores import one_core, pool_cores, take_core
@@ -128,7 +129,7 @@ class Progress:
     def update(self, name, result, skipped):
         self.done += 1
         name = outputs.printable(name)   # a name may hold what would retitle the terminal or hide a score
-        note = "unchanged, kept" if skipped else f"{result['score']:g}/{result['max_score']:g} {result['status']}"
+        note = "unchanged, kept" if skipped else f"{result.score:g}/{result.max_score:g} {result.status}"
         if self.tty:
             filled = int(30 * self.done / self.total)
             self.stream.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {self.done}/{self.total} "
@@ -142,7 +143,8 @@ class Progress:
 
 def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stream=sys.stderr,
                 scheduler=None, gradebook=None, nbgrader=None):
-    """Grade every submission; returns the list of results (without plots).
+    """Grade every submission; returns the list of SubmissionResults (without plots, each with
+    its folder under OUT).
 
     scheduler: a Dask scheduler address (tcp://HOST:PORT) to grade on that cluster instead of
     local processes (autograder/batch/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
@@ -176,7 +178,7 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
             finished = _on_this_machine(lab, tasks, pool)
         results = {}
         for name, result, kept in itertools.chain(_not_graded(lab, found, out), finished):
-            results[name] = {**result, "name": outputs.printable(name), "folder": outputs.submission_folder(name)}
+            results[name] = replace(result, name=outputs.printable(name), folder=outputs.submission_folder(name))
             progress.update(name, result, kept)
     finally:
         if pool is not None:
@@ -188,10 +190,9 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
 def _not_graded(lab, found, out):
     """grade_one's triples for the Skipped entries of `found`, their reports written (every
     run: their reason costs nothing to find again)."""
-    from autograder.grade.pipeline import failed_submission
     for name, entry in found.items():
         if isinstance(entry, Skipped):
-            result = {**failed_submission(lab, name, entry.reason), "status": "skipped"}
+            result = SubmissionResult.skipped(lab, name, entry.reason)
             outputs.write_submission(Path(out) / outputs.submission_folder(name), result, key="skipped")
             yield name, result, False
 
@@ -224,9 +225,9 @@ def _one_at_a_time(lab, tasks):
             except BrokenProcessPool:
                 pool.shutdown()
                 pool = None
-                yield task[2], _grader_error(lab, task[2], "its grading process died twice"), False
+                yield task[2], SubmissionResult.grader_error(lab, task[2], "its grading process died twice"), False
             except Exception as exc:  # the grader's problem, never the student's
-                yield task[2], _grader_error(lab, task[2], f"{type(exc).__name__}: {exc}"), False
+                yield task[2], SubmissionResult.grader_error(lab, task[2], f"{type(exc).__name__}: {exc}"), False
     finally:
         if pool is not None:
             pool.shutdown()
@@ -277,14 +278,7 @@ def _in_pool(lab, tasks, pool, lost):
             except BrokenProcessPool:
                 lost.append(futures[future])
             except Exception as exc:  # the grader's problem, never the student's
-                yield name, _grader_error(lab, name, f"{type(exc).__name__}: {exc}"), False
-
-
-def _grader_error(lab, name, what):
-    from autograder.grade.pipeline import failed_submission
-    result = failed_submission(lab, name, f"grader error: {what}")
-    result["status"] = "error"
-    return result
+                yield name, SubmissionResult.grader_error(lab, name, f"{type(exc).__name__}: {exc}"), False
 
 
 def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
@@ -308,5 +302,7 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None):
     outputs.atomic_write(Path(out) / canvas.CANVAS_FILE,
                          canvas.canvas_csv(lab, results, gradebook or canvas.CanvasOptions()))
     # From the fingerprints taken while grading: no submission is staged a second time.
-    pairs = similarity.similar_pairs({r["folder"]: r.get("fingerprints", ()) for r in results}, lab)
-    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs, nbgrader))
+    pairs = similarity.similar_pairs({r.folder: r.fingerprints or () for r in results}, lab)
+    # summary.py reads grading.json's form
+    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE,
+                         summary.render(lab, [r.to_json() for r in results], pairs, nbgrader))

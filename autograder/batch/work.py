@@ -3,11 +3,13 @@
 its files."""
 import hashlib
 import traceback
+from dataclasses import replace
 from pathlib import Path
 
 from autograder import __version__
 from autograder.batch import similarity
-from autograder.grade.pipeline import failed_submission, grade_staged
+from autograder.grade.pipeline import grade_staged
+from autograder.grade.result import SubmissionResult
 from autograder.grade.staging import SubmissionError, stage
 from autograder.lab.discovery import load_lab
 from autograder.report import outputs
@@ -30,7 +32,7 @@ def stage_or_finish(lab, source, name, folder, fingerprint, force):
     try:
         staged = stage(source, name, lab.module)
     except SubmissionError as exc:
-        result = failed_submission(lab, name, str(exc))
+        result = SubmissionResult.failed(lab, name, str(exc))
         if folder is None:
             return None, None, (name, result, False)
         outputs.write_submission(folder, result, key=f"unreadable:{fingerprint}")
@@ -40,9 +42,9 @@ def stage_or_finish(lab, source, name, folder, fingerprint, force):
         outputs.atomic_write(folder / f"{lab.module}.py", rebuilt)
     key = f"{staged.sha256}:{fingerprint}"
     previous = outputs.read_grading(folder) if folder is not None else None
-    if not force and previous is not None and previous.get("key") == key \
-            and previous.get("status") != "error" \
-            and "fingerprints" in previous:   # a grader error is retried, an older grading.json too
+    if not force and previous is not None and previous.key == key \
+            and previous.status != "error" \
+            and previous.fingerprints is not None:   # a grader error is retried, an older grading.json too
         staged.cleanup()
         return None, None, (name, previous, True)
     return staged, key, None
@@ -51,8 +53,8 @@ def stage_or_finish(lab, source, name, folder, fingerprint, force):
 def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=None):
     """One submission, start to finish: the unit of work of the local pool and of a Dask task.
 
-    Returns (name, result, skipped). With out=None (a Dask worker) nothing is written and the
-    result keeps its plots for the client to write; seeds ({scenario: seed}) replace the
+    Returns (name, SubmissionResult, skipped). With out=None (a Dask worker) nothing is written
+    and the result keeps its plots for the client to write; seeds ({scenario: seed}) replace the
     secret there, so the course secret never leaves the TA's machine.
     """
     lab = load_lab(lab_name)
@@ -65,12 +67,11 @@ def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=Non
             result = grade_staged(lab, staged, include_hidden=True, secret=secret,
                                   reference=None, seeds_override=seeds)
             # Bounded at once: the batch holds every result, and writes each in several forms.
-            result = {**outputs.bounded(result),
-                      "fingerprints": sorted(similarity.folder_fingerprints(staged.folder))}
+            result = replace(outputs.bounded(result),
+                             fingerprints=tuple(sorted(similarity.folder_fingerprints(staged.folder))))
         except Exception as exc:  # the grader's fault: record it, keep the batch going
-            result = failed_submission(lab, name, f"grader error: {type(exc).__name__}: {exc}")
-            result["status"] = "error"
-            result["notes"].append(traceback.format_exc()[-2000:])
+            result = SubmissionResult.grader_error(lab, name, f"{type(exc).__name__}: {exc}",
+                                                   trace=traceback.format_exc()[-2000:])
     finally:
         staged.cleanup()
     if folder is None:

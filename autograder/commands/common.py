@@ -18,19 +18,19 @@ def table(rows, headers):
 
 
 def print_result(result, stream=sys.stdout):
-    """The scenario table: reasons wrap onto further lines rather than being cut, since the
+    """The SubmissionResult's scenario table: reasons wrap onto further lines rather than being cut, since the
     first failure they name is the feedback a student needs most."""
     width = shutil.get_terminal_size((100, 20)).columns
-    names = [printable(e["name"]) for e in result["scenarios"]]
-    scores = [f"{e['score']:.4g}/{e['points']:g}" for e in result["scenarios"]]
+    names = [printable(e.name) for e in result.scenarios]
+    scores = [f"{e.score:.4g}/{e.points:g}" for e in result.scenarios]
     name_w = max(len("scenario"), *map(len, names)) if names else 8
     score_w = max(len("score"), *map(len, scores)) if scores else 5
     reason_w = max(40, width - name_w - score_w - 4)
     print(f"{'scenario'.ljust(name_w)}  {'score'.ljust(score_w)}  reason", file=stream)
     print(f"{'-' * name_w}  {'-' * score_w}  {'-' * min(reason_w, 40)}", file=stream)
-    for name, score, entry in zip(names, scores, result["scenarios"]):
-        lines = textwrap.wrap(printable(entry["reason"]), reason_w) or [""]
+    for name, score, entry in zip(names, scores, result.scenarios):
+        lines = textwrap.wrap(printable(entry.reason), reason_w) or [""]
         print(f"{name.ljust(name_w)}  {score.ljust(score_w)}  {lines[0]}", file=stream)
         for line in lines[1:]:
             print(f"{' ' * (name_w + score_w + 4)}{line}", file=stream)
-    print(f"\ntotal: {result['score']:.4g}/{result['max_score']:g} ({result['status']})", file=stream)
+    print(f"\ntotal: {result.score:.4g}/{result.max_score:g} ({result.status})", file=stream)

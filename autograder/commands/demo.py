@@ -25,7 +25,7 @@ def run(args):
         print(f"== {name}: grading {lab.examples_dir.relative_to(PROJECT_ROOT)}/", flush=True)
         results = grade_batch(lab, lab.examples_dir, out_root / name, jobs=args.jobs, force=True)
         for r in results:
-            print(f"   {r['name']:<16} {r['score']:>6g}/{r['max_score']:g}  {r['status']}")
+            print(f"   {r.name:<16} {r.score:>6g}/{r.max_score:g}  {r.status}")
         done.append(name)
     if not done:
         raise CliError("no lab has examples/ to grade")

@@ -43,12 +43,12 @@ def run(args):
     out = Path(args.out)
     statuses = {}
     for r in results:
-        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+        statuses[r.status] = statuses.get(r.status, 0) + 1
     summary = ", ".join(f"{n} {s}" for s, n in sorted(statuses.items()))
     print(printable(f"graded {len(results)} submissions of {lab.name} ({summary}); grades: "
                     f"{out / 'grades.csv'}; reports: {out}/FOLDER/report.html (grades.csv names each FOLDER)"))
     print(printable(f"class summary: {out / 'summary.html'}; {gradebook.describe(out, canvas)}"))
     if nbgrader is not None:
-        differ = nbgrader_differences(results, nbgrader)
+        differ = nbgrader_differences([r.to_json() for r in results], nbgrader)   # summary.py's form
         print(f"nbgrader ({nbgrader.source}): {len(differ)} of {len(results)} submissions differ from "
               f"robograde's scores or are not graded there" + (" (first in the summary)" if differ else ""))

@@ -34,4 +34,4 @@ def run(args):
     print_result(result)
     out = Path(args.out or folder / "feedback" / lab.name / f"replay-{args.scenario}.html")
     atomic_write(out, report_html(result))
-    print(f"seed {result['scenarios'][0]['seed']}; report: {out}")
+    print(f"seed {result.scenarios[0].seed}; report: {out}")

@@ -1,12 +1,7 @@
 """Grade one submission: load, isolate, run, measure, score. Each step is one function.
 
-The result is plain data (JSON-ready), the same whether a student checks locally, a TA grades
-a batch, or a Dask worker grades remotely:
-    {"lab", "name", "score", "max_score", "status", "execution_time", "sha256",
-     "scenarios": [{"name", "title", "points", "score", "hidden", "outcome", "reason",
-                    "metrics", "seed", "seconds", "student_output", "details", "plots"}]}
-Outcomes: "ok" (the scenario ran to a verdict), "failed" (the student's code raised,
-crashed or is missing), "timeout", "error" (the grader's own fault).
+The result is a SubmissionResult (result.py) holding a ScenarioResult per scenario, the same
+whether a student checks locally, a TA grades a batch, or a Dask worker grades remotely.
 """
 import dataclasses
 import math
@@ -19,13 +14,11 @@ import numpy as np
 
 from autograder.lab import plots
 from autograder.grade import seeds
+from autograder.grade.result import ScenarioResult, SubmissionResult
 from autograder.lab.scenario import Context, Student, Verdict
 from autograder.grade.staging import missing_module_reason, stage
 from autograder.sandbox.errors import ImportFailed, StudentCodeError, StudentTimeout
 from autograder.sandbox.student_process import StudentProcess, start_forkserver
-
-SUBMISSION_STATUSES = ("success", "failed", "timeout", "error")
-
 
 def scenario_seed(lab, spec, code, secret):
     """code: seeds.code_key of the graded files (hidden cases follow the code, not the name)."""
@@ -105,13 +98,9 @@ def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_pi
         traceback.print_exc(file=sys.stderr)
         pictures, outcome = [], "error"
         reason = f"{reason} (grader error drawing its picture: {type(exc).__name__})"
-    return {
-        "name": spec.name, "title": spec.title, "points": spec.points,
-        "score": round(score, 4), "hidden": spec.hidden, "outcome": outcome,
-        "reason": reason, "metrics": _plain_metrics(verdict.metrics), "seed": seed,
-        "seconds": round(seconds, 3), "student_output": output, "details": details,
-        "plots": pictures,
-    }
+    return ScenarioResult(spec.name, spec.title, spec.points, round(score, 4), spec.hidden, outcome,
+                          reason, _plain_metrics(verdict.metrics), seed, round(seconds, 3), output,
+                          details, tuple(pictures))
 
 
 def _plain_metrics(metrics):
@@ -170,14 +159,6 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
     return entries
 
 
-def submission_status(entries):
-    outcomes = {e["outcome"] for e in entries}
-    for status in ("error", "timeout", "failed"):
-        if status in outcomes:
-            return status
-    return "success"
-
-
 def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
                  only=None, seeds_override=None, every_picture=False, call_log=None):
     """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
@@ -194,14 +175,8 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
     started = time.monotonic()
     entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override,
                             every_picture, call_log)
-    return {
-        "lab": lab.name, "title": lab.title, "name": staged.name,
-        "score": round(sum(e["score"] for e in entries), 4),
-        "max_score": sum(e["points"] for e in entries),
-        "status": submission_status(entries),
-        "execution_time": round(time.monotonic() - started, 3),
-        "sha256": staged.sha256, "notes": staged.notes, "scenarios": entries,
-    }
+    return SubmissionResult.graded(lab, staged.name, entries, time.monotonic() - started,
+                                   staged.sha256, staged.notes)
 
 
 def grade_submission(lab, source, name=None, **options):
@@ -213,13 +188,3 @@ def grade_submission(lab, source, name=None, **options):
     finally:
         staged.cleanup()
 
-
-def failed_submission(lab, name, reason, include_hidden=True, sha256=""):
-    """The result for a submission that could not even be staged: every scenario 0, one reason."""
-    entries = [{"name": s.name, "title": s.title, "points": s.points, "score": 0.0,
-                "hidden": s.hidden, "outcome": "failed", "reason": reason, "metrics": {},
-                "seed": None, "seconds": 0.0, "student_output": "", "details": "", "plots": []}
-               for s in lab.scenarios(include_hidden)]
-    return {"lab": lab.name, "title": lab.title, "name": name, "score": 0.0,
-            "max_score": sum(e["points"] for e in entries), "status": "failed",
-            "execution_time": 0.0, "sha256": sha256, "notes": [reason], "scenarios": entries}

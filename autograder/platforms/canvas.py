@@ -82,14 +82,14 @@ def canvas_rows(lab, results, opts):
     rows = [IDENTITY_COLUMNS + [column],
             [POINTS_ROW_LABEL, "", "", "", "", f"{lab.points(include_hidden=True):g}"]]
     opts.unmatched.clear()
-    for result in sorted(results, key=lambda r: r["name"]):
-        name = result["name"]
+    for result in sorted(results, key=lambda r: r.name):
+        name = result.name
         identity = opts.roster.get(name.lower())
         if identity is None:
             if opts.roster:
                 opts.unmatched.append(name)
             identity = {"Student": name, "ID": "", "SIS User ID": "", "SIS Login ID": name, "Section": ""}
-        score = "" if result["status"] in ("error", "skipped") else f"{result['score']:g}"
+        score = "" if result.status in ("error", "skipped") else f"{result.score:g}"
         rows.append([identity[c] for c in IDENTITY_COLUMNS] + [score])
     return rows
 

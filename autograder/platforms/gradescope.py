@@ -124,10 +124,11 @@ def read_metadata(root):
 
 
 def grade_in_container(lab_name, root):
-    """Grade root/submission with every scenario; returns the result (plain data)."""
+    """Grade root/submission with every scenario; returns its SubmissionResult."""
     from autograder.sandbox.cores import one_core
     from autograder.lab.discovery import load_lab
-    from autograder.grade.pipeline import failed_submission, grade_submission
+    from autograder.grade.pipeline import grade_submission
+    from autograder.grade.result import SubmissionResult
     from autograder.grade.staging import SubmissionError
 
     root = Path(root)
@@ -139,7 +140,7 @@ def grade_in_container(lab_name, root):
             return grade_submission(lab, root / "submission", name=name, include_hidden=True, secret=secret,
                                     reference=None)
     except SubmissionError as exc:
-        return failed_submission(lab, name, str(exc))
+        return SubmissionResult.failed(lab, name, str(exc))
 
 
 def write_results(root, result):
@@ -166,7 +167,7 @@ def main(argv=None):
     results = write_results(args.root, result)
     # stdout is for instructors only (stdout_visibility "hidden"): it may hold the total.
     print(results["output"])
-    print(f"total, hidden checks included: {result['score']:g}/{result['max_score']:g} ({result['status']})")
+    print(f"total, hidden checks included: {result.score:g}/{result.max_score:g} ({result.status})")
     return 0
 
 

@@ -206,7 +206,7 @@ def submission_name(environ=os.environ, cwd=None):
 
 def _display_plots(entry):
     from IPython.display import Image, display
-    for uri in entry["plots"]:
+    for uri in entry.plots:
         kind, data = uri.split(",", 1)
         display(Image(data=base64.b64decode(data), format="gif" if "image/gif" in kind else "png"))
 
@@ -225,7 +225,7 @@ class NotebookChecks:
         return notebook_module(shell.user_ns.get("In", []) if shell is not None else [])
 
     def grade(self, scenario_name):
-        """The scenario's result entry (plain data, as in results.json) for this notebook's code."""
+        """The scenario's ScenarioResult for this notebook's code."""
         from autograder.sandbox.cores import one_core
         from autograder.grade.pipeline import grade_submission
         spec = self.scenarios[scenario_name]
@@ -238,14 +238,14 @@ class NotebookChecks:
                 warnings.simplefilter("ignore")
                 result = grade_submission(self.lab, folder, name=submission_name(),
                                           include_hidden=spec.hidden, only={scenario_name})
-        return result["scenarios"][0]
+        return result.scenarios[0]
 
     def run(self, scenario_name):
         """Grade one scenario, print its line and the student's output, show its plots, and
         return the points earned (the cell's value: nbgrader's partial credit)."""
         entry = self.grade(scenario_name)
-        print(f"{entry['title']}\n{entry['score']:g}/{entry['points']:g}: {entry['reason']}")
-        if entry["student_output"].strip():
-            print("\nwhat your code printed:\n" + entry["student_output"])
+        print(f"{entry.title}\n{entry.score:g}/{entry.points:g}: {entry.reason}")
+        if entry.student_output.strip():
+            print("\nwhat your code printed:\n" + entry.student_output)
         _display_plots(entry)
-        return entry["score"]
+        return entry.score

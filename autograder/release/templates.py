@@ -77,7 +77,7 @@ def write_template(lab):
 
 
 def verify_release(lab, grade):
-    """grade(source_dir) -> result dict. Full marks, zero, and no leaked solution line."""
+    """grade(source_dir) -> SubmissionResult. Full marks, zero, and no leaked solution line."""
     reference = grade(lab.reference_file.parent)
     template = grade(lab.template_dir)
     leaks = []
@@ -87,15 +87,15 @@ def verify_release(lab, grade):
             leaks += leaked_lines(path.read_text(), template_path.read_text())
     problems = []
     for which, result in (("reference", reference), ("template", template)):
-        errors = [e["name"] for e in result["scenarios"] if e["outcome"] == "error"]
+        errors = [e.name for e in result.scenarios if e.outcome == "error"]
         if errors:   # a template at zero because the grader broke proves nothing
             problems.append(f"grader errors grading the {which} in {', '.join(errors)}")
-    if reference["score"] < reference["max_score"]:
-        lost = [f"{e['name']} ({e['reason']})" for e in reference["scenarios"] if e["score"] < e["points"]]
-        problems.append(f"the reference scores {reference['score']:g}/{reference['max_score']:g}: " + "; ".join(lost))
-    if template["score"] > 0:
-        won = [e["name"] for e in template["scenarios"] if e["score"] > 0]
-        problems.append(f"the template scores {template['score']:g}, not 0 (in {', '.join(won)})")
+    if reference.score < reference.max_score:
+        lost = [f"{e.name} ({e.reason})" for e in reference.scenarios if e.score < e.points]
+        problems.append(f"the reference scores {reference.score:g}/{reference.max_score:g}: " + "; ".join(lost))
+    if template.score > 0:
+        won = [e.name for e in template.scenarios if e.score > 0]
+        problems.append(f"the template scores {template.score:g}, not 0 (in {', '.join(won)})")
     if leaks:
         problems.append(f"{len(leaks)} solution lines survive in the template, e.g. {leaks[0]!r}")
-    return ReleaseCheck(reference["score"], template["score"], reference["max_score"], leaks, problems)
+    return ReleaseCheck(reference.score, template.score, reference.max_score, leaks, problems)

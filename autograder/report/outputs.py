@@ -22,8 +22,10 @@ import os
 import re
 import tempfile
 from html import escape
+from dataclasses import replace
 from pathlib import Path
 
+from autograder.grade.result import SubmissionResult, submission_status
 from autograder.report import page as report
 
 GRADING_FILE, RESULTS_FILE, REPORT_FILE = "grading.json", "results.json", "report.html"
@@ -139,32 +141,30 @@ def _metric(value):
 
 
 def bounded(result, scale=1.0):
-    """The result with everything the student controls bounded and writable as UTF-8 (scale:
-    a fraction of the limits; 0 keeps the one-line reasons alone): notes, reasons, metrics,
-    tracebacks (each line cut at LINE_CHARS) and output (head and tail). A traceback equal to
-    an earlier scenario's (an import failure fails them all) is shown once: the later
+    """The SubmissionResult with everything the student controls bounded and writable as UTF-8
+    (scale: a fraction of the limits; 0 keeps the one-line reasons alone): notes, reasons,
+    metrics, tracebacks (each line cut at LINE_CHARS) and output (head and tail). A traceback
+    equal to an earlier scenario's (an import failure fails them all) is shown once: the later
     scenarios point to it."""
     limit = lambda key: int(TEXT_LIMITS[key] * scale)
-    notes = [cut(plain_text(note), NOTE_CHARS, one_line=True) for note in result.get("notes", [])]
+    notes = [cut(plain_text(note), NOTE_CHARS, one_line=True) for note in result.notes]
     if len(notes) > MAX_NOTES:
         notes = notes[:MAX_NOTES - 1] + [f"... and {len(notes) - MAX_NOTES + 1} more notes"]
     entries, first_seen = [], {}
-    for entry in result["scenarios"]:
-        entry = dict(entry)
-        details = entry.get("details") or ""
+    for entry in result.scenarios:
+        details = entry.details or ""
         if details in first_seen:
             details = f"{SAME_TRACEBACK}{first_seen[details]})"
         elif details and not details.startswith(SAME_TRACEBACK):   # bounded() already
-            first_seen[details] = entry["name"]
+            first_seen[details] = entry.name
             details = cut(_cut_lines(plain_text(details)), limit("details"))
-        entry["details"] = details if scale else ""
-        entry["student_output"] = cut(plain_text(entry.get("student_output") or ""), limit("student_output"))
-        entry["reason"] = cut(plain_text(entry["reason"]), max(300, limit("reason")), one_line=True)
-        entry["metrics"] = {_metric(str(k)): _metric(v) for k, v in (entry.get("metrics") or {}).items()}
-        if not scale:
-            entry["plots"] = []
-        entries.append(entry)
-    return {**result, "name": printable(result["name"]), "notes": notes, "scenarios": entries}
+        entries.append(replace(
+            entry, details=details if scale else "",
+            student_output=cut(plain_text(entry.student_output or ""), limit("student_output")),
+            reason=cut(plain_text(entry.reason), max(300, limit("reason")), one_line=True),
+            metrics={_metric(str(k)): _metric(v) for k, v in (entry.metrics or {}).items()},
+            plots=entry.plots if scale else ()))
+    return replace(result, name=printable(result.name), notes=tuple(notes), scenarios=tuple(entries))
 
 
 def within_budget(render, limit=FILE_BYTES):
@@ -197,22 +197,21 @@ def gradescope_results(result, scale=1.0):
     not the default `simple_format` that renders HTML) states the public checks' score and
     status only, and how many points the hidden checks hold. stdout stays `hidden`
     (instructors only). Every test's output is HTML (gradescope_test_output)."""
-    from autograder.grade.pipeline import submission_status
-    scenarios = result["scenarios"]
-    public = [e for e in scenarios if not e["hidden"]]
-    hidden_points = sum(e["points"] for e in scenarios if e["hidden"])
-    line = (f"{result['lab']}: public checks {sum(e['score'] for e in public):g}/"
-            f"{sum(e['points'] for e in public):g} ({submission_status(public)})")
+    scenarios = result.scenarios
+    public = [e for e in scenarios if not e.hidden]
+    hidden_points = sum(e.points for e in scenarios if e.hidden)
+    line = (f"{result.lab}: public checks {sum(e.score for e in public):g}/"
+            f"{sum(e.points for e in public):g} ({submission_status(public)})")
     if hidden_points:
         line += f"; {hidden_points:g} more points from hidden checks are shown when grades are published"
     tests = [{
-        "name": entry["title"], "score": entry["score"], "max_score": entry["points"],
-        "status": "passed" if entry["score"] >= entry["points"] - 1e-9 else "failed",
+        "name": entry.title, "score": entry.score, "max_score": entry.points,
+        "status": "passed" if entry.full_marks else "failed",
         "output": gradescope_test_output(entry, scale), "output_format": "html",
-        "visibility": "after_published" if entry["hidden"] else "visible",
-        "tags": [result["lab"], entry["name"]],
+        "visibility": "after_published" if entry.hidden else "visible",
+        "tags": [result.lab, entry.name],
     } for entry in scenarios]
-    return {"output": "\n".join([line, *result.get("notes", [])]), "output_format": "text",
+    return {"output": "\n".join([line, *result.notes]), "output_format": "text",
             "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
 
 
@@ -225,20 +224,19 @@ def gradescope_test_output(entry, scale=1.0):
     scenario at full marks shows no picture (as in report.html: they would show its cases for
     nothing), and a hidden one never shows the student's output, which could print its cases.
     Pictures beyond the budget are shrunk or left out (fit_pictures), and the output says so."""
-    hidden = entry["hidden"]
-    head = [f"<p>{escape(entry['reason'])}</p>"]
-    if entry.get("metrics"):
+    hidden = entry.hidden
+    head = [f"<p>{escape(entry.reason)}</p>"]
+    if entry.metrics:
         head.append("<table>" + "".join(f"<tr><td>{escape(k)}</td><td>{escape(report._fmt(v))}</td></tr>"
-                                        for k, v in entry["metrics"].items()) + "</table>")
+                                        for k, v in entry.metrics.items()) + "</table>")
     tail = []
     for key, title in (("details", "Traceback (your code)"), ("student_output", "Your program's output")):
-        text = "" if hidden else entry.get(key) or ""
+        text = "" if hidden else getattr(entry, key) or ""
         if text:
             tail.append(f"<p><b>{title}</b></p><pre>{escape(cut(text, int(TEXT_CHARS[key] * scale)))}</pre>")
-    full_marks = entry["score"] >= entry["points"] - 1e-9
-    uris = [] if hidden and full_marks else entry.get("plots") or []
+    uris = [] if hidden and entry.full_marks else list(entry.plots)
     budget = int(TEST_OUTPUT_BYTES * scale) - NOTE_RESERVE - sum(len(part.encode()) for part in head + tail)
-    kept, note = fit_pictures(uris, budget, alt=escape(entry["title"]))
+    kept, note = fit_pictures(uris, budget, alt=escape(entry.title))
     return "\n".join(head + ([f"<p><i>{escape(note)}</i></p>"] if note else []) + kept + tail)
 
 
@@ -302,37 +300,37 @@ def shrink_picture(uri, max_chars):
 
 
 def without_plots(result):
-    return {**result, "scenarios": [{k: v for k, v in e.items() if k != "plots"} for e in result["scenarios"]]}
+    return result.without_plots()
 
 
 def report_html(result, limit=FILE_BYTES):
-    """report.html of the result within `limit` bytes: its text bounded (bounded()), and its
-    pictures shrunk or left out where all of them would not fit (the notes then say so)."""
-    return within_budget(lambda scale: report.render(_fit_report_pictures(bounded(result, scale), limit)),
+    """report.html of the SubmissionResult within `limit` bytes: its text bounded (bounded()),
+    and its pictures shrunk or left out where all of them would not fit (the notes then say so)."""
+    return within_budget(lambda scale: report.render(_fit_report_pictures(bounded(result, scale), limit).to_json()),
                          limit)
 
 
 def _fit_report_pictures(result, limit):
     """The result with its scenarios' pictures within what the page's text leaves of `limit`:
     each scenario gets an equal share of it, or less if it needs less."""
-    frame = lambda entry: len(f'<img alt="{escape(entry["title"])}" src="">\n'.encode())
-    need = {i: sum(len(u) + frame(e) for u in e.get("plots") or []) for i, e in enumerate(result["scenarios"])}
-    bare = {**result, "scenarios": [{**e, "plots": []} for e in result["scenarios"]]}
-    room = limit - len(report.render(bare).encode()) - NOTE_RESERVE
+    frame = lambda entry: len(f'<img alt="{escape(entry.title)}" src="">\n'.encode())
+    need = {i: sum(len(u) + frame(e) for u in e.plots) for i, e in enumerate(result.scenarios)}
+    bare = result.without_plots()
+    room = limit - len(report.render(bare.to_json()).encode()) - NOTE_RESERVE
     if sum(need.values()) <= room:
         return result
-    entries, shrunk, dropped = list(bare["scenarios"]), 0, 0
+    entries, shrunk, dropped = list(bare.scenarios), 0, 0
     waiting = sorted((i for i in need if need[i]), key=need.get)
     for count, i in enumerate(waiting):
         share = max(0, room) // (len(waiting) - count)
-        entry = result["scenarios"][i]
-        kept, fewer, none = fit_uris(entry["plots"], share, frame(entry))
-        entries[i]["plots"] = kept
+        entry = result.scenarios[i]
+        kept, fewer, none = fit_uris(entry.plots, share, frame(entry))
+        entries[i] = replace(entries[i], plots=tuple(kept))
         room -= sum(len(u) + frame(entry) for u in kept)
         shrunk, dropped = shrunk + fewer, dropped + none
     parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
     note = f"pictures {' and '.join(parts)}: the report is kept under {limit // 1_000_000} MB"
-    return {**bare, "scenarios": entries, "notes": [*result.get("notes", []), note]}
+    return replace(bare, scenarios=tuple(entries), notes=(*result.notes, note))
 
 
 def results_json(result, limit=FILE_BYTES):
@@ -349,13 +347,15 @@ def write_submission(folder, result, key):
     atomic_write(folder / REPORT_FILE, report_html(result))
     atomic_write(folder / RESULTS_FILE, results_json(result))
     atomic_write(folder / GRADING_FILE, within_budget(
-        lambda scale: json.dumps({**without_plots(bounded(result, scale)), "key": key}, indent=2)))
+        lambda scale: json.dumps(replace(bounded(result, scale), key=key).to_json(plots=False), indent=2)))
 
 
 def read_grading(folder):
+    """The SubmissionResult in folder's grading.json (its key too), or None when there is none
+    or it is not one."""
     try:
-        return json.loads((Path(folder) / GRADING_FILE).read_text())
-    except (OSError, ValueError):
+        return SubmissionResult.from_json(json.loads((Path(folder) / GRADING_FILE).read_text()))
+    except (OSError, ValueError, KeyError, TypeError):
         return None
 
 
@@ -387,9 +387,9 @@ def grades_csv(results, scenario_names):
     """One row per submission: name, total, max, a column per scenario, status, and the
     submission's folder under OUT (submission_folder)."""
     rows = [["name", "total", "max", *scenario_names, "status", "folder"]]
-    for result in sorted(results, key=lambda r: r["name"]):
-        scores = {e["name"]: e["score"] for e in result["scenarios"]}
-        rows.append([result["name"], f"{result['score']:g}", f"{result['max_score']:g}",
-                     *(f"{scores.get(n, 0.0):g}" for n in scenario_names), result["status"],
-                     result.get("folder", result["name"])])
+    for result in sorted(results, key=lambda r: r.name):
+        scores = {e.name: e.score for e in result.scenarios}
+        rows.append([result.name, f"{result.score:g}", f"{result.max_score:g}",
+                     *(f"{scores.get(n, 0.0):g}" for n in scenario_names), result.status,
+                     result.folder or result.name])
     return csv_text(rows)

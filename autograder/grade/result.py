@@ -1,0 +1,151 @@
+"""The result of grading one submission: a SubmissionResult holding a ScenarioResult per
+scenario, the same whether a student checks locally, a TA grades a batch, or a Dask worker
+grades remotely.
+
+One constructor per outcome: SubmissionResult.graded (every scenario ran to an entry),
+.failed (the submission could not be staged: every scenario 0, one reason), .grader_error
+(the grader's own fault: graded again on the next run) and .skipped (a batch entry that is
+not graded, a link). to_json() is grading.json's form, from_json() reads it back:
+
+    {"lab", "title", "name", "score", "max_score", "status", "execution_time", "sha256",
+     "notes", "scenarios": [{"name", "title", "points", "score", "hidden", "outcome", "reason",
+                             "metrics", "seed", "seconds", "student_output", "details", "plots"}],
+     "fingerprints"?, "key"?, "folder"?}
+
+Scores are points (a scenario's score in [0, points]), times seconds. A scenario's outcome
+is one of OUTCOMES: "ok" (the scenario ran to a verdict), "failed" (the student's code
+raised, crashed or is missing), "timeout", "error" (the grader's own fault); a submission's
+status one of STATUSES, the worst outcome of its scenarios, or "skipped".
+"""
+from dataclasses import dataclass, field, fields, replace
+from typing import Optional
+
+OUTCOMES = ("ok", "failed", "timeout", "error")
+STATUSES = ("success", "failed", "timeout", "error", "skipped")
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """One scenario's entry. plots: data URIs (PNG figures, GIF animations), empty in what
+    grading.json keeps; metrics: {name: int, float, str, bool or None}."""
+    name: str
+    title: str
+    points: float
+    score: float
+    hidden: bool
+    outcome: str
+    reason: str
+    metrics: dict = field(default_factory=dict)
+    seed: Optional[int] = None
+    seconds: float = 0.0
+    student_output: str = ""
+    details: str = ""
+    plots: tuple = ()
+
+    @classmethod
+    def failed(cls, spec, reason):
+        """A scenario that never ran, for `reason` (its submission could not be staged)."""
+        return cls(spec.name, spec.title, spec.points, 0.0, spec.hidden, "failed", reason)
+
+    @property
+    def full_marks(self):
+        return self.score >= self.points - 1e-9
+
+    def to_json(self, plots=True):
+        """The entry as grading.json holds it; plots=False leaves the key "plots" out."""
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
+        data["metrics"], data["plots"] = dict(self.metrics), list(self.plots)
+        if not plots:
+            del data["plots"]
+        return data
+
+    @classmethod
+    def from_json(cls, data):
+        return cls(**{**{f.name: data[f.name] for f in fields(cls) if f.name in data},
+                      "metrics": dict(data.get("metrics") or {}), "plots": tuple(data.get("plots") or ())})
+
+
+def submission_status(scenarios):
+    """The worst outcome of the scenarios: "error", "timeout", "failed", else "success"."""
+    outcomes = {s.outcome for s in scenarios}
+    for status in ("error", "timeout", "failed"):
+        if status in outcomes:
+            return status
+    return "success"
+
+
+@dataclass(frozen=True)
+class SubmissionResult:
+    """A submission's result. fingerprints (similarity's, batches only), key (grading.json's
+    resume key) and folder (its folder under OUT, in a batch's results) are left out of the
+    JSON when None."""
+    lab: str
+    title: str
+    name: str
+    score: float
+    max_score: float
+    status: str
+    execution_time: float
+    sha256: str
+    notes: tuple
+    scenarios: tuple
+    fingerprints: Optional[tuple] = None
+    key: Optional[str] = None
+    folder: Optional[str] = None
+
+    @classmethod
+    def graded(cls, lab, name, scenarios, execution_time, sha256="", notes=()):
+        """The result of scenarios that each ran to an entry: the total is their sum."""
+        scenarios = tuple(scenarios)
+        return cls(lab.name, lab.title, name, round(sum(s.score for s in scenarios), 4),
+                   sum(s.points for s in scenarios), submission_status(scenarios),
+                   round(execution_time, 3), sha256, tuple(notes), scenarios)
+
+    @classmethod
+    def failed(cls, lab, name, reason, include_hidden=True, sha256="", status="failed"):
+        """A submission that could not even be staged: every scenario 0, one reason."""
+        scenarios = tuple(ScenarioResult.failed(s, reason) for s in lab.scenarios(include_hidden))
+        return cls(lab.name, lab.title, name, 0.0, sum(s.points for s in scenarios), status,
+                   0.0, sha256, (reason,), scenarios)
+
+    @classmethod
+    def grader_error(cls, lab, name, what, where="", trace=None):
+        """The grader failed on this submission (never the student's fault): every scenario 0
+        with reason "grader error[ WHERE]: WHAT", status "error" (a batch grades it again),
+        and the grader's traceback, if given, as a second note."""
+        result = cls.failed(lab, name, f"grader error{' ' + where if where else ''}: {what}", status="error")
+        return result if trace is None else replace(result, notes=(*result.notes, trace))
+
+    @classmethod
+    def skipped(cls, lab, name, reason):
+        """A batch entry that is not graded (a link): every scenario 0, status "skipped"."""
+        return cls.failed(lab, name, reason, status="skipped")
+
+    def without_plots(self):
+        return replace(self, scenarios=tuple(replace(s, plots=()) for s in self.scenarios))
+
+    def to_json(self, plots=True):
+        """grading.json's form (plots=False: no scenario has the key "plots")."""
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
+        data["notes"] = list(self.notes)
+        data["scenarios"] = [s.to_json(plots) for s in self.scenarios]
+        for extra in ("fingerprints", "key", "folder"):
+            if data[extra] is None:
+                del data[extra]
+        if self.fingerprints is not None:
+            data["fingerprints"] = list(self.fingerprints)
+        return data
+
+    @classmethod
+    def from_json(cls, data):
+        """The result in `data` (to_json's form, e.g. a grading.json); KeyError, TypeError or
+        ValueError when it is not one. An older file without a title uses the lab's name."""
+        if not isinstance(data, dict):
+            raise TypeError(f"a result is a JSON object, not {type(data).__name__}")
+        fingerprints = data.get("fingerprints")
+        return cls(data["lab"], data.get("title", data["lab"]), data["name"], data["score"],
+                   data["max_score"], data["status"], data["execution_time"], data.get("sha256", ""),
+                   tuple(data.get("notes") or ()),
+                   tuple(ScenarioResult.from_json(s) for s in data["scenarios"]),
+                   None if fingerprints is None else tuple(fingerprints),
+                   data.get("key"), data.get("folder"))
