@@ -430,7 +430,7 @@ def test_pictures_beyond_the_budget_are_shrunk_or_left_out_and_said(graded_ik):
     for source in smaller:
         assert outputs.MIN_PICTURE_WIDTH <= picture(source).width < picture(figure).width
     note = f"{len(smaller)} shown smaller and {7 - len(sources)} left out of 7 pictures"
-    assert output.startswith(f"<p>{html.escape(entry['reason'])}</p>") and note in output
+    assert output.startswith(f"<p>{html.escape(entry.reason)}</p>") and note in output
     assert output.index(note) < output.index("<img")
 
 
