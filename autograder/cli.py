@@ -16,7 +16,7 @@ import sys
 
 from autograder import commands
 from autograder.commands.common import CliError, printable
-from autograder.lab.discovery import UnknownLab
+from autograder.lab.discovery import LabConfigError, UnknownLab
 from autograder.grade.seeds import MissingSecret
 from autograder.worker.jail import SandboxUnavailable
 
@@ -40,7 +40,7 @@ def main(argv=None):
         return EXIT_BAD_INPUT
     try:
         args.run(args)
-    except (CliError, UnknownLab, MissingSecret, SandboxUnavailable) as exc:
+    except (CliError, UnknownLab, LabConfigError, MissingSecret, SandboxUnavailable) as exc:
         print(f"robograde: {printable(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

@@ -99,6 +99,18 @@ def test_unknown_lab_is_one_line_listing_the_labs(tiny_lab):
     assert run.stderr.strip() == "robograde: unknown lab 'nolab' (labs: adder)"
 
 
+def test_an_unknown_limit_in_lab_toml_is_one_line_naming_it(tiny_lab, tmp_path):
+    config = tiny_lab / "adder" / "lab.toml"
+    config.write_text(config.read_text().replace("call_seconds = 2", "call_secs = 2"))
+    (tmp_path / "alice").mkdir()
+    (tmp_path / "alice" / "adder.py").write_text(GOOD)
+    run = robograde("check", "adder", tmp_path / "alice")
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.strip() == (f"robograde: {config}: unknown [limits] key 'call_secs' (known: call_seconds, "
+                                  "scenario_seconds, import_seconds, cpu_seconds, memory_mb, file_mb, processes, "
+                                  "output_bytes)")
+
+
 def test_check_runs_public_scenarios_and_writes_a_report(tiny_lab, tmp_path):
     student = tmp_path / "me"
     student.mkdir()

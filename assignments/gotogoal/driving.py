@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure, new_figure
-from autograder.lab.scenario import BadReturnValue, StudentRaised, angle_gap, expect_vector
+from autograder.lab.scenario import CASE_FAILURES, angle_gap, expect_vector
 from sim.epuck import AXLE_LENGTH, CONTROL_PERIOD, MAX_WHEEL_SPEED, WHEEL_RADIUS, EPuck, draw_epuck
 
 POSITION_TOLERANCE = 0.02     # m
@@ -50,7 +50,7 @@ class Episode:
     estimates: list = field(default_factory=list)   # the poses handed to go_to_goal
     wheels: list = field(default_factory=list)      # true wheel angles (for the replay)
     commands: list = field(default_factory=list)    # (left, right) as the student returned them
-    error: Exception = None                         # StudentRaised / BadReturnValue mid-run
+    error: Exception = None                         # one of CASE_FAILURES, mid-run
     settled: bool = False
     robot: object = None                            # the EPuck, for a replay before the next reset
 
@@ -128,7 +128,7 @@ def drive(world, student, start, goal, limit=None, odometry=False):
 
     odometry=False hands go_to_goal the true pose; odometry=True hands it the student's own
     estimate, integrated by their odometry_update from the encoder increments of each period
-    (starting from the known start pose). StudentRaised/BadReturnValue end the episode and are
+    (starting from the known start pose). CASE_FAILURES end the episode and are
     kept in episode.error; timeouts and crashes propagate.
     """
     start, goal = np.asarray(start, float), np.asarray(goal, float)
@@ -160,7 +160,7 @@ def drive(world, student, start, goal, limit=None, odometry=False):
             if _settled(episode.poses, goal):
                 episode.settled = True
                 break
-    except (StudentRaised, BadReturnValue) as exc:
+    except CASE_FAILURES as exc:
         episode.error = exc
     if odometry:
         episode.estimates.append(np.asarray(estimate, float))

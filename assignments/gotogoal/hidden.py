@@ -6,7 +6,7 @@ The formula scenarios draw many cases (calls are cheap): a partly wrong function
 about the same share of points whatever the draw, so resubmitting for other cases does not pay."""
 import math
 
-from autograder.lab.scenario import scenario
+from autograder.lab.scenario import combine, scenario
 
 from .oracle import errors_case, odometry_case, wheel_case, wrap, wrap_case
 from .scenarios import (SCRIPTS, check_errors, check_odometry, check_wheel_speeds, check_wrap_angle,
@@ -37,10 +37,8 @@ def hidden_wrap_and_errors(ctx):
         start = random_start(rng)
         cases.append(errors_case(start, random_goal_around(rng, start, (0.05, 1.0), behind=index % 2 == 0)))
     errors = check_errors(ctx, cases, "Hidden goals seen from the robot")
-    score = (wrapped.score + 2 * errors.score) / 3
-    reason = f"wrap_angle: {wrapped.reason} | errors: {errors.reason}"
-    errors.score, errors.reason = score, " ".join(reason.split())
-    return errors
+    return combine([(1, wrapped), (2, errors)], f"wrap_angle: {wrapped.reason} | errors: {errors.reason}",
+                   keep=[errors]).one_line()
 
 
 @scenario(points=4)

@@ -18,8 +18,7 @@ import numpy as np
 
 from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, new_figure
 from autograder.lab.recorded import expected as recorded
-from autograder.lab.scenario import Tally as BaseTally
-from autograder.lab.scenario import Memo, angle_gap, expect_scalar, expect_vector, scenario
+from autograder.lab.scenario import Memo, Tally, angle_gap, expect_scalar, expect_vector, scenario
 from sim.epuck import CONTROL_PERIOD, MAX_WHEEL_SPEED, EPuck
 
 from .driving import (COMMAND_SLACK, HEADING_TOLERANCE, POSITION_TOLERANCE, drive, ghost_path,
@@ -29,19 +28,6 @@ ANGLE_TOLERANCE = 1e-9
 FORMULA_TOLERANCE = 1e-9
 DEAD_RECKONING_POSITION = 0.01    # m after a 3 s scripted drive
 DEAD_RECKONING_HEADING = 0.03     # rad
-
-
-def one_line(verdict):
-    """Reasons are one line; an exception message quoted in one may hold newlines."""
-    verdict.reason = " ".join(verdict.reason.split())
-    return verdict
-
-
-class Tally(BaseTally):
-    """The engine's Tally, with one-line reasons."""
-
-    def verdict(self, *args, **kwargs):
-        return one_line(super().verdict(*args, **kwargs))
 
 
 def as_input(values, kind):
@@ -64,7 +50,7 @@ def wrapped_equal(answer, expected, tolerance=ANGLE_TOLERANCE):
 def check_wrap_angle(ctx, cases, sweep=None):
     """cases: {"a", "expected"}; sweep: such cases over [-3 pi, 3 pi] for the sawtooth picture
     (None: no picture)."""
-    tally = Tally()
+    tally = Tally(one_line=True)
     for a, expected in ((c["a"], c["expected"]) for c in cases):
         with tally.case(f"wrap_angle({a:.6g})") as case:
             answer = expect_scalar(ctx.student.wrap_angle(float(a)), "wrap_angle")
@@ -183,7 +169,7 @@ def dead_reckoning(ctx, start, script):
 
 def check_odometry(ctx, cases, runs):
     """Formula cases, then dead reckoning on the simulated robot's encoders (runs: (start, script name))."""
-    tally = Tally()
+    tally = Tally(one_line=True)
     check_odometry_formula(tally, ctx, cases)
     drawn = []   # (name, true path, estimates, ok)
     for start, name in runs:
@@ -228,7 +214,7 @@ def odometry_update_integrates(ctx):
 # --- errors -----------------------------------------------------------------------------------
 def check_errors(ctx, cases, title):
     """cases: {"pose", "goal", "expected": (rho, alpha, eta)}."""
-    tally, directions = Tally(), []   # (goal direction in the robot frame, errors right)
+    tally, directions = Tally(one_line=True), []   # (goal direction in the robot frame, errors right)
     for index, record in enumerate(cases):
         pose, goal = np.asarray(record["pose"], float), np.asarray(record["goal"], float)
         expected = record["expected"]
@@ -278,7 +264,7 @@ def errors_all_around(ctx):
 # --- velocity command -------------------------------------------------------------------------
 def check_velocity_command(ctx, cases):
     """cases: {"rho", "alpha", "eta", "gains", "expected": (xdot, thetadot)}."""
-    tally = Tally()
+    tally = Tally(one_line=True)
     for record in cases:
         rho, alpha, eta, gains = (record[k] for k in ("rho", "alpha", "eta", "gains"))
         expected = np.asarray(record["expected"], dtype=float)
@@ -300,7 +286,7 @@ def velocity_command_update_rules(ctx):
 def check_wheel_speeds(ctx, cases, title):
     """cases: {"xdot", "thetadot", "r", "d", "max_speed" (None: the default), "raw" (the inverse
     kinematics), "expected" (raw, scaled down to max_speed if a wheel exceeds it)}."""
-    tally, drawn = Tally(), []   # the default robot's cases: (raw, expected, answer, saturated, ok)
+    tally, drawn = Tally(one_line=True), []   # the default robot's cases: (raw, expected, answer, saturated, ok)
     for record in cases:
         xdot, thetadot, r, d, top = (record[k] for k in ("xdot", "thetadot", "r", "d", "max_speed"))
         kwargs = {k: v for k, v in (("r", r), ("d", d), ("max_speed", top)) if v is not None}
@@ -376,18 +362,16 @@ def command_penalty(verdict, episodes, factor=0.5):
     """Commands above 6.28 rad/s are never silently accepted: the score is multiplied by factor."""
     peak = max((e.peak_command for e in episodes), default=0.0)
     if peak > MAX_WHEEL_SPEED + COMMAND_SLACK:
-        verdict.score *= factor
-        verdict.reason = (f"go_to_goal commanded up to {peak:.2f} rad/s, above the motors' "
-                          f"{MAX_WHEEL_SPEED} rad/s (score x{factor}); " + verdict.reason)
-        verdict.figures.append(partial(plot_commands, episodes, "Your wheel commands: the motors stop at 6.28 rad/s"))
-    verdict.metrics["peak command (rad/s)"] = round(peak, 4)
-    return verdict
+        verdict = verdict.scaled(factor, f"go_to_goal commanded up to {peak:.2f} rad/s, above the motors' "
+                                         f"{MAX_WHEEL_SPEED} rad/s (score x{factor})").extended(
+            figures=[partial(plot_commands, episodes, "Your wheel commands: the motors stop at 6.28 rad/s")])
+    return verdict.extended(metrics={"peak command (rad/s)": round(peak, 4)})
 
 
 def run_goals(ctx, problems, title, odometry=False, error_plot=True):
     """problems: (start, goal). One episode each; a GIF of the first failure. error_plot:
     True always adds the errors-over-time figure, False only when a goal was missed."""
-    tally, episodes, ghosts, animations = Tally(), [], [], []
+    tally, episodes, ghosts, animations = Tally(one_line=True), [], [], []
     for start, goal in problems:
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         label = f"start {np.round(start, 2).tolist()} -> goal {np.round(goal, 2).tolist()}"
@@ -412,7 +396,7 @@ def run_goals(ctx, problems, title, odometry=False, error_plot=True):
                "slowest (s)": round(max((e.duration for e in reached), default=0.0), 2)}
     verdict = tally.verdict(f"goals reached within {100 * POSITION_TOLERANCE:.0f} cm and {HEADING_TOLERANCE} rad",
                             metrics=metrics, figures=figures, animations=animations)
-    return one_line(command_penalty(verdict, episodes))
+    return command_penalty(verdict, episodes).one_line()
 
 
 def public_goals():
@@ -450,7 +434,7 @@ def go_to_goal_on_odometry(ctx):
 def check_command_limit(ctx, problems, seconds=2.5):
     """Far goals make most controllers ask for more than the motors give: every returned
     command must stay within 6.28 rad/s (the robot clamps anyway; the command must not rely on it)."""
-    tally, episodes = Tally(), []
+    tally, episodes = Tally(one_line=True), []
     for start, goal in problems:
         with tally.case(f"goal {np.round(goal, 2).tolist()} from {np.round(start, 2).tolist()}") as case:
             episode = drive(ctx.world, ctx.student, start, goal, limit=seconds)

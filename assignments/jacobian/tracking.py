@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, REFERENCE_COLOR, blank_figure
-from autograder.lab.scenario import BadReturnValue, StudentRaised, expect_vector, linear_credit
+from autograder.lab.scenario import CASE_FAILURES, expect_vector, linear_credit
 from sim.draw import draw_planar_arm
 from sim.planar_arm import JOINT_SPEED_LIMIT, PlanarArm
 
@@ -176,7 +176,7 @@ def run_loop(ctx, run, speed_limit=JOINT_SPEED_LIMIT):
         try:
             qdot = expect_vector(ctx.student.resolved_rate(q.tolist(), lengths, p_d.tolist(), v_d.tolist(),
                                                            run.gain, **kwargs), arm.n, "resolved_rate")
-        except (StudentRaised, BadReturnValue) as exc:
+        except CASE_FAILURES as exc:
             run.failure = f"at t = {t:.2f} s: {exc.reason}"
             break
         arm.command_velocities(qdot, speed_limit)

@@ -15,7 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from autograder.lab.scenario import Verdict, scenario
+from autograder.lab.scenario import combine, scenario
 
 from .fields import Field, trap_obstacles, wall_with_gap
 from .oracle import field_picture, reliably_reached, reliably_trapped, repulsive_case, total_case, trap_minimum
@@ -138,9 +138,8 @@ def hidden_forces(ctx):
     import_first(ctx)
     repulsive = check_repulsive(ctx, random_repulsive_cases(ctx.rng), shown=12)
     both = check_total(ctx, random_total_cases(ctx.rng))
-    return Verdict(0.6 * repulsive.score + 0.4 * both.score,
-                   f"repulsive_force: {repulsive.reason}; total_force: {both.reason}",
-                   figures=repulsive.figures)
+    return combine([(0.6, repulsive), (0.4, both)],
+                   f"repulsive_force: {repulsive.reason}; total_force: {both.reason}", keep=[repulsive])
 
 
 @scenario(points=14)

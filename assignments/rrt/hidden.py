@@ -6,7 +6,7 @@ Re-rolling must not pay: a submission that changes its code meets new cases, so 
 score must hang on the submission, not on the draw. The mix of cases is fixed (so many queries
 across a seam, so many near targets, seam edges of one kind), and every planning problem is
 one whose outcome does not hang on the planner's luck (oracle.band_problem)."""
-from autograder.lab.scenario import Verdict, scenario
+from autograder.lab.scenario import combine, scenario
 
 from . import oracle
 from .collision_checks import check_configurations, check_edges
@@ -20,8 +20,7 @@ def hidden_scenes(rng, count):
 
 def both(first, second, first_label, second_label):
     """One verdict worth the mean of two checks, with both reasons and all plots."""
-    return Verdict((first.score + second.score) / 2, f"{first_label}: {first.reason}. {second_label}: {second.reason}",
-                   {**first.metrics, **second.metrics}, first.figures + second.figures)
+    return combine([(1, first), (1, second)], f"{first_label}: {first.reason}. {second_label}: {second.reason}")
 
 
 @scenario(points=8)

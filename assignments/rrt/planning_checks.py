@@ -5,7 +5,7 @@ from functools import partial
 
 import numpy as np
 
-from autograder.lab.scenario import BadReturnValue, StudentRaised, Tally, angle_gap, expect_array
+from autograder.lab.scenario import CASE_FAILURES, BadReturnValue, Tally, angle_gap, expect_array
 
 from . import figures
 from .answers import END_TOLERANCE, TURN_TOLERANCE, as_input, fmt, wrapped
@@ -124,10 +124,9 @@ def check_failures(ctx, cases, control):
     verdict = tally.verdict("problems without a path answered with an empty path", figures=[figure])
     try:
         ok, why = attempt(ctx, control)[:2]
-    except (StudentRaised, BadReturnValue) as exc:
+    except CASE_FAILURES as exc:
         ok, why = False, exc.reason
     if not ok:
-        verdict.score = 0.0
-        verdict.reason = (f"rrt() finds no valid path on the solvable problem '{control.label}' ({why}), "
-                          "so its empty answers prove nothing")
+        verdict = verdict.overruled(0.0, f"rrt() finds no valid path on the solvable problem '{control.label}' "
+                                         f"({why}), so its empty answers prove nothing")
     return verdict

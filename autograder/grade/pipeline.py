@@ -3,7 +3,6 @@
 The result is a SubmissionResult (result.py) holding a ScenarioResult per scenario, the same
 whether a student checks locally, a TA grades a batch, or a Dask worker grades remotely.
 """
-import dataclasses
 import math
 import random
 import sys
@@ -34,15 +33,12 @@ class Workers:
     def __init__(self, lab, staged):
         self.lab, self.staged, self._server = lab, staged, None
 
-    def start(self, spec):
-        limits = self.lab.limits
-        if spec.student_seconds:    # the grader's clock only: the server's rlimits stay the lab's
-            limits = dataclasses.replace(limits, scenario_seconds=spec.student_seconds)
+    def start(self):
         if self._server is None or self._server.error is not None:
             if self._server is not None:
                 self._server.close()
             self._server = start_forkserver(self.staged.folder, self.lab.limits)
-        return StudentProcess(self.lab.module, self.staged.folder, limits, forkserver=self._server)
+        return StudentProcess(self.lab.module, self.staged.folder, self.lab.limits, forkserver=self._server)
 
     def close(self):
         if self._server is not None:
@@ -80,13 +76,14 @@ def report_pictures(spec, verdict, score, every_picture=False):
     A hidden scenario at full marks shows none unless every_picture (a replay): its reason and
     metrics say that it passed, and its pictures, about a tenth of a second of drawing each,
     would show the hidden cases for nothing. Every public scenario, and every hidden one that
-    lost points, shows all of its pictures. A figure given as a function is drawn only here, so
-    the pictures nobody sees cost nothing."""
+    lost points, shows all of its pictures. A figure or animation given as a function is made
+    only here, so the pictures nobody sees cost nothing."""
     if spec.hidden and score >= spec.points and not every_picture:
         return []
-    figures = [f() if callable(f) else f for f in verdict.figures]
+    made = lambda picture: picture() if callable(picture) else picture
+    figures = [made(f) for f in verdict.figures]
     return ([plots.png_data_uri(plots.figure_png(f)) for f in figures]
-            + [plots.gif_data_uri(g) for g in verdict.animations])
+            + [plots.gif_data_uri(made(g)) for g in verdict.animations])
 
 
 def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_picture=False):
@@ -140,7 +137,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
                 entries[index] = score_entry(spec, seed, Verdict(0.0, shared_failure.reason),
                                              shared_failure.outcome, shared_failure.details, 0.0, "")
                 continue
-            process = workers.start(spec)
+            process = workers.start()
             ctx = Context(student=Student(process, logs[index]), rng=np.random.default_rng(seed), seed=seed,
                           lab=lab, world_factory=world_factory, reference=reference)
             try:

@@ -30,6 +30,10 @@ class UnknownLab(LookupError):
     pass
 
 
+class LabConfigError(ValueError):
+    """A lab.toml the engine cannot read as written: one line naming the file and the key."""
+
+
 def assignments_root():
     return Path(os.environ.get(ASSIGNMENTS_ENV, PROJECT_ROOT / "assignments"))
 
@@ -126,11 +130,19 @@ def load_lab(name):
         known = ", ".join(all_lab_names()) or "none"
         raise UnknownLab(f"unknown lab '{name}' (labs: {known})")
     config = tomllib.loads(config_file.read_text())
-    limit_names = {f.name for f in fields(Limits)}
-    limits = Limits(**{k: v for k, v in config.get("limits", {}).items() if k in limit_names})
     return Lab(name=name, folder=folder, title=config.get("title", name),
                module=config.get("module", name), functions=list(config.get("functions", [])),
-               limits=limits)
+               limits=read_limits(config.get("limits", {}), config_file))
+
+
+def read_limits(table, config_file):
+    """Limits from lab.toml's [limits] table; a key Limits does not have is a LabConfigError
+    (a misspelt limit silently left at its default would grade with the wrong budget)."""
+    known = [f.name for f in fields(Limits)]
+    unknown = sorted(set(table) - set(known))
+    if unknown:
+        raise LabConfigError(f"{config_file}: unknown [limits] key '{unknown[0]}' (known: {', '.join(known)})")
+    return Limits(**table)
 
 
 def all_lab_names():

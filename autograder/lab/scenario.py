@@ -22,16 +22,20 @@ worker), a seeded numpy Generator (ctx.rng), a pybullet world reset for this sce
 """
 from collections import OrderedDict
 from contextlib import contextmanager
-from dataclasses import dataclass, field
-from typing import Callable, Optional
+from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import numpy as np
 
-from autograder.sandbox.errors import (BadReturnValue, ImportFailed, MissingFunction,  # noqa: F401
-                            StudentCodeError, StudentCrashed, StudentRaised, StudentTimeout)
+from autograder.sandbox.errors import BadReturnValue, StudentRaised
 from autograder.worker.protocol import to_plain
 
 SCENARIO_ATTRIBUTE = "__robograde_scenario__"
+
+# The student's failures that fail one case (Tally.case catches them; so may a lab's own loop):
+# a raised exception or a malformed value. The others (a missing function, a failed import, a
+# timeout, a crash) end the whole scenario, since no later case could run either.
+CASE_FAILURES = (StudentRaised, BadReturnValue)
 
 
 @dataclass(frozen=True)
@@ -41,30 +45,75 @@ class ScenarioSpec:
     points: float
     function: Callable
     hidden: bool = False
-    student_seconds: Optional[float] = None   # overrides the lab's per-scenario budget
 
 
-def scenario(points, *, title=None, student_seconds=None):
+def scenario(points, *, title=None):
     """Mark a function of `ctx` as a scenario worth `points`; its docstring's first line is the title."""
     def mark(function):
         doc_title = (function.__doc__ or "").strip().splitlines()[0:1]
         setattr(function, SCENARIO_ATTRIBUTE, dict(
-            points=float(points), title=title or (doc_title[0] if doc_title else function.__name__),
-            student_seconds=student_seconds))
+            points=float(points), title=title or (doc_title[0] if doc_title else function.__name__)))
         return function
     return mark
 
 
-@dataclass
+def one_line(text):
+    """text with every run of whitespace, newlines included, as one space.
+
+    >>> one_line("raised ValueError:\\n  bad  input ")
+    'raised ValueError: bad input'
+    """
+    return " ".join(text.split())
+
+
+@dataclass(frozen=True)
 class Verdict:
-    """What a scenario measured: score is the fraction of its points earned, in [0, 1]."""
+    """What a scenario measured: score is the fraction of its points earned, in [0, 1].
+
+    Verdicts are not changed in place: scaled, overruled, extended and combine make new ones."""
     score: float
     reason: str
     metrics: dict = field(default_factory=dict)
-    # matplotlib Figures for the report, or functions of no argument that draw one: a function
-    # runs only when the report shows its picture (a hidden scenario at full marks shows none)
+    # Figures (matplotlib) and animations (GIF bytes) for the report, or functions of no
+    # argument that make one: a function runs only when the report shows its picture (a hidden
+    # scenario at full marks shows none), so the pictures nobody sees cost nothing.
     figures: list = field(default_factory=list)
-    animations: list = field(default_factory=list)  # GIF bytes (e.g. a replay of a failed run)
+    animations: list = field(default_factory=list)
+
+    def scaled(self, factor, note=None):
+        """The score times factor; note, if given, goes before the reason ("NOTE; REASON")."""
+        return replace(self, score=self.score * factor,
+                       reason=self.reason if note is None else f"{note}; {self.reason}")
+
+    def overruled(self, score, reason):
+        """Another score and reason (a later check overrules the cases), the same pictures and metrics."""
+        return replace(self, score=score, reason=reason)
+
+    def extended(self, metrics=None, figures=(), animations=()):
+        """More metrics (a name already there takes the new value), figures and animations."""
+        return replace(self, metrics={**self.metrics, **(metrics or {})},
+                       figures=[*self.figures, *figures], animations=[*self.animations, *animations])
+
+    def one_line(self):
+        """The reason on one line (one_line()): an exception message quoted in it may hold newlines."""
+        return replace(self, reason=one_line(self.reason))
+
+
+def combine(parts, reason, keep=None):
+    """One verdict from several checks: parts is [(weight, verdict)], the score their weighted
+    mean sum(w * v.score) / sum(w); reason is the author's (the parts' reasons joined as the
+    lab words it); the metrics, figures and animations are those of the verdicts in keep
+    (default: every part's, in order).
+
+    >>> combine([(1, Verdict(1.0, "a")), (3, Verdict(0.5, "b"))], "a and b").score
+    0.625
+    """
+    total = sum(weight for weight, _ in parts)
+    score = sum(weight * verdict.score for weight, verdict in parts) / total if total else 0.0
+    kept = [verdict for _, verdict in parts] if keep is None else list(keep)
+    return Verdict(score, reason, {k: v for verdict in kept for k, v in verdict.metrics.items()},
+                   [f for verdict in kept for f in verdict.figures],
+                   [a for verdict in kept for a in verdict.animations])
 
 
 class Student:
@@ -119,20 +168,21 @@ class Case:
 class Tally:
     """Partial credit by cases: score = cases passed / cases run.
 
-    A case fails when a check fails, when the student's function raises, or when it returns
-    a malformed value. Missing functions, failed imports, timeouts and crashes end the whole
-    scenario (they propagate), since no later case could run either.
+    A case fails when a check fails or on one of CASE_FAILURES (the student's function raised
+    or returned a malformed value); any other failure of the student's code ends the whole
+    scenario (it propagates). one_line: the verdict's reason on one line (one_line()), for
+    labs whose failures quote messages that may hold newlines.
     """
 
-    def __init__(self):
-        self.cases = []
+    def __init__(self, one_line=False):
+        self.cases, self.one_line = [], one_line
 
     @contextmanager
     def case(self, label):
         case = Case(label)
         try:
             yield case
-        except (StudentRaised, BadReturnValue) as exc:
+        except CASE_FAILURES as exc:
             case.ok, case.why = False, exc.reason
         self.cases.append(case)
 
@@ -140,19 +190,16 @@ class Tally:
     def passed(self):
         return sum(c.ok for c in self.cases)
 
-    @property
-    def failures(self):
-        return [c for c in self.cases if not c.ok]
-
-    def verdict(self, what, metrics=None, figures=(), animations=(), weight=1.0):
+    def verdict(self, what, metrics=None, figures=(), animations=()):
         """'k/n WHAT', with the first failure spelled out."""
         n = len(self.cases)
         score = self.passed / n if n else 0.0
         reason = f"{self.passed}/{n} {what}"
-        if self.failures:
-            first = self.failures[0]
-            reason += f"; first failure, {first.label}: {first.why}"
-        return Verdict(score * weight, reason, dict(metrics or {}), list(figures), list(animations))
+        failures = [c for c in self.cases if not c.ok]
+        if failures:
+            reason += f"; first failure, {failures[0].label}: {failures[0].why}"
+        verdict = Verdict(score, reason, dict(metrics or {}), list(figures), list(animations))
+        return verdict.one_line() if self.one_line else verdict
 
 
 def linear_credit(measured, full_at, zero_at):

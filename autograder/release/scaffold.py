@@ -19,7 +19,7 @@ LAB_TOML = Template('''title = "$title"
 module = "$module"                  # students submit $module.py
 functions = ["tip_position"]
 
-[limits]                            # see autograder/sandbox/student_process.py Limits
+[limits]                            # Limits in autograder/sandbox/student_process.py: another key is an error
 call_seconds = 10                   # one call of a student function
 scenario_seconds = 60               # all student calls of one scenario together
 ''')
@@ -54,6 +54,8 @@ SCENARIOS = Template('''"""Public scenarios of lab $lab: what `robograde check $
 Judge outcomes with the grader's own method (here pybullet), never with the reference.
 Hidden scenarios go into hidden.py (same checks, cases from ctx.rng: the hidden seed).
 """
+from functools import partial
+
 import numpy as np
 
 from autograder.lab.plots import FAIL_COLOR, PASS_COLOR, new_figure
@@ -64,11 +66,20 @@ from sim.planar_arm import PlanarArm
 TOLERANCE = 1e-6   # m: pybullet's float32 kinematics agree to about 1e-7 at these sizes
 
 
+def tips_figure(drawn):
+    """drawn: (the arm's joint positions, the student's tip, ok) of each case."""
+    figure, axes = new_figure(5, 5)
+    for joints, answer, ok in drawn:
+        draw_planar_arm(axes, joints, color="#9e9e9e", alpha=0.6)
+        axes.plot(*answer, "x", color=PASS_COLOR if ok else FAIL_COLOR, markersize=10, mew=2)
+    axes.set_title("Your tips (x) on pybullet's arms")
+    return figure
+
+
 @scenario(points=10)
 def $scenario(ctx):
     """The tip of random 2-link arms agrees with pybullet"""
-    tally, worst = Tally(), 0.0
-    figure, axes = new_figure(5, 5)
+    tally, worst, drawn = Tally(), 0.0, []
     for _ in range(8):
         q, lengths = ctx.rng.uniform(-np.pi, np.pi, 2), ctx.rng.uniform(0.3, 1.0, 2)
         with tally.case(f"q={np.round(q, 3).tolist()}, lengths={np.round(lengths, 3).tolist()}") as case:
@@ -80,11 +91,10 @@ def $scenario(ctx):
             worst = max(worst, error)
             case.check(error < TOLERANCE, f"({answer[0]:.4f}, {answer[1]:.4f}), pybullet reads "
                                           f"({actual[0]:.4f}, {actual[1]:.4f})")
-            draw_planar_arm(axes, arm.joint_positions(), color="#9e9e9e", alpha=0.6)
-            axes.plot(*answer, "x", color=PASS_COLOR if case.ok else FAIL_COLOR, markersize=10, mew=2)
-    axes.set_title("Your tips (x) on pybullet's arms")
+            # drawn after the scenario, and only when the report shows it: plain data only
+            drawn.append((np.asarray(arm.joint_positions()), answer, case.ok))
     return tally.verdict(f"tips within {TOLERANCE:g} m of pybullet's", metrics={"worst error (m)": worst},
-                         figures=[figure])
+                         figures=[partial(tips_figure, drawn)])
 ''')
 
 REFERENCE = Template('''"""Lab $lab: $title.
