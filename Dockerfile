@@ -3,7 +3,7 @@
 #   docker run --rm -e ROBOGRADE_SECRET -v "$PWD/submissions:/in:ro" -v "$PWD/graded:/out" \
 #       robograde grade ik /in --out /out --jobs 2
 # Docker's default profile refuses new namespaces: the worker's jail takes its basic mode there
-# (uid drop, seccomp, Landlock: autograder/worker/jail.py; `robograde doctor` shows it).
+# (uid drop, seccomp, Landlock: autograder/worker/seal.py; `robograde doctor` shows it).
 FROM python:3.11-slim-bookworm
 # make, to run the Makefile; everything else comes from `make install`.
 RUN apt-get update && apt-get install -y --no-install-recommends make && rm -rf /var/lib/apt/lists/*

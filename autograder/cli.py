@@ -18,7 +18,7 @@ from autograder import commands
 from autograder.commands.common import CliError, printable
 from autograder.lab.discovery import UnknownLab
 from autograder.grade.seeds import MissingSecret
-from autograder.worker.jail import SandboxUnavailable
+from autograder.sandbox.isolation import SandboxUnavailable
 
 EXIT_BAD_INPUT = 2
 

@@ -9,7 +9,7 @@ import functools
 import os
 from contextlib import contextmanager
 
-from autograder.worker.jail import TempFolder
+from autograder.sandbox.isolation import TempFolder
 
 DEFAULT_TIME_STEP = 1.0 / 240.0
 DEFAULT_SOLVER_RESIDUAL = 1e-7   # bullet's own default; a model may loosen it until the next reset

@@ -4,7 +4,7 @@ import signal
 
 import pytest
 
-from autograder.worker import jail
+from autograder.sandbox.isolation import SandboxUnavailable
 from autograder.sandbox.errors import StudentCrashed, StudentRaised
 from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
 
@@ -118,7 +118,7 @@ def test_a_dying_worker_is_described_and_the_server_forks_on(server, call, args,
 def test_a_dead_server_is_the_graders_fault_and_the_pipeline_replaces_it(server):
     os.killpg(server.pid, signal.SIGKILL)
     w = worker(server)
-    with pytest.raises(jail.SandboxUnavailable, match="forkserver"):   # a grader error
+    with pytest.raises(SandboxUnavailable, match="forkserver"):   # a grader error
         w.call("count")
     w.close()
     assert server.error is not None      # pipeline.Workers starts a new server when it sees this
@@ -129,7 +129,7 @@ def test_a_server_that_cannot_fork_says_so_and_lives_on(write_submission):
     folder = write_submission({"lab.py": COUNTER})
     with start_forkserver(folder, Limits(processes=1)) as server:
         w = StudentProcess("lab", folder, Limits(processes=1), forkserver=server)
-        with pytest.raises(jail.SandboxUnavailable, match="could not fork"):
+        with pytest.raises(SandboxUnavailable, match="could not fork"):
             w.call("count")
         w.close()
         assert server.error is None

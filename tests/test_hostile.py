@@ -657,7 +657,7 @@ def test_a_folder_listing_too_many_entries_is_refused(tmp_path):
 
 def test_each_submission_is_staged_once_per_batch(tmp_path, monkeypatch):
     from autograder.batch import grading as batch
-    from autograder.batch import similarity
+    from autograder.batch import similarity, work
     from autograder.grade import staging as submission
     from autograder.lab.discovery import load_lab
     lab_folder = tmp_path / "assignments" / "adder"
@@ -672,7 +672,7 @@ def test_each_submission_is_staged_once_per_batch(tmp_path, monkeypatch):
     (tmp_path / "class" / "alice" / "adder.py").write_text("def add(a, b):\n    return a + b\n")
     staged = []
     counting = lambda source, *args, **kwargs: staged.append(Path(source).name) or submission.stage(source, *args, **kwargs)
-    monkeypatch.setattr(batch, "stage", counting)
+    monkeypatch.setattr(work, "stage", counting)
     monkeypatch.setattr(similarity, "stage", counting)
     lab, out = load_lab("adder"), tmp_path / "out"
     for run in range(2):                         # graded, then kept as unchanged

@@ -4,6 +4,7 @@
 Attempts that could harm the machine if the jail failed are made harmless: signal 0 instead
 of SIGKILL, opening for append without writing, short sleeps, few threads.
 """
+import ast
 import fcntl
 import json
 import os
@@ -20,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from autograder.commands.doctor import PROBE, probe
-from autograder.worker import jail
+from autograder.sandbox import isolation
 from autograder.sandbox.errors import StudentCrashed, StudentRaised
 from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
 
@@ -30,8 +31,8 @@ ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0, reason="worker uids need a roo
 
 def available(mode):
     try:
-        return jail.choose(mode).mode == mode
-    except jail.SandboxUnavailable:
+        return isolation.choose(mode).mode == mode
+    except isolation.SandboxUnavailable:
         return False
 
 
@@ -40,7 +41,7 @@ MODES = [m for m in ("jail", "basic") if available(m)]
 
 @pytest.fixture(params=MODES)
 def mode(request, monkeypatch):
-    monkeypatch.setenv(jail.SANDBOX_ENV, request.param)
+    monkeypatch.setenv(isolation.SANDBOX_ENV, request.param)
     return request.param
 
 
@@ -73,9 +74,9 @@ def test_each_worker_runs_as_its_own_uid_with_a_private_copy(mode, tmp_path):
         assert stat.S_IMODE(copy.stat().st_mode) == 0o750 and copy.stat().st_gid == gid_a
         assert stat.S_IMODE((copy / "lab.py").stat().st_mode) == 0o640
         assert stat.S_IMODE(copy.parent.stat().st_mode) == 0o711
-    span = range(jail.UID_BASE, jail.UID_BASE + jail.UID_SLOTS)
+    span = range(isolation.UID_BASE, isolation.UID_BASE + isolation.UID_SLOTS)
     assert uid_a in span and uid_b in span and uid_a != uid_b and gid_a == uid_a and groups == []
-    assert cwd == (jail.SUBMISSION_MOUNT if mode == "jail" else str(copy))
+    assert cwd == (isolation.SUBMISSION_MOUNT if mode == "jail" else str(copy))
     assert not copy.exists()                  # removed with the worker
 
 
@@ -153,23 +154,39 @@ def is_alive(pid):
         return False
 
 
+def test_the_worker_folder_holds_the_workers_side_alone():
+    """The jail mounts WORKER_DIR and Landlock lets the worker read it: only what runs inside
+    the sandbox lives there, and none of it imports the grader's side."""
+    files = sorted(isolation.WORKER_DIR.glob("*.py"))
+    assert [p.name for p in files] == ["__init__.py", "child.py", "protocol.py", "seal.py", "sources.py"]
+    for path in files:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            else:
+                continue
+            assert not [n for n in names if n.split(".")[0] == "autograder"], (path.name, names)
+
+
 def test_a_jail_that_cannot_be_sealed_is_the_graders_fault(mode, tmp_path, monkeypatch):
-    config = jail.Cell._config
-    monkeypatch.setattr(jail.Cell, "_config", lambda self, limits: {**config(self, limits),
+    config = isolation.Cell._config
+    monkeypatch.setattr(isolation.Cell, "_config", lambda self, limits: {**config(self, limits),
                                                                        "rlimits": {"RLIMIT_NONSENSE": 1}})
     with worker(tmp_path / "s", "def f():\n    return 1\n") as p:
-        with pytest.raises(jail.SandboxUnavailable, match="could not seal its jail"):
+        with pytest.raises(isolation.SandboxUnavailable, match="could not seal its jail"):
             p.call("f")
 
 
 def test_the_mode_is_chosen_or_refused_in_one_line(tmp_path, monkeypatch):
-    monkeypatch.setattr(jail, "_chosen", {})
-    with pytest.raises(jail.SandboxUnavailable, match="expected one of auto, jail, basic"):
-        jail.choose("chroot")
+    monkeypatch.setattr(isolation, "_chosen", {})
+    with pytest.raises(isolation.SandboxUnavailable, match="expected one of auto, jail, basic"):
+        isolation.choose("chroot")
     monkeypatch.setenv("PATH", str(tmp_path))          # no bwrap anywhere
-    with pytest.raises(jail.SandboxUnavailable, match="apt-get install bubblewrap"):
-        jail.choose("jail")
-    fallback = jail.choose("auto")
+    with pytest.raises(isolation.SandboxUnavailable, match="apt-get install bubblewrap"):
+        isolation.choose("jail")
+    fallback = isolation.choose("auto")
     assert fallback.mode == "basic" and "bubblewrap is not installed" in fallback.reason
 
 
@@ -182,7 +199,7 @@ def test_doctor_names_the_mode_and_its_checks_hold(mode):
 
 def test_doctor_refuses_an_impossible_mode_in_one_line():
     run = subprocess.run([sys.executable, "-m", "autograder.cli", "doctor"], capture_output=True, text=True,
-                         cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), jail.SANDBOX_ENV: "vm"})
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), isolation.SANDBOX_ENV: "vm"})
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and "ROBOGRADE_SANDBOX=vm" in run.stderr
 
 
@@ -199,12 +216,12 @@ def test_without_landlock_permissions_keep_workers_out(tmp_path, monkeypatch):
     out = tmp_path / "out"
     out.mkdir()
     (out / "grades.csv").write_text("alice,100\n")
-    monkeypatch.setenv(jail.SANDBOX_ENV, "basic")
-    monkeypatch.setattr(jail, "_chosen", {})
-    monkeypatch.setattr(jail, "landlock_abi", lambda: 0)
-    monkeypatch.setattr(jail, "PROJECT_ROOT", project)
-    assert jail.choose().filesystem == "permissions"
-    jail.shield(out)
+    monkeypatch.setenv(isolation.SANDBOX_ENV, "basic")
+    monkeypatch.setattr(isolation, "_chosen", {})
+    monkeypatch.setattr(isolation, "landlock_abi", lambda: 0)
+    monkeypatch.setattr(isolation, "PROJECT_ROOT", project)
+    assert isolation.choose().filesystem == "permissions"
+    isolation.shield(out)
     (tmp_path / "probe").mkdir()
     (tmp_path / "probe" / "probe.py").write_text(PROBE)
     with StudentProcess("probe", tmp_path / "probe") as p:
@@ -220,12 +237,12 @@ def test_without_landlock_permissions_keep_workers_out(tmp_path, monkeypatch):
 
 @ROOT_ONLY
 def test_uid_slots_are_exclusive_and_freed():
-    held = jail.UidSlot.acquire()
-    fd = os.open(jail._slot_folder() / f"{held.index}.lock", os.O_RDWR)
+    held = isolation.UidSlot.acquire()
+    fd = os.open(isolation._slot_folder() / f"{held.index}.lock", os.O_RDWR)
     try:
         with pytest.raises(BlockingIOError):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        other = jail.UidSlot.acquire()
+        other = isolation.UidSlot.acquire()
         assert other.uid != held.uid
         other.release()
         held.release()
@@ -247,15 +264,15 @@ def cli(*args, launcher=(), env=None):
 @ROOT_ONLY
 @pytest.mark.skipif("basic" not in MODES, reason="needs basic mode")
 def test_without_landlock_doctor_names_what_permissions_cannot_hide():
-    abi = subprocess.run([*NO_LANDLOCK, sys.executable, "-c", "from autograder.worker import jail\n"
-                          "print(jail.landlock_abi())"], capture_output=True, text=True, cwd=ROOT)
+    abi = subprocess.run([*NO_LANDLOCK, sys.executable, "-c", "from autograder.worker import seal\n"
+                          "print(seal.landlock_abi())"], capture_output=True, text=True, cwd=ROOT)
     assert abi.stdout.strip() == "0", abi.stderr
-    run = cli("doctor", launcher=NO_LANDLOCK, env={jail.SANDBOX_ENV: "basic"})
+    run = cli("doctor", launcher=NO_LANDLOCK, env={isolation.SANDBOX_ENV: "basic"})
     assert run.returncode == 0, run.stdout + run.stderr
     assert "landlock: not in this kernel" in run.stdout
     assert "kept out of the grader's files by: permissions" in run.stdout
     listed = [line.strip()[2:] for line in run.stdout.splitlines() if line.startswith("    - ")]
-    assert listed == [f"{what}: {detail}" for what, detail in jail.UNPROTECTED["permissions"]]
+    assert listed == [f"{what}: {detail}" for what, detail in isolation.UNPROTECTED["permissions"]]
     assert "/proc of every process" in run.stdout and "other copies of the course" in run.stdout
 
 
@@ -265,11 +282,11 @@ def test_grade_warns_in_one_line_where_only_permissions_hide_files(tmp_path):
     for name in ("a", "b"):
         (tmp_path / "class" / name).mkdir(parents=True)
         (tmp_path / "class" / name / "ik.py").write_text("def broken(:\n")
-    cases = [("basic", NO_LANDLOCK, True), ("basic", (), bool(jail.choose("basic").unprotected))]
+    cases = [("basic", NO_LANDLOCK, True), ("basic", (), bool(isolation.choose("basic").unprotected))]
     cases += [("jail", (), False)] if "jail" in MODES else []
     for i, (mode, launcher, warned) in enumerate(cases):
         run = cli("grade", "ik", str(tmp_path / "class"), "--out", str(tmp_path / f"out{i}"), "--jobs", "2",
-                  launcher=launcher, env={jail.SANDBOX_ENV: mode})
+                  launcher=launcher, env={isolation.SANDBOX_ENV: mode})
         assert run.returncode == 0, run.stderr
         warnings = [line for line in run.stderr.splitlines() if "warning" in line]
         if warned:
@@ -283,8 +300,8 @@ def test_grade_warns_in_one_line_where_only_permissions_hide_files(tmp_path):
 HOLDER = """
 import os, sys
 sys.path.insert(0, {root!r})
-from autograder.worker import jail
-folder = jail.TempFolder(sys.argv[1])
+from autograder.sandbox import isolation
+folder = isolation.TempFolder(sys.argv[1])
 if sys.argv[2] == "hand-over" and os.fork():
     os._exit(0)          # the pid in the folder's name dies; its child keeps the folder
 print(folder.name, flush=True)
@@ -293,8 +310,8 @@ sys.stdin.read()         # held until the test closes stdin
 SWEEP = """
 import json, sys
 sys.path.insert(0, {root!r})
-from autograder.worker import jail
-print(json.dumps([str(path) for kind in sys.argv[1:] for path in jail.remove_orphans(kind)]))
+from autograder.sandbox import isolation
+print(json.dumps([str(path) for kind in sys.argv[1:] for path in isolation.remove_orphans(kind)]))
 """
 
 
@@ -494,7 +511,7 @@ def squatter(uid):
 
 @ROOT_ONLY
 def test_releasing_a_uid_kills_every_process_it_has():
-    slot = jail.UidSlot.acquire()
+    slot = isolation.UidSlot.acquire()
     survivors = [squatter(slot.uid) for _ in range(3)]
     slot.release()
     assert [p.wait(timeout=60) for p in survivors] == [-signal.SIGKILL] * 3
@@ -502,12 +519,12 @@ def test_releasing_a_uid_kills_every_process_it_has():
 
 @ROOT_ONLY
 def test_a_uid_is_handed_out_only_once_nothing_holds_it():
-    slot = jail.UidSlot.acquire()
+    slot = isolation.UidSlot.acquire()
     left = squatter(slot.uid)
     os.close(slot._fd)         # the lock dropped with the process still there: a killed grader
     slot._fd = -1
     try:
-        again = jail.UidSlot.acquire()      # the same slot: this process starts at the same one
+        again = isolation.UidSlot.acquire()      # the same slot: this process starts at the same one
         try:
             if again.uid != slot.uid:
                 pytest.skip("another grader on this machine took the slot meanwhile")
@@ -520,6 +537,6 @@ def test_a_uid_is_handed_out_only_once_nothing_holds_it():
 
 
 def test_only_worker_uids_are_ever_swept():
-    for uid in (0, os.getuid(), jail.UID_BASE - 1, jail.UID_BASE + jail.UID_SLOTS):
+    for uid in (0, os.getuid(), isolation.UID_BASE - 1, isolation.UID_BASE + isolation.UID_SLOTS):
         with pytest.raises(ValueError):
-            jail.kill_uid(uid)
+            isolation.kill_uid(uid)

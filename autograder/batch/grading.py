@@ -20,7 +20,7 @@ summary.html (summary.py, similarity.py; beside nbgrader's scores, if given:
 platforms/nbgrader_grades.py).
 
 Crash-safe: a batch killed at any moment, even by SIGKILL, takes its grading processes and
-their workers with it (jail.die_with_parent), leaves only whole files (outputs.atomic_write),
+their workers with it (seal.die_with_parent), leaves only whole files (outputs.atomic_write),
 and a rerun grades what had not finished and rebuilds the class files from every grading.json.
 """
 import itertools
@@ -41,7 +41,8 @@ from autograder.batch.work import grade_one, lab_fingerprint
 from autograder.sandbox.cores import one_core, pool_cores, take_core
 from autograder.lab.discovery import load_lab
 from autograder.platforms import nbgrader_grades
-from autograder.worker import jail
+from autograder.sandbox.isolation import SandboxUnavailable, choose, shield
+from autograder.worker import seal
 
 
 class BatchError(Exception):
@@ -152,9 +153,9 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     submissions = {name: path for name, path in found.items() if not isinstance(path, Skipped)}
     out = check_output_folder(out)
     try:  # a sandbox that cannot work here fails the batch in one line, before any grading
-        isolation = jail.choose()
-        jail.shield(submissions_dir, out)
-    except jail.SandboxUnavailable as exc:
+        isolation = choose()
+        shield(submissions_dir, out)
+    except SandboxUnavailable as exc:
         raise BatchError(str(exc)) from None
     if not scheduler and isolation.warning():   # cluster workers have a mode of their own
         print(isolation.warning(), file=progress_stream, flush=True)
@@ -235,7 +236,7 @@ def _one_at_a_time(lab, tasks):
 def _start_grading_process(parent_pid, taken, cores, lab_name=None):
     """A pool process's first step: die with the batch, take a core of its own (cores.py: its
     student's workers share it), and import what grading `lab_name` needs."""
-    jail.die_with_parent(parent_pid)
+    seal.die_with_parent(parent_pid)
     take_core(taken, cores)
     if lab_name is not None:
         _import_lab(lab_name)

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from autograder import PROJECT_ROOT
-from autograder.worker import jail
+from autograder.sandbox.isolation import SANDBOX_ENV, UID_BASE, UID_SLOTS, SandboxUnavailable, choose
 from autograder.commands.common import CliError, table
 
 PROBE = '''
@@ -69,11 +69,11 @@ def register(sub):
 
 def run(args):
     try:
-        isolation = jail.choose()
-    except jail.SandboxUnavailable as exc:
+        isolation = choose()
+    except SandboxUnavailable as exc:
         raise CliError(str(exc)) from None
-    requested = os.environ.get(jail.SANDBOX_ENV) or "auto"
-    print(f"isolation: {isolation.mode} ({isolation.reason}); {jail.SANDBOX_ENV}={requested}")
+    requested = os.environ.get(SANDBOX_ENV) or "auto"
+    print(f"isolation: {isolation.mode} ({isolation.reason}); {SANDBOX_ENV}={requested}")
     for line in describe(isolation):
         print(f"  {line}")
     with tempfile.TemporaryDirectory(prefix="robograde-doctor-") as tmp:
@@ -90,8 +90,8 @@ def run(args):
 
 def describe(isolation):
     if isolation.root:
-        yield (f"grader is root: each worker runs as its own uid ({jail.UID_BASE}-"
-               f"{jail.UID_BASE + jail.UID_SLOTS - 1}), so the process limit holds per worker")
+        yield (f"grader is root: each worker runs as its own uid ({UID_BASE}-"
+               f"{UID_BASE + UID_SLOTS - 1}), so the process limit holds per worker")
     else:
         yield f"grader is uid {os.geteuid()}: workers share it (no uid switching without root)"
     if isolation.bwrap:
@@ -141,7 +141,7 @@ def probe(tmp):
             got = worker.call("attempt", "thread")
             checks.append(("run a thread", got, got == "allowed"))
             layers = worker.sandbox
-    except jail.SandboxUnavailable as exc:
+    except SandboxUnavailable as exc:
         raise CliError(str(exc)) from None
     finally:
         other.cleanup()

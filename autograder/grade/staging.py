@@ -31,7 +31,7 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from autograder.worker.jail import TempFolder
+from autograder.sandbox.isolation import TempFolder
 from autograder.worker.sources import RULE, module_files
 
 MAX_FILES = 200

@@ -70,7 +70,7 @@ def shipped_modules(lab, project):
     modules += [importlib.import_module(f"sim.{p.stem}") for p in sorted((project / "sim").glob("*.py"))
                 if p.stem != "__init__"]
     for name in sorted(names):
-        if name.split(".")[:2] == ["autograder", "worker"]:
+        if name.split(".")[:2] in (["autograder", "sandbox"], ["autograder", "worker"]):
             continue   # the sandbox's process machinery: nothing of a lab, and die_with_parent exits
         try:
             modules.append(importlib.import_module(name))

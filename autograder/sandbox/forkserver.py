@@ -3,7 +3,7 @@
 Starting a worker from scratch (bubblewrap, an interpreter, numpy) costs about 150 ms; forking
 a process that has already done all of that costs a few. The forkserver is our code, started
 like any worker (its own uid, namespaces or Landlock-ready, rlimits, death with the grader:
-jail.Cell and jail.enter), but never runs student code and is never sealed, because it must
+isolation.Cell and seal.enter), but never runs student code and is never sealed, because it must
 fork. Each forked worker seals itself (Landlock, seccomp) before it imports the student's
 module, exactly as a worker started from scratch does, so module state still lasts one
 scenario and nothing a scenario's worker does reaches the next one but through its own files,
@@ -29,11 +29,11 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-from autograder.worker import jail, protocol
+from autograder.sandbox import isolation
+from autograder.worker import protocol
 
-CHILD_SCRIPT = Path(__file__).resolve().parent.parent / "worker" / "child.py"
+CHILD_SCRIPT = isolation.WORKER_DIR / "child.py"
 REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
 
 
@@ -62,7 +62,7 @@ class Forkserver:
     close() kills the server and every worker it forked."""
 
     def __init__(self, submission_dir, limits, python=sys.executable):
-        self.cell = jail.Cell(jail.choose(), submission_dir, limits)
+        self.cell = isolation.Cell(isolation.choose(), submission_dir, limits)
         self._replies, self.error, self.sandbox_error = {}, None, False
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._socket = ours

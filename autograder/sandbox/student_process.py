@@ -2,14 +2,14 @@
 
 The worker is a separate process in its own session (so its whole process group can be
 killed), with a minimal environment, stdin closed, stdout/stderr drained and bounded apart from
-the protocol. jail.py builds the rest: its own uid, namespaces or Landlock, resource limits and
+the protocol. isolation.py builds the rest: its own uid, namespaces or Landlock, resource limits and
 seccomp, applied by the worker itself before the student's module is imported (no preexec_fn:
 forking a threaded grader to run Python in the child is unsafe, and it forbids vfork).
 
 Whose fault a failure is comes only from what the student cannot forge: the worker's first
 frame, read before the grader lets it import the student's module (child.py), the forkserver's
 answers, exit statuses. A worker that dies, stalls or fails to seal before that go-ahead is the
-grader's problem (jail.SandboxUnavailable, a grader error); everything after it is the
+grader's problem (isolation.SandboxUnavailable, a grader error); everything after it is the
 student's (a StudentCodeError), whatever the worker writes: every message it sends is checked
 for shape, and every value in it by protocol.decode.
 """
@@ -21,8 +21,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from autograder.worker import jail, protocol
 from autograder.sandbox.forkserver import Forkserver, ForkserverDied
+from autograder.sandbox.isolation import SandboxUnavailable
+from autograder.worker import protocol
 from autograder.sandbox.errors import (ImportFailed, MissingFunction, StudentCrashed, StudentRaised,
                      StudentTimeout, BadReturnValue)
 
@@ -37,7 +38,7 @@ class Limits:
     cpu_seconds: int = 120           # RLIMIT_CPU for the whole process (soft = hard: SIGKILL)
     memory_mb: int = 2048            # RLIMIT_AS
     file_mb: int = 16                # RLIMIT_FSIZE: largest file the student may write
-    processes: int = 64              # RLIMIT_NPROC: threads, as processes are refused (jail.py)
+    processes: int = 64              # RLIMIT_NPROC: threads, as processes are refused (seal.py)
     output_bytes: int = 32 * 1024    # stdout+stderr kept (head and tail): within the report's own cut
 
 
@@ -122,13 +123,13 @@ class StudentProcess:
     def _server_failure(self, exc):
         """The forkserver failed: the grader's problem (a grader error), never the student's."""
         if self.server.sandbox_error:
-            return jail.SandboxUnavailable(f"the worker could not seal its jail: {exc}")
-        return jail.SandboxUnavailable(f"the worker's forkserver failed: {exc}")
+            return SandboxUnavailable(f"the worker could not seal its jail: {exc}")
+        return SandboxUnavailable(f"the worker's forkserver failed: {exc}")
 
     # -- lifecycle -------------------------------------------------------------------------
     def wait_ready(self):
         """Block until the module imported; raises ImportFailed / StudentTimeout / StudentCrashed,
-        or jail.SandboxUnavailable if the worker failed before the student's code could run."""
+        or SandboxUnavailable if the worker failed before the student's code could run."""
         if self._ready:
             return
         if self.import_error is not None:
@@ -146,18 +147,18 @@ class StudentProcess:
         try:
             message = protocol.read_frame(self._from_child, self._started + self.limits.import_seconds)
         except TimeoutError:
-            return jail.SandboxUnavailable(
+            return SandboxUnavailable(
                 f"the worker did not seal its jail within {self.limits.import_seconds:g} s")
         except (EOFError, protocol.ProtocolError):
             detail = self._exit_description()
             if self._grader_failure():
                 return self._server_failure(self._grader_failure())
-            return jail.SandboxUnavailable(f"the worker died before it imported {self.module_name}.py ({detail})")
+            return SandboxUnavailable(f"the worker died before it imported {self.module_name}.py ({detail})")
         message = message if isinstance(message, dict) else {}
         if "sandbox_error" in message:
-            return jail.SandboxUnavailable(f"the worker could not seal its jail: {message['sandbox_error']}")
+            return SandboxUnavailable(f"the worker could not seal its jail: {message['sandbox_error']}")
         if not isinstance(message.get("sealed"), list):
-            return jail.SandboxUnavailable("the worker did not begin with its seal")
+            return SandboxUnavailable("the worker did not begin with its seal")
         self.sandbox = [str(layer) for layer in message["sealed"]]
         try:
             protocol.write_frame(self._to_child, {"import": True})

@@ -3,7 +3,7 @@
     child      the worker: imports the submission and answers calls, one frame at a time
     protocol   length-prefixed JSON frames of plain data, read by a side that trusts nothing
     sources    the submission's top-level .py files, the only modules it may import
-    jail       entering and sealing the sandbox, and the grader's choice of isolation
+    seal       entering and sealing the sandbox from inside: uid, rlimits, Landlock, seccomp
 
 Gymnasium-sized on purpose: the grader sends {"call": name, "args": [...], "kwargs": {...}}
 and gets back {"result": value} or {"error": {...}}. Nothing but JSON crosses the pipe.

@@ -12,12 +12,12 @@ Messages in:  {"import": true} once, the grader's go-ahead, read before the stud
 Messages out: {"ready": {"functions": [...]}} or {"import_error": {...}} once, then per call
               {"result": value} or {"error": {"type", "mro", "message", "traceback"}}: the
               student's code shares this process and may write anything on this pipe, so the
-              grader believes none of it about itself (sandbox.py).
+              grader believes none of it about itself (sandbox/student_process.py).
 The student's stdout and stderr are the process's own fds 1 and 2, drained by the grader;
 the protocol uses two other fds so that nothing the student prints can corrupt it.
 
-Order matters: jail.enter() (uid, rlimits, parent death) before anything else, numpy imported
-while files can still be opened freely, jail.seal() (Landlock, seccomp), then the student's module,
+Order matters: seal.enter() (uid, rlimits, parent death) before anything else, numpy imported
+while files can still be opened freely, seal.seal() (Landlock, seccomp), then the student's module,
 compiled from the submission's top-level .py files alone (sources.py).
 A forkserver does the first two once; each worker it forks does the rest.
 """
@@ -42,7 +42,7 @@ def _load(name):
 
 
 protocol = _load("protocol")
-jail = _load("jail")
+seal = _load("seal")
 sources = _load("sources")
 
 MAX_MESSAGE_CHARS = 2000
@@ -146,7 +146,7 @@ def serve(in_fd, out_fd, module_name, submission_dir):
 def forkserver(control_fd, submission_dir, config):
     control = socket.socket(fileno=control_fd)
     try:
-        jail.enter(config, cpu=False)   # the CPU limit is each worker's own (set after the fork)
+        seal.enter(config, cpu=False)   # the CPU limit is each worker's own (set after the fork)
         if sys.platform.startswith("linux"):
             # Not on macOS: its Accelerate BLAS is not safe to use in a child forked after it
             # was loaded. There each worker imports numpy itself (slower, still correct).
@@ -209,9 +209,9 @@ def forked_worker(in_fd, out_fd, output_fd, module_name, submission_dir, config,
             os.dup2(output_fd, 1)
             os.dup2(output_fd, 2)
             os.close(output_fd)
-            jail.enter_forked(config, server)
+            seal.enter_forked(config, server)
             reseed()
-            SEALED.extend(jail.seal(config))
+            SEALED.extend(seal.seal(config))
         except Exception as exc:  # fail closed: no student code runs in a half-built jail
             protocol.write_frame(out_fd, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
             return
