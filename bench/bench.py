@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 
 from autograder.lab import plots
-from autograder.sandbox.cores import one_core
+from autograder.sandbox.cores import unpinned
 from autograder.lab.discovery import all_lab_names, load_lab
 from autograder.grade.pipeline import grade_submission
 from autograder.sandbox.student_process import StudentProcess, start_forkserver
@@ -55,7 +55,7 @@ def worker_costs(rounds=2000):
         with start_forkserver(folder) as server:
             forked = statistics.median(ready_ms(server) for _ in range(20))
         per_call = {}
-        for where, pinning in (("one core", one_core), ("two cores", contextlib.nullcontext)):
+        for where, pinning in (("one core", contextlib.nullcontext), ("two cores", unpinned)):
             with pinning(), StudentProcess("bench", folder) as process:
                 process.call("f", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
                 started = time.perf_counter()
@@ -357,8 +357,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     os.environ.setdefault("ROBOGRADE_SECRET", "bench")
     if args.breakdown:
-        with one_core():   # as a batch's grading process runs: on one core with its workers
-            print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
+        print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
         return 0
     labs = args.labs.split(",") if args.labs else all_lab_names()
     m = measure(labs, args.copies, args.rounds)

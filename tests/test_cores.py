@@ -1,21 +1,30 @@
-"""autograder.sandbox.cores: a grading process and its student's workers share one core; two grading
-processes of a batch never share one."""
+"""autograder.sandbox.cores: a grader and its student's workers share one core, pinned where every
+grading passes (the forkserver's start); two grading processes of a batch never share one."""
 import os
 import time
 
 import pytest
 
 from autograder.batch import grading as batch
-from autograder.sandbox.cores import one_core
-from autograder.sandbox.student_process import StudentProcess
+from autograder.sandbox.cores import unpinned
+from autograder.sandbox.student_process import StudentProcess, start_forkserver
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
                                 reason="needs Linux and two cores")
+PROBE = "import os\ndef cores():\n    return sorted(os.sched_getaffinity(0))\n"
 
 
 def cores_of_this_process(_):
     time.sleep(0.2)   # long enough for every process of the pool to take tasks
     return sorted(os.sched_getaffinity(0))
+
+
+def grading_cores(folder):
+    """This process's cores before, while and after a worker answers, and the worker's."""
+    before = sorted(os.sched_getaffinity(0))
+    with StudentProcess("probe", folder) as worker:
+        during, theirs = sorted(os.sched_getaffinity(0)), worker.call("cores")
+    return before, during, list(theirs), sorted(os.sched_getaffinity(0))
 
 
 @pytest.mark.parametrize("jobs", [2, 1])
@@ -26,12 +35,42 @@ def test_a_batchs_grading_processes_take_a_core_each(jobs):
     assert len(seen) == jobs
 
 
-def test_one_core_pins_this_process_and_its_workers_then_lets_go(tmp_path):
+def test_a_worker_answers_on_its_graders_core_then_the_grader_lets_go(tmp_path):
+    (tmp_path / "probe.py").write_text(PROBE)
+    before, during, theirs, after = grading_cores(tmp_path)
+    assert len(during) == 1 and theirs == during
+    assert after == before == sorted(os.sched_getaffinity(0)) and len(before) > 1
+
+
+def test_a_grader_stays_pinned_until_its_last_forkserver_closes(tmp_path):
+    (tmp_path / "probe.py").write_text(PROBE)
     before = os.sched_getaffinity(0)
-    (tmp_path / "probe.py").write_text("import os\ndef cores():\n    return sorted(os.sched_getaffinity(0))\n")
-    with one_core():
-        mine = os.sched_getaffinity(0)
-        with StudentProcess("probe", str(tmp_path)) as worker:
-            theirs = worker.call("cores")
-    assert len(mine) == 1 and list(theirs) == sorted(mine)
+    first = start_forkserver(tmp_path)
+    second = start_forkserver(tmp_path)
+    mine = os.sched_getaffinity(0)
+    first.close()                       # not the last: the grader keeps its core
+    assert len(mine) == 1 and os.sched_getaffinity(0) == mine
+    with StudentProcess("probe", tmp_path, forkserver=second) as worker:
+        assert worker.call("cores") == sorted(mine)
+    second.close()
     assert os.sched_getaffinity(0) == before
+
+
+def test_a_pool_process_keeps_its_core_and_its_workers_share_it(tmp_path):
+    (tmp_path / "probe.py").write_text(PROBE)
+    jobs = len(os.sched_getaffinity(0))
+    with batch._start_pool(jobs) as pool:
+        seen = list(pool.map(grading_cores, [tmp_path] * jobs))
+    for before, during, theirs, after in seen:
+        assert len(before) == 1 and before == during == theirs == after
+
+
+def test_graders_that_share_the_cores_are_never_pinned(tmp_path):
+    """More pool processes than cores, and a Dask worker (unpinned): the scheduler spreads them."""
+    (tmp_path / "probe.py").write_text(PROBE)
+    everywhere = sorted(os.sched_getaffinity(0))
+    with batch._start_pool(len(everywhere) + 1) as pool:
+        seen = list(pool.map(grading_cores, [tmp_path] * 2))
+    with unpinned():
+        seen.append(grading_cores(tmp_path))
+    assert seen == [(everywhere,) * 4] * 3

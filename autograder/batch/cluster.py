@@ -27,6 +27,7 @@ from pathlib import Path
 
 from autograder.report import outputs
 from autograder.grade.pipeline import failed_submission, scenario_seed
+from autograder.sandbox.cores import unpinned
 from autograder.grade.seeds import folder_code_key
 from autograder.batch.work import grade_one, lab_fingerprint, stage_or_finish
 
@@ -63,7 +64,8 @@ def grade_packed(lab_name, name, packed, seeds, fingerprint):
     with the full result (plots included) for the client to write."""
     from autograder.lab.discovery import load_lab
 
-    with _ONE_AT_A_TIME:
+    # Unpinned (cores.py): the machine's other Dask workers are graders this one cannot see.
+    with _ONE_AT_A_TIME, unpinned():
         here = lab_fingerprint(load_lab(lab_name))
         if here != fingerprint:
             raise LabVersionMismatch(

@@ -38,7 +38,7 @@ from autograder.report import outputs
 from autograder.grade import seeds
 from autograder.batch import similarity
 from autograder.batch.work import grade_one, lab_fingerprint
-from autograder.sandbox.cores import one_core, pool_cores, take_core
+from autograder.sandbox.cores import pool_cores, take_core
 from autograder.lab.discovery import load_lab
 from autograder.platforms import nbgrader_grades
 from autograder.sandbox.isolation import SandboxUnavailable, choose, shield
@@ -202,9 +202,8 @@ def _on_this_machine(lab, tasks, pool=None):
     keeps its pybullet world for all its submissions), or in this process when there is no
     pool (a batch of one submission)."""
     if pool is None:
-        with one_core():
-            for task in tasks:
-                yield grade_one(*task)
+        for task in tasks:
+            yield grade_one(*task)
         return
     lost = []
     yield from _in_pool(lab, tasks, pool, lost)

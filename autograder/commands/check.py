@@ -17,7 +17,6 @@ def register(sub):
 
 
 def run(args):
-    from autograder.sandbox.cores import one_core
     from autograder.report.outputs import atomic_write, report_html
     from autograder.grade.pipeline import grade_submission
     from autograder.grade.staging import SubmissionError
@@ -27,8 +26,7 @@ def run(args):
     if not folder.is_dir():
         raise CliError(f"{folder}: no such folder")
     try:
-        with one_core():
-            result = grade_submission(lab, folder, name=folder.name, include_hidden=False)
+        result = grade_submission(lab, folder, name=folder.name, include_hidden=False)
     except SubmissionError as exc:
         raise CliError(str(exc)) from None
     print_result(result)

@@ -125,7 +125,6 @@ def read_metadata(root):
 
 def grade_in_container(lab_name, root):
     """Grade root/submission with every scenario; returns the result (plain data)."""
-    from autograder.sandbox.cores import one_core
     from autograder.lab.discovery import load_lab
     from autograder.grade.pipeline import failed_submission, grade_submission
     from autograder.grade.staging import SubmissionError
@@ -135,9 +134,8 @@ def grade_in_container(lab_name, root):
     name = submission_name(read_metadata(root))
     secret = (root / "source" / PROJECT / SECRET_FILE).read_text().strip()
     try:
-        with one_core():   # the grader and its student's workers on one core (cores.py)
-            return grade_submission(lab, root / "submission", name=name, include_hidden=True, secret=secret,
-                                    reference=None)
+        return grade_submission(lab, root / "submission", name=name, include_hidden=True, secret=secret,
+                                reference=None)
     except SubmissionError as exc:
         return failed_submission(lab, name, str(exc))
 

@@ -226,15 +226,13 @@ class NotebookChecks:
 
     def grade(self, scenario_name):
         """The scenario's result entry (plain data, as in results.json) for this notebook's code."""
-        from autograder.sandbox.cores import one_core
         from autograder.grade.pipeline import grade_submission
         spec = self.scenarios[scenario_name]
         with tempfile.TemporaryDirectory(prefix="robograde-notebook-") as folder:
             (Path(folder) / f"{self.lab.module}.py").write_text(self.module_source())
             # nbgrader scores a cell that wrote to stderr as zero: the grader's own warnings
             # (plots, libraries) must not cost the student points.
-            # one_core: the kernel and the student's workers on one core, as in check (cores.py)
-            with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()), one_core():
+            with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
                 warnings.simplefilter("ignore")
                 result = grade_submission(self.lab, folder, name=submission_name(),
                                           include_hidden=spec.hidden, only={scenario_name})

@@ -1,17 +1,25 @@
-"""One core for a grading process and its student's worker.
+"""One core for a grader and its student's workers.
 
 Every call into student code is a ping-pong: the grader writes a frame and waits, the worker
 wakes, answers and waits. Woken on the core it shares with the grader, the other side runs at
 once; woken on another core, the wake-up is an inter-processor interrupt (on a VM, an exit to
-the hypervisor) and a cold cache. Measured on this 2-core VM (make bench): a call's round trip
-takes 33-56 us with both on one core and 150-220 us across cores, and the grader's CPU per call
-drops by about two thirds. The worker (forked by a forkserver the grading process starts)
-inherits the grading process's core, so pinning the grading process pins both.
+the hypervisor) and a cold cache (make bench measures the round trip both ways).
+
+Pinned in one place: every forkserver (forkserver.py) pin()s its grader to the core it runs on
+from its start to its close, and the server and every worker forked from it inherit that core.
+So whoever grades (check, a batch, Gradescope, a notebook, a test) has its workers answer on
+its own core. A batch's pool processes are pinned for life, one core each (take_core): a pin
+then keeps the core the process has. Processes that share their cores on purpose are never
+pinned: a pool of more processes than cores (take_core) and a Dask worker (unpinned()).
 
 Linux only (sched_setaffinity); elsewhere nothing is pinned and everything still works.
 """
 import contextlib
 import os
+import threading
+
+_pins = threading.local()   # per thread: Linux pins the calling thread, and its children inherit it
+_unpinned = 0               # > 0: this process shares its cores on purpose, pin() leaves it be
 
 
 def _can_pin():
@@ -19,32 +27,63 @@ def _can_pin():
 
 
 def current_core():
-    """The core this process runs on now (field 39 of /proc/self/stat), or None."""
+    """The core the calling thread runs on now (field 39 of its stat), or None."""
     try:
-        with open("/proc/self/stat") as stat:
+        with open("/proc/thread-self/stat") as stat:
             return int(stat.read().rsplit(")", 1)[1].split()[36])
     except (OSError, IndexError, ValueError):
         return None
 
 
-@contextlib.contextmanager
-def one_core():
-    """Pin this process to the core it is on for the block (then restore its cores): for a
-    grader working alone, as `robograde check` and a batch of one submission do."""
-    allowed = os.sched_getaffinity(0) if _can_pin() else set()
-    core = current_core()
-    pinned = False
-    if len(allowed) > 1 and core in allowed:
+def pin():
+    """Pin the calling thread to the core it runs on, until the matching unpin(). Pins nest:
+    the first one chooses the core, the last unpin() gives the thread its cores back. Nothing
+    is pinned where the thread runs on one core already, shares its cores (unpinned()), or the
+    system refuses (a container may: unpinned is only slower)."""
+    depth = getattr(_pins, "depth", 0)
+    if depth == 0:
+        _pins.restore = _pin_here()
+    _pins.depth = depth + 1
+
+
+def unpin():
+    """Undo one pin() of the calling thread; the last gives it back the cores it had before."""
+    depth = getattr(_pins, "depth", 0)
+    if depth == 0:
+        return
+    _pins.depth = depth - 1
+    if depth == 1 and _pins.restore is not None:
         try:
-            os.sched_setaffinity(0, {core})
-            pinned = True
-        except OSError:   # a container may forbid it: unpinned is only slower
+            os.sched_setaffinity(0, _pins.restore)
+        except OSError:
             pass
+        _pins.restore = None
+
+
+def _pin_here():
+    """Pin the calling thread to its current core: the cores it had, or None if not pinned."""
+    if _unpinned or not _can_pin():
+        return None
+    allowed, core = os.sched_getaffinity(0), current_core()
+    if len(allowed) < 2 or core not in allowed:
+        return None
+    try:
+        os.sched_setaffinity(0, {core})
+    except OSError:
+        return None
+    return allowed
+
+
+@contextlib.contextmanager
+def unpinned():
+    """No pin() in the block pins anything: for a process that shares the machine's cores with
+    other grading processes it knows nothing of (a Dask worker beside others)."""
+    global _unpinned
+    _unpinned += 1
     try:
         yield
     finally:
-        if pinned:
-            os.sched_setaffinity(0, allowed)
+        _unpinned -= 1
 
 
 def pool_cores(jobs):
@@ -58,8 +97,11 @@ def pool_cores(jobs):
 
 
 def take_core(taken, cores):
-    """In a new grading process: pin it to the next of `cores` (taken: a shared counter)."""
+    """In a new grading process: pin it for life to the next of `cores` (taken: a shared
+    counter); with no cores (more processes than cores), leave it unpinned for life."""
+    global _unpinned
     if not cores:
+        _unpinned += 1
         return
     with taken.get_lock():
         index, taken.value = taken.value, taken.value + 1

@@ -30,7 +30,7 @@ import subprocess
 import sys
 import time
 
-from autograder.sandbox import isolation
+from autograder.sandbox import cores, isolation
 from autograder.worker import protocol
 
 CHILD_SCRIPT = isolation.WORKER_DIR / "child.py"
@@ -59,13 +59,16 @@ class Forkserver:
     """forkserver.spawn(module) -> Worker handle with the grader's ends of its three pipes.
 
     One per submission and set of resource limits (rlimits are the server's, inherited);
-    close() kills the server and every worker it forked."""
+    close() kills the server and every worker it forked. From start to close, the grading
+    thread is pinned to the core the server and its workers inherit (cores.pin)."""
 
     def __init__(self, submission_dir, limits, python=sys.executable):
         self.cell = isolation.Cell(isolation.choose(), submission_dir, limits)
         self._replies, self.error, self.sandbox_error = {}, None, False
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._socket = ours
+        cores.pin()    # the grader's core, inherited by the server and every worker it forks
+        self._pinned = True
         try:
             self._process = subprocess.Popen(
                 self.cell.command([python, "-I", "-B", "-u", str(CHILD_SCRIPT), "--forkserver",
@@ -77,6 +80,7 @@ class Forkserver:
         except BaseException:
             ours.close()
             self.cell.close()
+            self._unpin()
             raise
         finally:
             theirs.close()
@@ -189,9 +193,15 @@ class Forkserver:
             pass
         self._socket.close()
         self.cell.close()
+        self._unpin()
         if self.error is None:
             self.error = "the forkserver is closed"
             self.sandbox_error = False
+
+    def _unpin(self):
+        if self._pinned:
+            self._pinned = False
+            cores.unpin()
 
     def __enter__(self):
         return self
