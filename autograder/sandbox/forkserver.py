@@ -3,7 +3,7 @@
 Starting a worker from scratch (bubblewrap, an interpreter, numpy) costs about 150 ms; forking
 a process that has already done all of that costs a few. The forkserver is our code, started
 like any worker (its own uid, namespaces or Landlock-ready, rlimits, death with the grader:
-jail.Cell and jail.enter), but never runs student code and is never sealed, because it must
+isolation.Cell and seal.enter), but never runs student code and is never sealed, because it must
 fork. Each forked worker seals itself (Landlock, seccomp) before it imports the student's
 module, exactly as a worker started from scratch does, so module state still lasts one
 scenario and nothing a scenario's worker does reaches the next one but through its own files,
@@ -29,11 +29,11 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-from autograder.worker import jail, protocol
+from autograder.sandbox import cores, isolation
+from autograder.worker import protocol
 
-CHILD_SCRIPT = Path(__file__).resolve().parent.parent / "worker" / "child.py"
+CHILD_SCRIPT = isolation.WORKER_DIR / "child.py"
 REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
 
 
@@ -59,13 +59,16 @@ class Forkserver:
     """forkserver.spawn(module) -> Worker handle with the grader's ends of its three pipes.
 
     One per submission and set of resource limits (rlimits are the server's, inherited);
-    close() kills the server and every worker it forked."""
+    close() kills the server and every worker it forked. From start to close, the grading
+    thread is pinned to the core the server and its workers inherit (cores.pin)."""
 
     def __init__(self, submission_dir, limits, python=sys.executable):
-        self.cell = jail.Cell(jail.choose(), submission_dir, limits)
+        self.cell = isolation.Cell(isolation.choose(), submission_dir, limits)
         self._replies, self.error, self.sandbox_error = {}, None, False
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
         self._socket = ours
+        cores.pin()    # the grader's core, inherited by the server and every worker it forks
+        self._pinned = True
         try:
             self._process = subprocess.Popen(
                 self.cell.command([python, "-I", "-B", "-u", str(CHILD_SCRIPT), "--forkserver",
@@ -77,6 +80,7 @@ class Forkserver:
         except BaseException:
             ours.close()
             self.cell.close()
+            self._unpin()
             raise
         finally:
             theirs.close()
@@ -189,9 +193,15 @@ class Forkserver:
             pass
         self._socket.close()
         self.cell.close()
+        self._unpin()
         if self.error is None:
             self.error = "the forkserver is closed"
             self.sandbox_error = False
+
+    def _unpin(self):
+        if self._pinned:
+            self._pinned = False
+            cores.unpin()
 
     def __enter__(self):
         return self
