@@ -28,7 +28,7 @@ def scenario_seed(lab, spec, code, secret):
 
 class Workers:
     """Fresh workers for one submission, forked from one forkserver (started on first use,
-    restarted if it dies): about 10 ms a worker instead of an interpreter and numpy each."""
+    restarted if it dies): a fork a worker instead of an interpreter and numpy each."""
 
     def __init__(self, lab, staged):
         self.lab, self.staged, self._server = lab, staged, None
@@ -145,7 +145,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
             finally:
                 process.close()
             # Read the output after the kill: the pipe then ends at once, while a live worker kept
-            # output() waiting out its 0.2 s grace on every scenario (2.4 s per ik submission).
+            # output() waiting out its grace period on every scenario.
             output = process.output()
             if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
                 shared_failure = process.import_error  # every later import would fail the same way

@@ -1,7 +1,7 @@
 """One jailed forkserver per submission: numpy imported once, a fresh worker forked per scenario.
 
-Starting a worker from scratch (bubblewrap, an interpreter, numpy) costs about 150 ms; forking
-a process that has already done all of that costs a few. The forkserver is our code, started
+Starting a worker from scratch means bubblewrap, an interpreter and numpy every time; forking
+a process that has already done all of that costs a small fraction of it (make bench). The forkserver is our code, started
 like any worker (its own uid, namespaces or Landlock-ready, rlimits, death with the grader:
 isolation.Cell and seal.enter), but never runs student code and is never sealed, because it must
 fork. Each forked worker seals itself (Landlock, seccomp) before it imports the student's

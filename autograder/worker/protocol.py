@@ -29,7 +29,7 @@ except ImportError:  # pragma: no cover
 
 HEADER = struct.Struct(">I")
 MAX_FRAME_BYTES = 16 * 1024 * 1024
-MAX_VALUES = 500_000                # decoded: a 180 x 180 grid is 32,400; half a million dicts ~100 MB
+MAX_VALUES = 500_000                # a lab's largest answer (a 180 x 180 grid) is 32,400
 MAX_DEPTH = 64                      # of a value, as to_plain counts it
 INT_MIN, INT_MAX = -(1 << 63), (1 << 63) - 1
 ARRAY_KEY = "__ndarray__"
