@@ -1,25 +1,28 @@
-"""make bench: seconds per submission per lab (1 and 2 workers) beside nbgrader's, in one run.
+"""make bench: seconds per submission per lab, graded four ways on the same code, in one run.
 
-    python -m bench.bench [--copies N] [--rounds R] [--labs ik,cspace] [--write docs/benchmarks.md]
+    python -m bench.bench [--copies N] [--rounds R] [--labs ik,rrt] [--quick] [--write docs/benchmarks.md]
 
-What it measures, all on this machine and in the same run (the machine may be shared: the
-load average before and after is printed with the tables, read the numbers against it):
+The work is the same everywhere: N copies of each of examples/LAB/correct and
+examples/LAB/partly_wrong. The four ways are what a course would run instead of one another:
 
-- per lab, R rounds of `robograde grade` (a fresh process, as a TA runs it) of N copies of
-  examples/LAB/correct with all scenarios (public and hidden, reports included) with 1 and
-  with 2 local workers: wall seconds per submission;
-- per lab, where one submission's CPU goes: the grading process (scenario code and pybullet),
-  of which figure rendering, and the sandboxed student workers (their start-up and calls);
-- the anchor: `nbgrader autograde` of N trivial one-cell notebooks in a real nbgrader course
-  (real kernel), seconds per notebook, before the first batch and after every batch (the
-  machine's speed drifts: each batch is read against the two anchors beside it), and of one
-  notebook alone;
-- the worker: start to ready, and the round trip of one call (the protocol's overhead).
+    robograde grade      a TA grades the batch: one fresh `robograde grade` process, all
+                         scenarios (public and hidden), reports and figures, --jobs as default;
+    nbgrader autograde   the same lab as our own nbgrader course (`robograde nbgrader`), every
+                         submission a completed notebook: one `nbgrader autograde LAB --force`
+                         of the batch, a real kernel per notebook running every check cell;
+    Gradescope           its model, one container per submission: the zip's run_autograder
+                         (`robograde gradescope`), one fresh process per submission in a fresh
+                         tree laid out like /autograder, the engine installed once as setup.sh does;
+    robograde check      a student's run on one submission: a fresh process, public scenarios.
 
-Timings live here and in docs/benchmarks.md, never in tests.
+Every cell is wall seconds per submission: a round runs each lab's four ways one after the
+other (so all four see the same minutes of a shared machine), R rounds, the median reported.
+Below the table, the engine's own costs (worker start, fork, call round trip, figures).
+Everything written to docs/benchmarks.md is generated here; timings never go in tests.
 """
 import argparse
 import contextlib
+import importlib.metadata
 import json
 import os
 import platform
@@ -30,7 +33,10 @@ import subprocess
 import sys
 import tempfile
 import time
+import zipfile
 from pathlib import Path
+
+import nbformat
 
 from autograder.lab import plots
 from autograder.sandbox.cores import one_core
@@ -38,7 +44,205 @@ from autograder.lab.discovery import all_lab_names, load_lab
 from autograder.grade.pipeline import grade_submission
 from autograder.sandbox.student_process import StudentProcess, start_forkserver
 
+ROOT = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+EXAMPLES = ("correct", "partly_wrong")
+TIMEOUT = 3600
+SECRET = "bench"   # hidden seeds for grade, check and nbgrader; the Gradescope zip carries its own
 
+
+def run_command(command, what, **kwargs):
+    """Wall seconds of a command that must succeed (its stderr's tail in the error)."""
+    started = time.perf_counter()
+    run = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT, **kwargs)
+    wall = time.perf_counter() - started
+    if run.returncode != 0:
+        raise RuntimeError(f"{what} failed (exit status {run.returncode}): {run.stderr[-1500:]}")
+    return wall
+
+
+def robograde(*args):
+    """The command line a user types: the venv's robograde script."""
+    script = BIN / "robograde"
+    return [str(script), *map(str, args)] if script.exists() else [sys.executable, "-m", "autograder.cli", *map(str, args)]
+
+
+def lab_examples(lab):
+    """The lab's example folders benchmarked: a correct one and a partly wrong one."""
+    found = [lab.examples_dir / name for name in EXAMPLES if (lab.examples_dir / name).is_dir()]
+    if len(found) != len(EXAMPLES):
+        raise RuntimeError(f"lab {lab.name} lacks examples/{lab.name}/{{{','.join(EXAMPLES)}}}")
+    return found
+
+
+def batch_names(examples, copies):
+    """(submission name, example folder) for `copies` copies of each example."""
+    return [(f"{example.name}-{i:02d}", example) for example in examples for i in range(copies)]
+
+
+# -- the four ways ---------------------------------------------------------------------------
+class RobogradeGrade:
+    """`robograde grade LAB BATCH --out OUT --force` of the whole batch, as a TA runs it."""
+
+    def __init__(self, lab, examples, copies, folder):
+        self.lab, self.batch, self.out = lab, folder / "class", folder / "graded"
+        self.count = len(batch_names(examples, copies))
+        for name, example in batch_names(examples, copies):
+            shutil.copytree(example, self.batch / name)
+
+    def seconds(self):
+        wall = run_command(robograde("grade", self.lab.name, self.batch, "--out", self.out, "--force"),
+                           f"robograde grade {self.lab.name}")
+        graded = list(self.out.glob("*/grading.json"))
+        if len(graded) != self.count:
+            raise RuntimeError(f"robograde grade {self.lab.name} graded {len(graded)} of {self.count}")
+        return wall / self.count
+
+
+def nbgrader_env():
+    # nbgrader creates its gradebook with alembic, which it finds on PATH
+    return {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
+
+
+def nbgrader(course, *args):
+    return run_command([str(BIN / "nbgrader"), *args], f"nbgrader {' '.join(args)}", cwd=course, env=nbgrader_env())
+
+
+def completed_notebook(release_notebook, module_file):
+    """The released notebook with the student's whole module in one new cell before the checks:
+    what a student who wrote everything in one cell hands in (tests/test_nbgrader.py does the same)."""
+    notebook = nbformat.read(release_notebook, as_version=4)
+    first_check = next(i for i, c in enumerate(notebook.cells) if c.metadata.get("nbgrader", {}).get("grade"))
+    notebook.cells.insert(first_check - 1, nbformat.v4.new_code_cell(module_file.read_text()))
+    return notebook
+
+
+class NbgraderAutograde:
+    """`nbgrader autograde LAB --force` of the batch in the lab's own course: written by
+    `robograde nbgrader LAB --course`, released by `nbgrader generate_assignment`, and every
+    submission the release completed with an example's code."""
+
+    def __init__(self, lab, examples, copies, folder):
+        self.lab, self.course = lab, folder / "course"
+        self.count = len(batch_names(examples, copies))
+        run_command(robograde("nbgrader", lab.name, "--course", self.course), f"robograde nbgrader {lab.name}")
+        nbgrader(self.course, "generate_assignment", lab.name, "--force")
+        release = self.course / "release" / lab.name / f"{lab.name}.ipynb"
+        for name, example in batch_names(examples, copies):
+            target = self.course / "submitted" / name / lab.name
+            target.mkdir(parents=True)
+            nbformat.write(completed_notebook(release, example / f"{lab.module}.py"), target / f"{lab.name}.ipynb")
+
+    def seconds(self):
+        wall = nbgrader(self.course, "autograde", self.lab.name, "--force")
+        graded = list(self.course.glob(f"autograded/*/{self.lab.name}/{self.lab.name}.ipynb"))
+        if len(graded) != self.count:
+            raise RuntimeError(f"nbgrader autograded {len(graded)} of {self.count} notebooks of {self.lab.name}")
+        return wall / self.count
+
+
+def extract_with_modes(archive_path, folder):
+    """unzip as Gradescope does: files keep the modes stored in the zip."""
+    with zipfile.ZipFile(archive_path) as archive:
+        for info in archive.infolist():
+            target = folder / info.filename
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(archive.read(info))
+            target.chmod((info.external_attr >> 16) & 0o777)
+
+
+def install_engine(autograder_zip, folder):
+    """The zip's robograde/ installed with pip outside the source, readable by every uid (the
+    worker's uid runs it), as setup.sh installs it into /opt/robograde; only the dependencies
+    (numpy, pybullet...) come from this interpreter instead of a fresh venv."""
+    folder.chmod(0o755)
+    extract_with_modes(autograder_zip, folder / "source")
+    run_command([sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
+                 "--target", str(folder / "site"), str(folder / "source" / "robograde")], "installing the engine")
+    subprocess.run(["chmod", "-R", "a+rX", str(folder / "site")], check=True)
+    return folder / "site"
+
+
+class GradescopeRun:
+    """Per submission, a fresh tree like Gradescope's container (source/ unzipped, submission/,
+    submission_metadata.json) and one `bash source/run_autograder` in it; only that run is timed."""
+
+    def __init__(self, lab, examples, copies, folder, engine_folder):
+        self.lab, self.folder = lab, folder
+        self.zip = folder / "autograder.zip"
+        run_command(robograde("gradescope", lab.name, "--out", self.zip), f"robograde gradescope {lab.name}")
+        if not engine_folder.exists():   # the engine is the same in every lab's zip: install it once
+            engine_folder.mkdir(parents=True)
+            install_engine(self.zip, engine_folder)
+        self.engine = engine_folder / "site"
+        self.submissions = batch_names(examples, copies)
+        self.runs = 0
+
+    def seconds(self):
+        walls = []
+        for name, example in self.submissions:
+            self.runs += 1
+            root = self.folder / f"run-{self.runs:03d}" / "autograder"
+            extract_with_modes(self.zip, root / "source")
+            shutil.copytree(example, root / "submission")
+            (root / "submission_metadata.json").write_text(json.dumps(
+                {"id": self.runs, "users": [{"email": f"{name}@example.edu", "name": name, "id": self.runs}]}))
+            env = {**os.environ, "ROBOGRADE_GRADESCOPE_ROOT": str(root), "ROBOGRADE_GRADESCOPE_PYTHON": sys.executable,
+                   "PYTHONPATH": str(self.engine)}
+            env.pop("ROBOGRADE_SECRET", None)   # the zip's course.secret seeds the hidden cases
+            # cwd outside the repository: `python -m` would otherwise import the repository's engine
+            walls.append(run_command(["bash", str(root / "source" / "run_autograder")],
+                                     f"run_autograder {self.lab.name} {name}", cwd=root.parent, env=env))
+            results = json.loads((root / "results" / "results.json").read_text())
+            if not results.get("tests"):
+                raise RuntimeError(f"run_autograder {self.lab.name} {name}: no tests in results.json")
+            shutil.rmtree(root.parent)
+        return statistics.mean(walls)
+
+
+class RobogradeCheck:
+    """`robograde check LAB DIR` on each example once (a copy: check writes DIR/feedback/)."""
+
+    def __init__(self, lab, examples, folder):
+        self.lab, self.folders = lab, []
+        for example in examples:
+            shutil.copytree(example, folder / "check" / example.name)
+            self.folders.append(folder / "check" / example.name)
+
+    def seconds(self):
+        return statistics.mean(run_command(robograde("check", self.lab.name, f), f"robograde check {self.lab.name}")
+                               for f in self.folders)
+
+
+WAYS = ("grade", "nbgrader", "gradescope", "check")
+
+
+def measure_ways(labs, copies, rounds, folder):
+    """{lab: {way: [seconds per submission, one per round]}}; every round runs every lab's
+    four ways back to back (set-up, not timed, comes first)."""
+    engine = folder / "engine"
+    setups = {}
+    for name in labs:
+        lab = load_lab(name)
+        examples = lab_examples(lab)
+        lab_folder = folder / name
+        setups[name] = {
+            "grade": RobogradeGrade(lab, examples, copies, lab_folder / "grade"),
+            "nbgrader": NbgraderAutograde(lab, examples, copies, lab_folder / "nbgrader"),
+            "gradescope": GradescopeRun(lab, examples, copies, lab_folder / "gradescope", engine),
+            "check": RobogradeCheck(lab, examples, lab_folder),
+        }
+    times = {name: {way: [] for way in WAYS} for name in labs}
+    for round_number in range(rounds):
+        for name in labs:
+            for way in WAYS:
+                seconds = setups[name][way].seconds()
+                times[name][way].append(seconds)
+                print(f"round {round_number + 1}/{rounds} {name:<9} {way:<10} {seconds:6.2f} s", file=sys.stderr)
+    return times
+
+
+# -- the engine's own costs ------------------------------------------------------------------
 def worker_costs(rounds=2000):
     """(ms from nothing to a ready worker: forkserver and all, ms to fork one more worker from a
     running forkserver to ready, us per round trip of a 6-float call with grader and worker on
@@ -65,56 +269,19 @@ def worker_costs(rounds=2000):
     return cold, forked, per_call
 
 
-def sample_submission(lab):
-    return next((f for f in sorted(lab.examples_dir.glob("*/")) if f.name == "correct"), None)
+def cpu_breakdown(lab, warm_up=True):
+    """CPU seconds of one graded submission (examples/LAB/correct, all scenarios): (grading
+    process, of which figures, workers, figures drawn).
 
-
-class Stopwatch:
-    """Wall seconds and CPU seconds (this process and its reaped children) of a block: CPU
-    does not depend on what else the machine runs, wall time does."""
-
-    @staticmethod
-    def _cpu():
-        own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-        return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
-
-    def __enter__(self):
-        self._wall, self._cpu_start = time.perf_counter(), self._cpu()
-        return self
-
-    def __exit__(self, *exc):
-        self.wall = time.perf_counter() - self._wall
-        self.cpu = self._cpu() - self._cpu_start
-
-
-def seconds_per_submission(lab, copies, jobs):
-    """Wall seconds per submission of `robograde grade LAB CLASS --jobs N` on `copies` copies of
-    examples/LAB/correct, run as a TA runs it: a fresh process, imports and pool start included
-    (as nbgrader's anchor includes its own)."""
-    sample = sample_submission(lab)
-    with tempfile.TemporaryDirectory() as tmp:
-        batch = Path(tmp, "class")
-        for i in range(copies):
-            shutil.copytree(sample, batch / f"student{i:03d}")
-        command = [sys.executable, "-m", "autograder.cli", "grade", lab.name, str(batch), "--out",
-                   str(Path(tmp, "out")), "--jobs", str(jobs), "--force"]
-        with Stopwatch() as watch:
-            run = subprocess.run(command, capture_output=True, text=True, timeout=3600)
-        if run.returncode != 0:
-            raise RuntimeError(f"robograde grade {lab.name} failed: {run.stderr[-600:]}")
-        return watch.wall / copies
-
-
-def cpu_breakdown(lab):
-    """CPU seconds of one graded submission: (grading process, of which figures, workers).
-
-    Graded in this process after a warm-up submission, so imports are not counted; figure
+    Graded in this process after a warm-up submission (warm_up: grade one first; the first lab
+    of a process needs it, the next ones share its imports), so imports are not counted; figure
     time is measured by wrapping plots.figure_png for the duration. Run it in the basic
     sandbox (cpu_breakdown_basic): in the jail a worker is bubblewrap's grandchild, killed with
     its parent, and its CPU time never reaches this process's RUSAGE_CHILDREN."""
-    sample = sample_submission(lab)
-    grade_submission(lab, sample, "warmup", secret="bench")
-    figures = [0.0]
+    sample = lab.examples_dir / "correct"
+    if warm_up:
+        grade_submission(lab, sample, "warmup", secret=SECRET)
+    figures = [0.0, 0]
     render = plots.figure_png
 
     def timed(figure):
@@ -123,249 +290,191 @@ def cpu_breakdown(lab):
             return render(figure)
         finally:
             figures[0] += time.process_time() - started
+            figures[1] += 1
 
     plots.figure_png = timed
     try:
         children = resource.getrusage(resource.RUSAGE_CHILDREN)
         started = time.process_time()
-        grade_submission(lab, sample, "student", secret="bench")
+        grade_submission(lab, sample, "student", secret=SECRET)
         grader = time.process_time() - started
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
     finally:
         plots.figure_png = render
     workers = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
-    return grader, figures[0], workers
+    return grader, figures[0], workers, figures[1]
 
 
-def cpu_breakdown_basic(lab_name):
-    """cpu_breakdown in a fresh process whose workers run in the basic sandbox (same worker
-    code, limits and seccomp; no bubblewrap, whose own start, about 6 ms, is not counted)."""
+def cpu_breakdown_basic(lab_names):
+    """{lab: cpu_breakdown} in one fresh process whose workers run in the basic sandbox (same
+    worker code, limits and seccomp; no bubblewrap)."""
     env = {**os.environ, "ROBOGRADE_SANDBOX": "basic"}
-    run = subprocess.run([sys.executable, "-m", "bench.bench", "--breakdown", lab_name],
-                         capture_output=True, text=True, env=env, timeout=1800)
+    run = subprocess.run([sys.executable, "-m", "bench.bench", "--breakdown", ",".join(lab_names)],
+                         capture_output=True, text=True, env=env, timeout=TIMEOUT, cwd=ROOT)
     if run.returncode != 0:
-        raise RuntimeError(f"the CPU breakdown of {lab_name} failed: {run.stderr[-600:]}")
+        raise RuntimeError(f"the CPU breakdown failed: {run.stderr[-1500:]}")
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
-# -- the nbgrader anchor --------------------------------------------------------------------
-NBGRADER_CONFIG = """c = get_config()
-c.CourseDirectory.course_id = "anchor"
-c.CourseDirectory.root = "."
-c.CourseDirectory.db_assignments = [dict(name="ps1")]
-c.CourseDirectory.db_students = [dict(id=f"s{i:03d}") for i in range(%d)]
-"""
+# -- the machine -----------------------------------------------------------------------------
+def cpu_model():
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    return platform.processor() or platform.machine()
 
 
-def nbgrader_course(root, students):
-    """A real nbgrader course: one assignment, one solution cell and one graded test cell,
-    released with `nbgrader generate_assignment` and answered correctly by every student."""
-    import nbformat
-
-    Path(root, "nbgrader_config.py").write_text(NBGRADER_CONFIG % students)
-    solution = nbformat.v4.new_code_cell(
-        "def add(a, b):\n    ### BEGIN SOLUTION\n    return a + b\n    ### END SOLUTION\n")
-    solution.metadata["nbgrader"] = {"grade": False, "solution": True, "locked": False,
-                                     "grade_id": "add", "schema_version": 3}
-    test = nbformat.v4.new_code_cell("assert add(1, 2) == 3")
-    test.metadata["nbgrader"] = {"grade": True, "solution": False, "locked": True, "points": 1,
-                                 "grade_id": "test_add", "schema_version": 3}
-    notebook = nbformat.v4.new_notebook(cells=[solution, test])
-    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    Path(root, "source", "ps1").mkdir(parents=True)
-    nbformat.write(notebook, Path(root, "source", "ps1", "ps1.ipynb"))
-    nbgrader(root, "generate_assignment", "ps1")
-    released = Path(root, "release", "ps1", "ps1.ipynb").read_text()
-    answered = released.replace("raise NotImplementedError()", "return a + b")
-    for i in range(students):
-        folder = Path(root, "submitted", f"s{i:03d}", "ps1")
-        folder.mkdir(parents=True)
-        (folder / "ps1.ipynb").write_text(answered)
+def os_name():
+    with contextlib.suppress(OSError):
+        for line in Path("/etc/os-release").read_text().splitlines():
+            if line.startswith("PRETTY_NAME="):
+                return f"{line.split('=', 1)[1].strip(chr(34))}, Linux {platform.release()}"
+    return platform.platform()
 
 
-def nbgrader(root, *args):
-    """Run nbgrader with the venv's bin first on PATH: it creates its database with alembic."""
-    bin_dir = str(Path(sys.executable).parent)
-    env = {**os.environ, "PATH": bin_dir + os.pathsep + os.environ.get("PATH", "")}
-    run = subprocess.run([os.path.join(bin_dir, "nbgrader"), *args, "--force"], cwd=root, env=env,
-                         capture_output=True, text=True, timeout=1800)
-    if run.returncode != 0:
-        raise RuntimeError(f"nbgrader {args[0]} failed: {run.stderr[-600:]}")
-    return run
+def sandbox_mode():
+    """The isolation students' code gets here, as `robograde doctor` reports it (first line)."""
+    run = subprocess.run(robograde("doctor"), capture_output=True, text=True, timeout=300, cwd=ROOT)
+    lines = (run.stdout or run.stderr).strip().splitlines()
+    return lines[0].strip().removeprefix("isolation: ") if lines else "unknown"
 
 
-def nbgrader_anchor(students, alone=True):
-    """{"wall", "cpu"}: seconds per notebook when autograding `students` notebooks in one run
-    (the kernel's CPU included), and "alone": wall seconds of one notebook on its own (None
-    unless asked)."""
-    with tempfile.TemporaryDirectory() as root:
-        nbgrader_course(root, students)
-        with Stopwatch() as watch:
-            nbgrader(root, "autograde", "ps1")
-        graded = list(Path(root, "autograded").glob("*/ps1/ps1.ipynb"))
-        if len(graded) != students:
-            raise RuntimeError(f"nbgrader autograded {len(graded)} of {students} notebooks")
-        single = None
-        if alone:
-            with Stopwatch() as one:
-                nbgrader(root, "autograde", "ps1", "--student", "s000")
-            single = one.wall
-    return {"wall": watch.wall / students, "cpu": watch.cpu / students, "alone": single}
+def machine():
+    version = importlib.metadata.version
+    return {"cpu": cpu_model(), "cores": os.cpu_count(), "python": platform.python_version(), "os": os_name(),
+            "pybullet": version("pybullet"), "nbgrader": version("nbgrader"), "sandbox": sandbox_mode(),
+            "date": time.strftime("%Y-%m-%d %H:%M %Z")}
 
 
-def measure(labs, copies, rounds=3):
-    """Rounds of every lab, each batch between two nbgrader anchors (the VM's speed drifts within
-    a minute, by up to 2x): anchor, 2 workers, anchor, 1 worker, anchor. A lab's ratio in a round
-    is its 2-worker time over the mean of the two anchors beside that batch; its speed-up the
-    1-worker time over the 2-worker time, raw and drift-corrected (each batch over the anchors
-    beside it first: a machine a third slower for one batch slows its anchors too). Reported: the
-    median over rounds, and every round."""
-    loads = [os.getloadavg()[0]]
-    start_ms, fork_ms, call_us = worker_costs()
-    names = [n for n in labs if sample_submission(load_lab(n)) is not None]
-    anchors = [nbgrader_anchor(copies)]
-    runs = {name: [] for name in names}
-    for _ in range(rounds):
-        for name in names:
-            lab = load_lab(name)
-            two = seconds_per_submission(lab, copies, 2)
-            anchors.append(nbgrader_anchor(copies, alone=False))
-            one = seconds_per_submission(lab, copies, 1)
-            anchors.append(nbgrader_anchor(copies, alone=False))
-            beside_two, beside_one = anchors[-3:-1], anchors[-2:]
-            wall_two = statistics.mean(a["wall"] for a in beside_two)
-            wall_one = statistics.mean(a["wall"] for a in beside_one)
-            runs[name].append({"one": one, "two": two, "anchor_wall": wall_two,
-                               "anchor_cpu": statistics.mean(a["cpu"] for a in beside_two),
-                               "corrected_speedup": (one / wall_one) / (two / wall_two)})
-    rows = []
-    for name in names:
-        lab = load_lab(name)
-        grader, figures, workers = cpu_breakdown_basic(name)
-        mine = runs[name]
-        rows.append({"lab": name, "scenarios": len(lab.scenarios()), "rounds": mine,
-                     "one": statistics.median(r["one"] for r in mine),
-                     "two": statistics.median(r["two"] for r in mine),
-                     "speedup": statistics.median(r["one"] / r["two"] for r in mine),
-                     "corrected_speedup": statistics.median(r["corrected_speedup"] for r in mine),
-                     "ratio": statistics.median(r["two"] / r["anchor_wall"] for r in mine),
-                     "anchor_wall": statistics.median(r["anchor_wall"] for r in mine),
-                     "anchor_cpu": statistics.median(r["anchor_cpu"] for r in mine),
-                     "cpu": grader + workers, "grader_cpu": grader, "figure_cpu": figures, "worker_cpu": workers})
-    loads.append(os.getloadavg()[0])
-    return {"rows": rows, "anchors": anchors, "start_ms": start_ms, "fork_ms": fork_ms, "call_us": call_us,
-            "loads": loads, "copies": copies, "rounds": rounds, "cores": os.cpu_count()}
-
-
-# -- the report ---------------------------------------------------------------------------
+# -- the report ------------------------------------------------------------------------------
 def markdown(m):
-    anchors, cores = m["anchors"], m["cores"]
-    lab_rows = [f"| {r['lab']} | {r['scenarios']} | {r['one']:.2f} | {r['two']:.2f} | {r['speedup']:.2f}x "
-                f"| {r['corrected_speedup']:.2f}x | {r['anchor_wall']:.2f} | {r['ratio']:.2f} | {r['cpu']:.2f} "
-                f"| {r['cpu'] / cores / r['anchor_cpu']:.2f} |" for r in m["rows"]]
-    round_rows = [f"| {r['lab']} | " + " | ".join(
-        f"{x['two'] / x['anchor_wall']:.2f} ({x['one'] / x['two']:.2f}x, {x['corrected_speedup']:.2f}x)"
-        for x in r["rounds"]) + " |"
-        for r in m["rows"]]
-    walls, cpus = [a["wall"] for a in anchors], [a["cpu"] for a in anchors]
-    cpu_rows = [f"| {r['lab']} | {r['grader_cpu']:.2f} | {r['figure_cpu']:.2f} | {r['worker_cpu']:.2f} "
-                f"| {r['grader_cpu'] + r['worker_cpu']:.2f} |" for r in m["rows"]]
+    copies, rounds, mc = m["copies"], m["rounds"], m["machine"]
+    rows = []
+    for name, ways in m["times"].items():
+        lab = load_lab(name)
+        med = {way: statistics.median(ways[way]) for way in WAYS}
+
+        def versus(way):
+            return f"{med[way]:.2f} ({med[way] / med['grade']:.1f}x)"
+        rows.append(f"| {name} | {len(lab.scenarios())} ({len(lab.public_scenarios)}) | {med['grade']:.2f} "
+                    f"| {versus('nbgrader')} | {versus('gradescope')} | {med['check']:.2f} |")
+    batch = len(EXAMPLES) * copies
+    b = m["breakdown"]
+    per_figure = [v[1] / v[3] * 1000 for v in b.values() if v[3]]
+    share = [v[1] / v[0] for v in b.values() if v[0]]
+    start_ms, fork_ms, call_us = m["workers"]
+    load = m["loads"]
     return "\n".join([
         "# Benchmarks",
         "",
-        f"Measured by `make bench` on {platform.machine()}, {cores} cores, Python "
-        f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; load average "
-        f"{m['loads'][0]:.1f} before, {m['loads'][1]:.1f} after. Wall seconds depend on what else "
-        "the machine runs, and on a shared VM CPU seconds do too: compare within one run (each "
-        "batch is measured between two nbgrader anchors).",
+        "Generated by `make bench` (bench/bench.py); do not edit by hand, run it again.",
         "",
-        f"## Seconds per submission: a batch of {m['copies']} copies of examples/LAB/correct",
+        "## Seconds per submission, four ways to grade the same code",
         "",
-        "All scenarios (public and hidden), reports and figures included; `robograde grade --jobs N`.",
-        f"Medians of {m['rounds']} rounds (every lab once a round). nbgrader s: nbgrader's wall seconds",
-        "per trivial notebook, the mean of the runs just before and just after the 2-worker batch; vs",
-        "nbgrader: the 2-worker wall time over it; speed-up: 1 worker over 2 workers in the same",
-        "minutes; drift-corrected: each batch over the mean of the anchors beside it first. CPU s:",
-        "one submission's CPU (grader and workers, the table below); CPU / cores vs nbgrader: that",
-        f"spread over the {cores} cores, over nbgrader's CPU per notebook beside it. Below 1: cheaper.",
+        "| lab | scenarios (public) | `robograde grade` | `nbgrader autograde` (vs grade) "
+        "| Gradescope `run_autograder` (vs grade) | `robograde check` |",
+        "|---|---|---|---|---|---|",
+        *rows,
         "",
-        "| lab | scenarios | s, 1 worker | s, 2 workers | speed-up | drift-corrected | nbgrader s "
-        "| vs nbgrader | CPU s | CPU / cores vs nbgrader |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-        *lab_rows,
+        "## Method",
         "",
-        "Every round: 2 workers over nbgrader (speed-up 1 -> 2 workers, raw and drift-corrected).",
+        f"- The work: {copies} {'copy' if copies == 1 else 'copies'} each of examples/LAB/correct and examples/LAB/partly_wrong, "
+        f"a batch of {batch} submissions per lab; every way grades the same code.",
+        "- `robograde grade`: one `robograde grade LAB BATCH --out OUT --force` of the batch, as a TA "
+        f"runs it (a fresh process, imports and pool start included; --jobs as default, {mc['cores']} "
+        "here); all scenarios, public and hidden, reports, figures and summary. Its wall time over "
+        f"{batch}.",
+        "- `nbgrader autograde`: the lab's own nbgrader course (`robograde nbgrader LAB --course`, "
+        "`nbgrader generate_assignment`), each submission the release completed with the example's "
+        "code in one cell; one `nbgrader autograde LAB --force` of the batch (a real kernel per "
+        "notebook, a check cell per scenario, hidden ones included). Its wall time over "
+        f"{batch}; feedback not generated.",
+        "- Gradescope: Gradescope's model, one container per submission. Per submission a fresh tree "
+        "laid out like /autograder (the zip of `robograde gradescope LAB` unzipped, submission/, "
+        "submission_metadata.json) and one `bash run_autograder` in it, timed alone; the mean over "
+        f"the {batch}. The engine is pip-installed once beforehand (setup.sh's job); the container's "
+        "own start is not modelled. Workers run in this machine's sandbox (Gradescope allows only "
+        "the basic one).",
+        "- `robograde check`: a student's run, `robograde check LAB DIR` in a fresh process on a copy "
+        "of each example (public scenarios, the report written); the mean over the two.",
+        "- (vs grade): that way's seconds over `robograde grade`'s; above 1, slower.",
+        f"- Rounds: {rounds}. A round runs every lab's four ways back to back, so they share the same "
+        f"minutes of the machine; each cell is the median over the {rounds} rounds. Set-up (courses, "
+        "zips, copies, the engine's install) comes first and is not timed.",
+        "- Wall seconds: on a shared machine they depend on what else runs; compare within this table, "
+        "not with another machine's.",
         "",
-        "| lab | " + " | ".join(f"round {k + 1}" for k in range(m["rounds"])) + " |",
-        "|---|" + "---|" * m["rounds"],
-        *round_rows,
+        "## Machine",
         "",
-        "## The anchor: nbgrader on a trivial one-cell notebook",
+        f"- CPU: {mc['cpu']}, {mc['cores']} cores",
+        f"- OS: {mc['os']}",
+        f"- Python {mc['python']}, pybullet {mc['pybullet']}, nbgrader {mc['nbgrader']}",
+        f"- Sandbox: {mc['sandbox']}",
+        f"- Load average (1, 5, 15 min) at start: {', '.join(f'{x:.2f}' for x in load[0])}; "
+        f"at the end: {', '.join(f'{x:.2f}' for x in load[1])} (the machine is shared)",
+        f"- Run: {mc['date']}, {m['minutes']:.0f} minutes",
         "",
-        f"`nbgrader autograde ps1` of {m['copies']} notebooks (real course, real kernel), before the",
-        "first batch and after every batch: how far the machine's speed drifted (slowest over",
-        f"fastest: {max(walls) / min(walls):.2f}x; above about 1.5x the rounds disagree, read them).",
+        "## The engine's own costs",
         "",
-        "| nbgrader autograde | fastest | slowest | mean |",
-        "|---|---|---|---|",
-        f"| wall s per notebook | {min(walls):.2f} | {max(walls):.2f} | {statistics.mean(walls):.2f} |",
-        f"| CPU s per notebook (nbgrader and its kernels) | {min(cpus):.2f} | {max(cpus):.2f} "
-        f"| {statistics.mean(cpus):.2f} |",
-        f"| wall s, one notebook alone (`--student s000`, once) | {anchors[0]['alone']:.2f} | | |",
-        "",
-        "## Where one submission's CPU goes (seconds, 1 worker)",
-        "",
-        "Graded on one core with its workers, as in a batch. Workers in the basic sandbox here: in",
-        "the jail a worker's CPU time is not visible to the grader (it is bubblewrap's grandchild);",
-        "bubblewrap's own start adds about 6 ms per submission.",
-        "",
-        "| lab | grading process | of which figures | student workers | total |",
-        "|---|---|---|---|---|",
-        *cpu_rows,
-        "",
-        "## The student worker",
-        "",
-        "| worker cost | value |",
+        "| cost | value |",
         "|---|---|",
-        f"| a forkserver started and its first worker ready (interpreter, numpy, student import) | {m['start_ms']:.0f} ms |",
-        f"| each further worker of a submission: forked, sealed, student module imported | {m['fork_ms']:.1f} ms |",
-        f"| call round trip, 6 floats in, 2 out (JSON frames), grader and worker on one core (as graded) | {m['call_us']['one core']:.0f} us |",
-        f"| the same round trip with grader and worker free to run on different cores | {m['call_us']['two cores']:.0f} us |",
+        f"| a forkserver started and its first worker ready (interpreter, numpy, student import) | {start_ms:.0f} ms |",
+        f"| each further worker of a submission: forked, sealed, student module imported | {fork_ms:.1f} ms |",
+        f"| call round trip, 6 floats in, 2 out, grader and worker on one core (as graded) | {call_us['one core']:.0f} us |",
+        f"| the same round trip, grader and worker free to use both cores | {call_us['two cores']:.0f} us |",
+        f"| one figure drawn and encoded (plots.figure_png), CPU, median over labs | "
+        f"{statistics.median(per_figure):.0f} ms |" if per_figure else "| one figure | none drawn |",
+        f"| figures' share of the grading process's CPU (examples/LAB/correct), median over labs | "
+        f"{100 * statistics.median(share):.0f} % ({100 * min(share):.0f}-{100 * max(share):.0f} %) |"
+        if share else "| figures' share | none drawn |",
+        "",
+        "Worker costs: medians of 5 cold starts and 20 forks, the mean of 2000 calls. Figures: one "
+        "submission per lab graded in one process after one warm-up grading, workers in the basic sandbox.",
         "",
     ])
 
 
-NOTES_MARK = "<!-- make bench keeps everything below this line -->"
-
-
-def write_keeping_notes(path, text):
-    """Replace the measured tables; keep the hand-written analysis under NOTES_MARK."""
-    old = path.read_text() if path.is_file() else ""
-    notes = old[old.index(NOTES_MARK):] if NOTES_MARK in old else NOTES_MARK + "\n"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text + "\n" + notes)
+def measure(labs, copies, rounds):
+    started = time.perf_counter()
+    loads = [os.getloadavg()]
+    info = machine()
+    workers = worker_costs()
+    breakdown = cpu_breakdown_basic(labs)
+    with tempfile.TemporaryDirectory(prefix="robograde-bench-") as name:
+        folder = Path(name)
+        folder.chmod(0o755)   # the workers' uids traverse it to the Gradescope engine
+        times = measure_ways(labs, copies, rounds, folder)
+    loads.append(os.getloadavg())
+    return {"times": times, "breakdown": breakdown, "workers": workers, "machine": info, "loads": loads,
+            "copies": copies, "rounds": rounds, "minutes": (time.perf_counter() - started) / 60}
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--copies", type=int, default=12, help="submissions per batch (and notebooks)")
-    parser.add_argument("--rounds", type=int, default=3, help="times every lab is measured")
-    parser.add_argument("--labs", help="comma-separated labs (default: every lab with examples)")
-    parser.add_argument("--write", help="also write the tables to this Markdown file")
+    parser.add_argument("--copies", type=int, default=1, help="copies of each example per batch")
+    parser.add_argument("--rounds", type=int, default=3, help="times every lab's four ways are measured")
+    parser.add_argument("--labs", help="comma-separated labs (default: every lab)")
+    parser.add_argument("--quick", action="store_true", help="lab ik, 1 copy, 1 round: the harness works")
+    parser.add_argument("--write", help="also write the report to this Markdown file")
     parser.add_argument("--json", help="also write the raw numbers to this file")
-    parser.add_argument("--breakdown", metavar="LAB", help=argparse.SUPPRESS)  # cpu_breakdown_basic
+    parser.add_argument("--breakdown", metavar="LABS", help=argparse.SUPPRESS)  # cpu_breakdown_basic
     args = parser.parse_args(argv)
-    os.environ.setdefault("ROBOGRADE_SECRET", "bench")
+    os.environ.setdefault("ROBOGRADE_SECRET", SECRET)
     if args.breakdown:
         with one_core():   # as a batch's grading process runs: on one core with its workers
-            print(json.dumps(cpu_breakdown(load_lab(args.breakdown))))
+            names = args.breakdown.split(",")
+            print(json.dumps({name: cpu_breakdown(load_lab(name), warm_up=name == names[0]) for name in names}))
         return 0
+    if args.quick:
+        args.labs, args.copies, args.rounds = args.labs or "ik", 1, 1
     labs = args.labs.split(",") if args.labs else all_lab_names()
     m = measure(labs, args.copies, args.rounds)
     text = markdown(m)
     print(text)
     if args.write:
-        write_keeping_notes(Path(args.write), text)
+        Path(args.write).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.write).write_text(text)
     if args.json:
         Path(args.json).write_text(json.dumps(m, indent=2))
     return 0
