@@ -61,6 +61,8 @@ doctor: install
 demo: install
 	$(VENV)/bin/robograde demo
 
+# Every lab graded four ways on the same code (robograde grade, nbgrader autograde, Gradescope's
+# run_autograder, robograde check): writes docs/benchmarks.md whole, in under 20 minutes here.
 bench: install
 	$(PY) -m bench.bench --write docs/benchmarks.md
 
