@@ -19,6 +19,7 @@ import nbformat
 import pytest
 
 from autograder.batch import similarity
+from autograder.grade.result import ScenarioResult, SubmissionResult
 from autograder.report import summary
 from autograder.batch.grading import BatchError, find_submissions
 from autograder.lab.discovery import load_lab
@@ -165,8 +166,9 @@ def test_exported_grades_are_read_even_with_a_comma_in_a_name(tmp_path):
 
 
 def test_differences_beyond_nbgrader_rounding_are_flagged_gains_first():
-    results = [{"name": n, "score": s} for n, s in
-               [("same", 82.4), ("rounded", 82.4047), ("gained", 40.0), ("lost", 90.0), ("ungraded", 0.0)]]
+    lab = load_lab("ik")
+    results = [SubmissionResult.graded(lab, n, [ScenarioResult("all", "All", 100, s, False, "ok", "")], 1.0)
+               for n, s in [("same", 82.4), ("rounded", 82.4047), ("gained", 40.0), ("lost", 90.0), ("ungraded", 0.0)]]
     scores = NbgraderScores("gradebook.db", {"same": 82.4, "rounded": 82.40, "gained": 100.0, "lost": 80.0,
                                              "absent": 50.0})
     assert summary.nbgrader_differences(results, scores) == [

@@ -16,7 +16,7 @@ from pathlib import Path
 import jinja2
 import pytest
 
-from autograder.grade.result import SubmissionResult
+from autograder.grade.result import ScenarioResult, SubmissionResult
 from autograder.platforms import canvas as gradebook
 from autograder.batch import similarity
 from autograder.report import summary
@@ -131,7 +131,7 @@ def test_summary_shows_histogram_rates_failures_and_links(graded):
     assert "<title>0 to 1: 2</title>" in page          # carol and dave scored 0 of 10
     assert "<title>9 to 10: 3</title>" in page         # alice, frank and gina: full marks
     assert "<title>5 to 6: 1</title>" in page          # erin: norm right, unit never returns
-    rates = {r["name"]: r for r in summary.scenario_rates([r.to_json() for r in _results(tmp)])}
+    rates = {r["name"]: r for r in summary.scenario_rates(_results(tmp))}
     assert rates["norm_of_vectors"]["full"] == pytest.approx(4 / 7)   # all but bob, carol, dave
     assert rates["unit_vectors"]["not_ok"] == 3        # carol's import, dave's file, erin's loop
     assert "every scenario" in page                    # carol's and dave's one reason, counted once
@@ -189,7 +189,9 @@ def test_a_file_that_is_not_a_canvas_export_is_one_line(graded, tmp_path):
 
 
 def test_histogram_bins_hold_zero_and_full_marks():
-    results = [{"score": s, "max_score": 10} for s in (0, 0.9, 5, 9.99, 10)]
+    lab = load_lab("ik")
+    results = [SubmissionResult.graded(lab, f"s{s}", [ScenarioResult("all", "All", 10, s, False, "ok", "")], 1.0)
+               for s in (0, 0.9, 5, 9.99, 10)]
     assert summary.histogram_counts(results) == [2, 0, 0, 0, 0, 1, 0, 0, 0, 2]
 
 
@@ -268,4 +270,4 @@ def test_a_template_missing_a_value_fails_loudly():
     with pytest.raises(jinja2.UndefinedError):
         TEMPLATES.get_template("summary.html").render(lab=load_lab("ik"))
     with pytest.raises(jinja2.UndefinedError):
-        TEMPLATES.get_template("report.html").render(result={"lab": "ik", "name": "a"})
+        TEMPLATES.get_template("report.html").render(result=SubmissionResult.failed(load_lab("ik"), "a", "no ik.py"))

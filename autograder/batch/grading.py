@@ -303,6 +303,4 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None):
                          canvas.canvas_csv(lab, results, gradebook or canvas.CanvasOptions()))
     # From the fingerprints taken while grading: no submission is staged a second time.
     pairs = similarity.similar_pairs({r.folder: r.fingerprints or () for r in results}, lab)
-    # summary.py reads grading.json's form
-    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE,
-                         summary.render(lab, [r.to_json() for r in results], pairs, nbgrader))
+    outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(lab, results, pairs, nbgrader))

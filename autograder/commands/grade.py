@@ -49,6 +49,6 @@ def run(args):
                     f"{out / 'grades.csv'}; reports: {out}/FOLDER/report.html (grades.csv names each FOLDER)"))
     print(printable(f"class summary: {out / 'summary.html'}; {gradebook.describe(out, canvas)}"))
     if nbgrader is not None:
-        differ = nbgrader_differences([r.to_json() for r in results], nbgrader)   # summary.py's form
+        differ = nbgrader_differences(results, nbgrader)
         print(f"nbgrader ({nbgrader.source}): {len(differ)} of {len(results)} submissions differ from "
               f"robograde's scores or are not graded there" + (" (first in the summary)" if differ else ""))

@@ -307,7 +307,7 @@ def without_plots(result):
 def report_html(result, limit=FILE_BYTES):
     """report.html of the SubmissionResult within `limit` bytes: its text bounded (bounded()),
     and its pictures shrunk or left out where all of them would not fit (the notes then say so)."""
-    return within_budget(lambda scale: report.render(_fit_report_pictures(bounded(result, scale), limit).to_json()),
+    return within_budget(lambda scale: report.render(_fit_report_pictures(bounded(result, scale), limit)),
                          limit)
 
 
@@ -317,7 +317,7 @@ def _fit_report_pictures(result, limit):
     frame = lambda entry: picture_bytes(entry.title)
     need = {i: sum(len(u) + frame(e) for u in e.plots) for i, e in enumerate(result.scenarios)}
     bare = result.without_plots()
-    room = limit - len(report.render(bare.to_json()).encode()) - NOTE_RESERVE
+    room = limit - len(report.render(bare).encode()) - NOTE_RESERVE
     if sum(need.values()) <= room:
         return result
     entries, shrunk, dropped = list(bare.scenarios), 0, 0

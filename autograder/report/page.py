@@ -24,8 +24,9 @@ def metric_text(value):
 
 
 def card_kind(entry):
-    """The scenario card's class: "full", "partial" or "zero" marks (no points at stake: zero)."""
-    fraction = entry["score"] / entry["points"] if entry["points"] else 0.0
+    """The ScenarioResult's card class: "full", "partial" or "zero" marks (no points at stake:
+    zero)."""
+    fraction = entry.score / entry.points if entry.points else 0.0
     return "full" if fraction >= FULL_MARKS else "partial" if fraction > 0 else "zero"
 
 
@@ -42,7 +43,6 @@ TEMPLATES = html_templates()
 
 
 def render(result):
-    """The page of one result (pipeline's plain data, text already bounded by outputs.bounded)."""
+    """The page of one SubmissionResult (its text already bounded by outputs.bounded)."""
     return TEMPLATES.get_template("report.html").render(
-        result=result, title=result.get("title", result["lab"]), notes=result.get("notes", []),
-        fraction=result["score"] / result["max_score"] if result["max_score"] else 0.0, kind=card_kind)
+        result=result, fraction=result.score / result.max_score if result.max_score else 0.0, kind=card_kind)

@@ -1,7 +1,7 @@
 """OUT/summary.html: where the class struggled, for the TA (never shown to students).
 
-One standalone page (no external assets) built from the batch's results (grading.json without
-plots): the score histogram, per-scenario pass rates, the most common failure reasons, the
+One standalone page (no external assets) built from the batch's SubmissionResults (plots not
+needed): the score histogram, per-scenario pass rates, the most common failure reasons, the
 submissions that did not succeed (crashed, timed out, grader errors), those not graded or
 graded without some of their files because they were links (status "skipped", or a note
 of submission.LINK_NOTES; the statistics leave the skipped out), the slowest ones, the
@@ -41,14 +41,14 @@ def break_pieces(text, run=24):
 
 def report_href(result):
     """The link to the submission's report, relative to OUT (in its folder: the name, or a slug)."""
-    return f"{quote(result.get('folder', result['name']))}/{REPORT_FILE}"
+    return f"{quote(result.name if result.folder is None else result.folder)}/{REPORT_FILE}"
 
 
 def histogram_counts(results, bins=HISTOGRAM_BINS):
     """Counts of score/max in [0, 1/bins), ..., [(bins-1)/bins, 1]: full marks join the last bin."""
     counts = [0] * bins
     for r in results:
-        fraction = r["score"] / r["max_score"] if r["max_score"] else 0.0
+        fraction = r.score / r.max_score if r.max_score else 0.0
         counts[min(bins - 1, max(0, int(fraction * bins)))] += 1
     return counts
 
@@ -76,11 +76,11 @@ def scenario_rates(results):
     and how many runs did not end in a verdict (raised, crashed, timed out, grader error)."""
     rows = {}
     for r in results:
-        for e in r["scenarios"]:
-            row = rows.setdefault(e["name"], {"name": e["name"], "title": e["title"], "points": e["points"],
-                                             "hidden": e["hidden"], "scores": [], "not_ok": 0})
-            row["scores"].append(e["score"])
-            row["not_ok"] += e["outcome"] != "ok"
+        for e in r.scenarios:
+            row = rows.setdefault(e.name, {"name": e.name, "title": e.title, "points": e.points,
+                                           "hidden": e.hidden, "scores": [], "not_ok": 0})
+            row["scores"].append(e.score)
+            row["not_ok"] += e.outcome != "ok"
     for row in rows.values():
         scores, points = row.pop("scores"), row["points"] or 1
         row["n"] = len(scores)
@@ -101,9 +101,9 @@ def reason_pattern(reason):
 def failure_groups(result):
     """(scenario, reason) pairs of the scenarios scored below their points; a submission whose
     every scenario failed alike (no file, a syntax error) counts once, as "every scenario"."""
-    below = [(e["name"], e["reason"]) for e in result["scenarios"] if e["score"] < e["points"] - 1e-9]
+    below = [(e.name, e.reason) for e in result.scenarios if e.score < e.points - 1e-9]
     reasons = {reason for _, reason in below}
-    if len(below) == len(result["scenarios"]) > 1 and len(reasons) == 1:
+    if len(below) == len(result.scenarios) > 1 and len(reasons) == 1:
         return [("every scenario", reasons.pop())]
     return below
 
@@ -118,15 +118,16 @@ def common_failures(results, top=TOP_REASONS):
             groups[key].append(r)
             examples.setdefault(key, reason)
     ranked = sorted(groups.items(), key=lambda item: (-len(item[1]), item[0]))
-    return [(len(found), key[0], examples[key], sorted(found, key=lambda r: r["name"]))
+    return [(len(found), key[0], examples[key], sorted(found, key=lambda r: r.name))
             for key, found in ranked[:top]]
 
 
 def first_problem(result):
-    for e in result["scenarios"]:
-        if e["outcome"] != "ok":
-            return f"{e['name']}: {e['reason']}"
-    return result["notes"][0] if result.get("notes") else ""
+    """The first scenario without a verdict as "SCENARIO: REASON", else the first note, or ""."""
+    for e in result.scenarios:
+        if e.outcome != "ok":
+            return f"{e.name}: {e.reason}"
+    return result.notes[0] if result.notes else ""
 
 
 def nbgrader_differences(results, nbgrader):
@@ -135,21 +136,21 @@ def nbgrader_differences(results, nbgrader):
     gain under nbgrader first, the ungraded last."""
     differ = []
     for r in results:
-        theirs = nbgrader.scores.get(r["name"])
-        if theirs is None or abs(theirs - r["score"]) > SCORE_TOLERANCE:
-            differ.append((r["name"], theirs, r["score"]))
+        theirs = nbgrader.scores.get(r.name)
+        if theirs is None or abs(theirs - r.score) > SCORE_TOLERANCE:
+            differ.append((r.name, theirs, r.score))
     return sorted(differ, key=lambda d: (d[1] is None, d[2] - (d[1] or 0.0), d[0]))
 
 
 def render(lab, results, pairs=(), nbgrader=None):
-    """The whole page (templates/summary.html). results: the batch's results (plots not
-    needed), each with its "folder" under OUT; pairs: similar_pairs() of the submissions by
+    """The whole page (templates/summary.html). results: the batch's SubmissionResults (plots
+    not needed), each with its folder under OUT; pairs: similar_pairs() of the submissions by
     folder; nbgrader: the course's nbgrader_grades.NbgraderScores, if any."""
     results = list(results)
-    graded = [r for r in results if r["status"] != "skipped"]   # the class's statistics
+    graded = [r for r in results if r.status != "skipped"]   # the class's statistics
     max_score = lab.points(include_hidden=True)
-    totals = [r["score"] for r in graded] or [0.0]
-    statuses = Counter(r["status"] for r in results)
+    totals = [r.score for r in graded] or [0.0]
+    statuses = Counter(r.status for r in results)
     tiles = [("submissions", str(len(results))), ("mean", f"{statistics.fmean(totals):.1f} / {max_score:g}"),
              ("median", f"{statistics.median(totals):.1f}"),
              *((status, str(statuses[status])) for status in ("success", "failed", "timeout", "error", "skipped")
@@ -157,18 +158,17 @@ def render(lab, results, pairs=(), nbgrader=None):
              ("similar pairs", str(len(pairs)))]
     if nbgrader is not None:
         tiles.append(("nbgrader differs", str(len(nbgrader_differences(results, nbgrader)))))
-    linked = [(r, "not graded", r["notes"][0] if r.get("notes") else "")
-              for r in results if r["status"] == "skipped"]
-    linked += [(r, "graded without it", note) for r in results if r["status"] != "skipped"
-               for note in r.get("notes", []) if any(mark in note for mark in LINK_NOTES)]
-    by_folder = {r.get("folder", r["name"]): r for r in results}   # pairs name submissions by folder
+    linked = [(r, "not graded", r.notes[0] if r.notes else "") for r in results if r.status == "skipped"]
+    linked += [(r, "graded without it", note) for r in results if r.status != "skipped"
+               for note in r.notes if any(mark in note for mark in LINK_NOTES)]
+    by_folder = {r.name if r.folder is None else r.folder: r for r in results}   # pairs name submissions by folder
     return TEMPLATES.get_template("summary.html").render(
         lab=lab, results=results, tiles=tiles, max_score=max_score, histogram=histogram(graded, max_score),
         scenarios=scenario_rates(graded), failures=common_failures(graded),
-        trouble=sorted((r for r in graded if r["status"] != "success"), key=lambda r: (r["status"], r["name"])),
-        linked=linked, slowest=sorted(graded, key=lambda r: -r["execution_time"])[:TOP_SLOWEST],
+        trouble=sorted((r for r in graded if r.status != "success"), key=lambda r: (r.status, r.name)),
+        linked=linked, slowest=sorted(graded, key=lambda r: -r.execution_time)[:TOP_SLOWEST],
         similar=[(by_folder[p["a"]], by_folder[p["b"]], p) for p in pairs],
-        everyone=sorted(results, key=lambda r: r["name"]), nbgrader=_nbgrader_view(results, nbgrader),
+        everyone=sorted(results, key=lambda r: r.name), nbgrader=_nbgrader_view(results, nbgrader),
         max_listed=MAX_LISTED, break_pieces=break_pieces, report_href=report_href, first_problem=first_problem)
 
 
@@ -177,7 +177,7 @@ def _nbgrader_view(results, nbgrader):
     that are not among the results, and a row per difference (nbgrader_differences)."""
     if nbgrader is None:
         return None
-    by_name = {r["name"]: r for r in results}
+    by_name = {r.name: r for r in results}
     return {"source": nbgrader.source, "unseen": sorted(set(nbgrader.scores) - set(by_name)),
             "rows": [{"result": by_name[name], "theirs": theirs, "ours": ours}
                      for name, theirs, ours in nbgrader_differences(results, nbgrader)]}
