@@ -51,10 +51,14 @@ def test_a_title_keeps_moving_above_a_y_offset_text():
     figure, axes = new_figure()
     axes.set_title("a long title that spans the whole width of the axes it belongs to")
     axes.plot([0, 1], [1e-6, 3e-6])            # ScalarFormatter's "1e-6" above the y axis
-    light_ticks(figure)
-    assert axes._autotitlepos                  # matplotlib still places the title
+    figure_png(figure)
+    renderer = figure.canvas.get_renderer()
+    offset = axes.yaxis.get_offset_text().get_window_extent(renderer)
+    assert axes.yaxis.get_offset_text().get_text()
+    assert axes.title.get_window_extent(renderer).y0 >= offset.y1 - 1   # matplotlib moved it up
     plain, plain_axes = new_figure()
-    plain_axes.set_title("title")
+    plain_axes.set_title("title", fontsize=9, color="#2e7d32")
     plain_axes.plot([0, 1], [0, 3])
     light_ticks(plain)
-    assert not plain_axes._autotitlepos        # nothing can rise into it: fixed at the top
+    assert plain_axes.title.get_position()[1] == 1.0    # nothing can rise into it: at the top
+    assert plain_axes.title.get_fontsize() == 9 and plain_axes.title.get_color() == "#2e7d32"

@@ -10,17 +10,17 @@ Before saving, figure_png also makes the figure cheaper to draw without changing
 log axes spanning two decades or more, log labels in plain text ("10⁻²") instead of mathtext,
 titles placed without measuring the y tick labels when nothing can collide with them, and a
 PNG of opaque RGB pixels at zlib level 3. Ticks, their labels and their gridlines were most of
-a figure's draw; together this is about a third of a report's figure time. Every figure is
-drawn on agg_text's canvas, which rasterises each string once per process (another quarter)."""
+a figure's draw. Only matplotlib's public API is used: figures are drawn on its own Agg
+canvas, and the figures fit_margins may lay out are remembered here, not on the Figure."""
 import base64
 import io
 import re
+import weakref
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure, SubplotParams
 from matplotlib.ticker import AutoLocator, LogFormatterSciNotation, NullLocator, ScalarFormatter
 from PIL import Image
-
-from autograder.lab.agg_text import CachedTextCanvasAgg
 
 PASS_COLOR, FAIL_COLOR, REFERENCE_COLOR = "#2e7d32", "#c62828", "#9e9e9e"
 
@@ -28,15 +28,18 @@ PASS_COLOR, FAIL_COLOR, REFERENCE_COLOR = "#2e7d32", "#c62828", "#9e9e9e"
 LEFT, RIGHT, BOTTOM, TOP = 0.7, 0.2, 0.55, 0.15
 _PARS = ("left", "right", "bottom", "top", "wspace", "hspace")
 MAX_TICK_BINS = 6   # intervals on an automatic linear axis (matplotlib's own cap is 9)
+# figure -> its subplot parameters as fit_margins last set them (None: not yet); a figure
+# absent here was not made by blank_figure and is never laid out
+_FITTED = weakref.WeakKeyDictionary()
 
 
 def blank_figure(width=6.4, height=4.2, dpi=100):
-    """A Figure with no axes yet, for panels of your own (add_subplot, subplots), on the
-    text-caching canvas; they get new_figure's fixed margins (see fit_margins) unless the
-    caller sets its own with subplots_adjust."""
+    """A Figure with no axes yet, for panels of your own (add_subplot, subplots), on the Agg
+    canvas; they get new_figure's fixed margins (see fit_margins) unless the caller sets its
+    own with subplots_adjust."""
     figure = Figure(figsize=(width, height), dpi=dpi)
-    CachedTextCanvasAgg(figure)
-    figure._fits_margins = True      # fit_margins may lay it out
+    FigureCanvasAgg(figure)
+    _FITTED[figure] = None
     return figure
 
 
@@ -58,9 +61,17 @@ def _text_inches(text, lines=None):
 
 
 def _title_inches(axes):
-    titles = (axes.title, getattr(axes, "_left_title", None), getattr(axes, "_right_title", None))
-    heights = [_text_inches(t) for t in titles]
-    return max(heights) + 6 / 72 if max(heights) else 0.0   # axes.titlepad: 6 points
+    """Room above an axes for its titles: the centre title's font size, as many lines as the
+    tallest of the centre, left and right titles, and axes.titlepad (6 points)."""
+    lines = max(axes.get_title(loc).count("\n") + 1 if axes.get_title(loc) else 0
+                for loc in ("center", "left", "right"))
+    return _text_inches(axes.title, lines) + 6 / 72 if lines else 0.0
+
+
+def _suptitle(figure):
+    """The figure's suptitle Text (None without one): the figure text holding get_suptitle()."""
+    label = figure.get_suptitle()
+    return next((t for t in reversed(figure.texts) if label and t.get_text() == label), None)
 
 
 def _x_labels_inches(axes):
@@ -87,10 +98,10 @@ def fit_margins(figure):
     column's y labels, between rows the upper row's x labels and the lower row's titles.
     Only for new_figure figures whose subplot parameters nobody else set (subplots_adjust
     after new_figure wins); axes placed with add_axes keep their rectangles."""
-    if not getattr(figure, "_fits_margins", False) or figure.get_layout_engine() is not None:
+    if figure not in _FITTED or figure.get_layout_engine() is not None:
         return
     current = _subplot_pars(figure)
-    if current not in (getattr(figure, "_margins_fitted", None), _DEFAULT_PARS):
+    if current not in (_FITTED[figure], _DEFAULT_PARS):
         return
     grid = [a for a in figure.axes if a.get_subplotspec() is not None and a.get_visible()]
     if not grid:
@@ -99,7 +110,7 @@ def fit_margins(figure):
     width, height = figure.get_size_inches()
     spans = [(a, a.get_subplotspec().rowspan, a.get_subplotspec().colspan) for a in grid]
     top_titles = max((_title_inches(a) for a, r, c in spans if r.start == 0), default=0.0)
-    suptitle = getattr(figure, "_suptitle", None)
+    suptitle = _suptitle(figure)
     top = top_titles
     if suptitle is not None and _text_inches(suptitle):
         top += (1 - suptitle.get_position()[1]) * height + _text_inches(suptitle) + 0.04
@@ -114,7 +125,7 @@ def fit_margins(figure):
         return
     figure.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
                            top=1 - top / height, wspace=wspace / cell_w, hspace=hspace / cell_h)
-    figure._margins_fitted = _subplot_pars(figure)
+    _FITTED[figure] = _subplot_pars(figure)
 
 
 _SUPERSCRIPT = str.maketrans("-−0123456789", "⁻⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
@@ -139,13 +150,15 @@ class PlainLogFormatter(LogFormatterSciNotation):
 
 
 def _title_can_stay(axes):
-    """True when nothing can rise into an axes' title: no x ticks or x label on top, no twin,
-    no offset text ("1e-5") over the y axis. Then the title need not be placed by measuring
-    every y tick label, which matplotlib does on every draw."""
+    """True when nothing can rise into an axes' title: no x ticks or x label on top, no twin
+    (another axes in the same place), no inset, no offset text ("1e-5") over the y axis. Then
+    the title need not be placed by measuring every y tick label, which matplotlib does on
+    every draw of a title whose y was not given."""
     if axes.xaxis.get_ticks_position() in ("top", "unknown") or axes.xaxis.get_label_position() == "top":
         return False
-    twins = getattr(axes, "_twinned_axes", None)
-    if (twins is not None and len(twins.get_siblings(axes)) > 1) or axes.child_axes:
+    place = axes.get_position().bounds
+    if axes.child_axes or any(other is not axes and other.get_position().bounds == place
+                              for other in axes.figure.axes):
         return False
     formatter = axes.yaxis.get_major_formatter()
     if isinstance(formatter, ScalarFormatter):
@@ -169,17 +182,29 @@ def light_ticks(figure):
                     axis.set_minor_formatter(PlainLogFormatter(labelOnlyBase=False))
             elif type(axis.get_major_locator()) is AutoLocator:
                 axis.get_major_locator().set_params(nbins=max(1, min(MAX_TICK_BINS, axis.get_tick_space())))
-        # matplotlib's private switch (set_title(y=...) clears it too); absent, nothing changes
-        if getattr(axes, "_autotitlepos", None) and _title_can_stay(axes):
-            axes._autotitlepos = False
+        _fix_title(axes)
+
+
+def _fix_title(axes):
+    """Give a lone centre title at the top (its y not set) y=1 through set_title, which places
+    it at the axes' top plus axes.titlepad without measuring anything, when nothing can rise
+    into it. Its text, font and colour stay; a pad of its own would return to axes.titlepad
+    (no lab sets one)."""
+    title = axes.title
+    if (not title.get_text() or title.get_position()[1] != 1.0 or axes.get_title("left")
+            or axes.get_title("right") or not _title_can_stay(axes)):
+        return
+    axes.set_title(title.get_text(), y=1.0, fontproperties=title.get_fontproperties().copy(),
+                   color=title.get_color(), horizontalalignment=title.get_horizontalalignment(),
+                   verticalalignment=title.get_verticalalignment())
 
 
 def figure_png(figure):
     """PNG bytes of a figure (new_figure's margins fitted to its final contents first), drawn
-    on the text-caching canvas whatever canvas it was made with."""
+    on the Agg canvas whatever canvas it was made with."""
     fit_margins(figure)
     light_ticks(figure)
-    canvas = figure.canvas if isinstance(figure.canvas, CachedTextCanvasAgg) else CachedTextCanvasAgg(figure)
+    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else FigureCanvasAgg(figure)
     canvas.draw()
     pixels = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
     buffer = io.BytesIO()
