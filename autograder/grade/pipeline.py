@@ -96,11 +96,14 @@ def report_pictures(spec, verdict, score, every_picture=False):
             + [plots.gif_data_uri(g) for g in verdict.animations])
 
 
-def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_picture=False):
+def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_picture=False,
+                pictures=True):
+    """One scenario's entry. pictures=False draws nothing and leaves "plots" empty; the other
+    fields are what drawing would give, unless the drawing itself breaks (outcome "error")."""
     score = float(np.clip(verdict.score, 0.0, 1.0)) * spec.points
     reason = verdict.reason
     try:
-        pictures = report_pictures(spec, verdict, score, every_picture)
+        pictures = report_pictures(spec, verdict, score, every_picture) if pictures else []
     except Exception as exc:  # the grader's drawing broke: the score stands, the run is an error
         traceback.print_exc(file=sys.stderr)
         pictures, outcome = [], "error"
@@ -126,7 +129,7 @@ def _plain_metrics(metrics):
 
 
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None,
-                  every_picture=False, call_log=None):
+                  every_picture=False, call_log=None, pictures=True):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
     scenario starts, once the previous one is gone (its threads cannot crowd the next fork).
 
@@ -164,7 +167,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
             if isinstance(process.import_error, (ImportFailed, StudentTimeout)):
                 shared_failure = process.import_error  # every later import would fail the same way
             entries[index] = score_entry(spec, seed, verdict, outcome, details,
-                                         time.monotonic() - started, output, every_picture)
+                                         time.monotonic() - started, output, every_picture, pictures)
     for log in logs if call_log is not None else ():
         call_log.extend(log)
     return entries
@@ -179,11 +182,13 @@ def submission_status(entries):
 
 
 def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
-                 only=None, seeds_override=None, every_picture=False, call_log=None):
+                 only=None, seeds_override=None, every_picture=False, call_log=None, pictures=True):
     """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
     a report's seed exactly; every_picture: also the pictures of hidden scenarios at full
     marks (report_pictures); call_log: a list that gets (function, args, kwargs) of every call
-    of a student function, as plain data (the bundle's audit samples the contract with it)."""
+    of a student function, as plain data (the bundle's audit samples the contract with it);
+    pictures=False: draw no figure or animation (every "plots" empty), for callers that read
+    only scores, reasons and metrics, which are the same either way."""
     if world_factory is None:
         from sim.world import shared_world
         world_factory = shared_world
@@ -193,7 +198,7 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
         secret = seeds.course_secret()
     started = time.monotonic()
     entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override,
-                            every_picture, call_log)
+                            every_picture, call_log, pictures)
     return {
         "lab": lab.name, "title": lab.title, "name": staged.name,
         "score": round(sum(e["score"] for e in entries), 4),
