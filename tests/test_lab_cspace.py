@@ -1,5 +1,4 @@
-"""Lab cspace: the grader's own geometry and its pybullet checks, against known values, and its
-hidden scenarios giving a partly wrong submission the same total whatever the draw.
+"""Lab cspace: the grader's own geometry and its pybullet checks, against known values.
 
 Real pybullet, no mocks. The submissions in tests/submissions/cspace/ are graded by the generic
 tests/test_lab_verdicts.py; this file checks the pieces those verdicts rest on.
@@ -10,7 +9,6 @@ import numpy as np
 import pytest
 
 from autograder.lab.discovery import load_lab
-from autograder.grade.pipeline import grade_submission
 
 LAB = load_lab("cspace")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package
@@ -250,13 +248,3 @@ def test_cost_fields_are_dijkstras_costs_and_show_where_cutting_corners_pays():
     assert pays[2, 1] and not pays[0, 2]        # 2 sqrt 2 instead of 4; straight ahead
     g[0, 1] = g[1, 0] = True
     assert not oracle.corner_cutting_pays(g, (2, 2), False)[0, 0]   # walled in: no valid path to beat
-
-
-def test_rerolling_the_hidden_cases_does_not_pay():
-    """Issue 20.3: 20 draws of the hidden cases (other secrets) give the partly wrong example
-    totals within 2% of the lab's points, and it earns some hidden points but not all."""
-    hidden = {s.name for s in LAB.hidden_scenarios}
-    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
-              for i in range(20)]
-    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
-    assert 0 < min(totals) and max(totals) < LAB.points() - LAB.points(include_hidden=False), totals

@@ -159,15 +159,3 @@ def test_hidden_cases_come_from_the_seed():
     assert a == b
     behind = hidden.random_goal_around(np.random.default_rng(3), (0.0, 0.0, 0.0), behind=True)
     assert abs(math.atan2(behind[1], behind[0])) > 2.2 - 1e-9
-
-
-def test_redrawing_the_hidden_cases_does_not_pay():
-    """The partly wrong example (wrap_angle wraps once, wheel_speeds clips each wheel) loses
-    hidden points in every draw, and about as many: 20 draws of the hidden cases move its
-    hidden total by at most 2% of the lab's points."""
-    from autograder.grade.pipeline import grade_submission
-    hidden = [s for s in LAB.scenarios() if s.hidden]
-    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
-                               only={s.name for s in hidden})["score"] for i in range(20)]
-    assert max(totals) < sum(s.points for s in hidden)
-    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

@@ -1,21 +1,17 @@
 """Lab ik: the grader-side oracle and what the hidden scenarios rest on. The submissions in
 tests/submissions/ik/ are graded by the generic tests/test_lab_verdicts.py; this file checks
-the recorded public answers, the hidden problems' screening, and that re-rolling hidden cases
-does not pay.
+the recorded public answers and the hidden problems' screening.
 """
 import numpy as np
 import pytest
 
 from autograder.lab.discovery import load_lab
-from autograder.grade.pipeline import grade_submission
 from autograder.lab.recorded import expected
 
 LAB = load_lab("ik")
 LAB.public_scenarios  # importing the scenarios makes the lab folder importable as a package
 
 from robograde_labs.ik import oracle, scenarios  # noqa: E402
-
-ROOT = LAB.folder.parent.parent
 
 
 def distance(q, lengths, target):
@@ -100,12 +96,3 @@ def test_stiff_joint_problems_narrow_one_joint_of_the_arms_limits():
         assert len(narrowed) == 1 and own[narrowed[0], 1] - own[narrowed[0], 0] <= 0.3 + 1e-12
         assert np.all(own[:, 0] >= limits[:, 0]) and np.all(own[:, 1] <= limits[:, 1])
         assert np.all((q0 >= own[:, 0]) & (q0 <= own[:, 1])) and best == 0.0
-
-
-def test_rerolling_the_hidden_cases_does_not_pay():
-    """The partly wrong example (atan instead of atan2, joint limits ignored) over 20 secrets."""
-    hidden = {s.name for s in LAB.hidden_scenarios}
-    totals = [grade_submission(LAB, ROOT / "examples/ik/partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
-              for i in range(20)]
-    assert 0 < min(totals) and max(totals) < LAB.points(include_hidden=True) - LAB.points(include_hidden=False)
-    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

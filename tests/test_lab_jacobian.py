@@ -1,7 +1,7 @@
 """Lab jacobian: the grader's own kinematics (the grader-side oracle), paths, motor model and
 closed loop, against known values. Real pybullet, no mocks. The submissions in
 tests/submissions/jacobian/ are graded by the generic tests/test_lab_verdicts.py; this file
-checks the pieces those verdicts rest on, and that re-rolling hidden cases does not pay.
+checks the pieces those verdicts rest on.
 """
 import json
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from autograder.lab.discovery import load_lab
-from autograder.grade.pipeline import grade_submission, run_scenarios
+from autograder.grade.pipeline import run_scenarios
 from autograder.lab.recorded import expected
 from autograder.grade.staging import stage
 
@@ -230,12 +230,3 @@ def test_a_crash_in_the_loop_is_the_students_failure_with_its_time(write_submiss
     entry = _grade_one(folder, "damping_bounds_speed_at_singularity")
     assert entry["outcome"] == "ok" and entry["score"] == 0
     assert "at t = " in entry["reason"] and "ZeroDivisionError" in entry["reason"]
-
-
-def test_rerolling_the_hidden_cases_does_not_pay():
-    """The partly wrong example (no feed-forward, lambda for lambda^2) over 20 secrets."""
-    folder = ROOT / "examples" / "jacobian" / "partly_wrong"
-    hidden_names = {s.name for s in LAB.hidden_scenarios}
-    totals = [grade_submission(LAB, folder, secret=f"secret-{i}", only=hidden_names)["score"] for i in range(20)]
-    assert 0 < min(totals) and max(totals) < LAB.points(include_hidden=True) - LAB.points(include_hidden=False)
-    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals

@@ -1,5 +1,5 @@
 """Lab potential: the grader's own math (the grader-side oracle), its fields, the hidden
-fields' motions, its path follower (real pybullet), and the hidden scores' stability."""
+fields' motions, and its path follower (real pybullet)."""
 import doctest
 import importlib.util
 
@@ -121,18 +121,6 @@ def test_public_fields_carry_their_recorded_pictures_and_minima():
     assert all(f.minimum is not None for f in fields if f.expect == "stuck")
     figure = S.path_figures([(f, None, True, "-", "") for f in fields[:1]], "t")
     assert figure.axes[0].collections      # the contours and the arrows were drawn
-
-
-def test_redrawing_the_hidden_cases_does_not_pay():
-    """The partly wrong example (cut-off on the centre distance, no trap detection) loses
-    hidden points in every draw, and about as many: 20 draws of the hidden cases move its
-    hidden total by at most 2% of the lab's points."""
-    from autograder.grade.pipeline import grade_submission
-    hidden = [s for s in LAB.scenarios() if s.hidden]
-    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", secret=f"secret-{i}",
-                               only={s.name for s in hidden})["score"] for i in range(20)]
-    assert max(totals) < sum(s.points for s in hidden)
-    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
 
 
 def test_pure_pursuit_follows_an_l_shaped_path_closely():

@@ -1,11 +1,9 @@
-"""Lab rrt's planning problems are what their scenarios claim, by the grader's own grid proof,
-and its hidden scenarios give a partly wrong submission the same total whatever the draw."""
+"""Lab rrt's planning problems are what their scenarios claim, by the grader's own grid proof."""
 import importlib
 
 import numpy as np
 
 from autograder.lab.discovery import PACKAGE_PREFIX, load_lab
-from autograder.grade.pipeline import grade_submission
 
 
 def lab_module(name):
@@ -67,14 +65,3 @@ def test_hidden_problems_go_round_a_thin_pillar_only_the_long_way():
         assert oracle.only_round_the_back(problem) and blocked(problem, oracle)
         (cx, cy, r), = problem.circles[:1]
         assert 2 * np.arcsin(r / np.hypot(cx, cy)) <= oracle.BAND_SHARE * problem.step_size
-
-
-def test_rerolling_the_hidden_cases_does_not_pay():
-    """Issue 20.3: 20 draws of the hidden cases (other secrets) give the partly wrong example
-    totals within 2% of the lab's points, and it earns some hidden points but not all."""
-    lab = load_lab("rrt")
-    hidden = {s.name for s in lab.hidden_scenarios}
-    totals = [grade_submission(lab, lab.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden)["score"]
-              for i in range(20)]
-    assert max(totals) - min(totals) <= 0.02 * lab.points(), totals
-    assert 0 < min(totals) and max(totals) < lab.points() - lab.points(include_hidden=False), totals

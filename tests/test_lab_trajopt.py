@@ -1,6 +1,5 @@
 """Lab trajopt: the grader's own formulas, its cases and problems, its pybullet checks and its
-trajectory follower (real pybullet), every contract parameter exercised, and re-rolls that
-do not pay."""
+trajectory follower (real pybullet), and every contract parameter exercised."""
 import doctest
 import importlib.util
 import inspect
@@ -304,13 +303,3 @@ def test_ignoring_a_parameter_costs_points_where_the_table_says(function, parame
     lost = [e["name"] for e in result["scenarios"] if e["score"] < e["points"]]
     assert lost, f"{function} ignoring {parameter} keeps full marks in {scenarios}"
     shutil.rmtree(folder)
-
-
-def test_rerolling_the_hidden_cases_does_not_pay():
-    """examples/trajopt/partly_wrong's hidden total over 20 draws varies by at most 2 % of the
-    lab's points."""
-    hidden = [s.name for s in LAB.hidden_scenarios]
-    totals = [grade_submission(LAB, LAB.examples_dir / "partly_wrong", name="p", only=hidden,
-                               secret=f"draw-{k:02d}" * 4)["score"] for k in range(20)]
-    assert max(totals) - min(totals) <= 0.02 * LAB.points(), totals
-    assert max(totals) < sum(s.points for s in LAB.hidden_scenarios)     # the bugs cost hidden points too

@@ -4,17 +4,27 @@ implementation in tests/submissions/LAB/NAME/ gets what its first line declares:
     # expect: full                  full marks (another honest solution)
     # expect: fails SCEN [SCEN ...] below full in total and in each named scenario
 
-Discovered, not registered: a new folder is a new test.
+Discovered, not registered: a new folder is a new test. The cases are named from the folders
+alone (collecting imports no lab); each test loads its lab when it runs.
+
+Pictures are checked on a sample: most cases are graded with pictures=False (nothing drawn;
+the same scores, reasons and metrics, which test_grading_is_deterministic checks), while in each
+lab the reference, with every picture (hidden scenarios' too), and the wrong implementation
+that declares the most failing scenarios draw every figure and GIF, each a valid image.
 """
+import base64
+import io
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from autograder.lab.discovery import all_lab_names, load_lab
 from autograder.grade.pipeline import grade_submission
 
 ROOT = Path(__file__).resolve().parent.parent
 SUBMISSIONS = Path(__file__).resolve().parent / "submissions"
+IMAGE_FORMATS = {"data:image/png;base64,": "PNG", "data:image/gif;base64,": "GIF"}
 
 
 def declared(folder, lab):
@@ -24,24 +34,65 @@ def declared(folder, lab):
     return words[0], words[1:]
 
 
+def submission_folders(lab_name):
+    folder = SUBMISSIONS / lab_name
+    return sorted(folder.glob("*/")) if folder.is_dir() else []
+
+
 def cases():
     for name in all_lab_names():
-        lab = load_lab(name)
-        yield pytest.param(name, "reference", lab.reference_file.parent, ("full", []), id=f"{name}-reference")
-        yield pytest.param(name, "template", lab.template_dir, ("zero", []), id=f"{name}-template")
-        for folder in sorted((SUBMISSIONS / name).glob("*/")) if (SUBMISSIONS / name).is_dir() else []:
-            yield pytest.param(name, folder.name, folder, None, id=f"{name}-{folder.name}")
+        yield pytest.param(name, "reference", id=f"{name}-reference")
+        yield pytest.param(name, "template", id=f"{name}-template")
+        for folder in submission_folders(name):
+            yield pytest.param(name, folder.name, id=f"{name}-{folder.name}")
 
 
-@pytest.mark.parametrize("lab_name, label, folder, expectation", list(cases()))
-def test_verdict(lab_name, label, folder, expectation):
+def case_folder(lab, label):
+    if label == "reference":
+        return lab.reference_file.parent
+    if label == "template":
+        return lab.template_dir
+    return SUBMISSIONS / lab.name / label
+
+
+def pictured_submission(lab):
+    """The lab's wrong implementation that names the most failing scenarios (ties: by name)."""
+    failing = [(-len(scenarios), f.name) for f in submission_folders(lab.name)
+               for kind, scenarios in [declared(f, lab)] if kind == "fails"]
+    return min(failing)[1] if failing else None
+
+
+def assert_valid_images(result):
+    """Every picture is a PNG or GIF that decodes to a non-empty image; returns how many."""
+    pictures = [uri for e in result["scenarios"] for uri in e["plots"]]
+    for uri in pictures:
+        prefix = next((p for p in IMAGE_FORMATS if uri.startswith(p)), None)
+        assert prefix, f"not a PNG or GIF data URI: {uri[:40]}"
+        data = base64.b64decode(uri[len(prefix):], validate=True)
+        with Image.open(io.BytesIO(data)) as image:
+            assert image.format == IMAGE_FORMATS[prefix]
+            assert image.width > 0 and image.height > 0
+            image.verify()
+        with Image.open(io.BytesIO(data)) as image:
+            image.load()                # verify() checks structure; load() decodes the pixels
+    return len(pictures)
+
+
+@pytest.mark.parametrize("lab_name, label", list(cases()))
+def test_verdict(lab_name, label):
     lab = load_lab(lab_name)
+    folder = case_folder(lab, label)
+    pictures = label in ("reference", pictured_submission(lab))
+    expectation = {"reference": ("full", []), "template": ("zero", [])}.get(label)
     kind, scenarios = expectation or declared(folder, lab)
-    result = grade_submission(lab, folder, name=label)
+    result = grade_submission(lab, folder, name=label, pictures=pictures,
+                              every_picture=pictures and label == "reference")
     by_name = {e["name"]: e for e in result["scenarios"]}
     lost = {n: (e["score"], e["points"], e["reason"]) for n, e in by_name.items() if e["score"] < e["points"]}
     assert not [e for e in result["scenarios"] if e["outcome"] == "error"], \
         f"grader errors: {[(e['name'], e['reason']) for e in result['scenarios'] if e['outcome'] == 'error']}"
+    if pictures:
+        assert assert_valid_images(result) > 0, f"{label} drew no picture"
     if kind == "full":
         assert result["score"] == pytest.approx(result["max_score"]), f"{label} lost points: {lost}"
     elif kind == "zero":
@@ -56,6 +107,11 @@ def test_verdict(lab_name, label, folder, expectation):
             entry = by_name[name]
             assert entry["score"] < entry["points"], f"{name} did not catch {label}: {entry['reason']}"
             assert entry["reason"], f"{name} gives no reason"
+
+
+@pytest.mark.parametrize("lab_name", all_lab_names())
+def test_every_lab_has_a_wrong_implementation_to_picture(lab_name):
+    assert pictured_submission(load_lab(lab_name)), f"tests/submissions/{lab_name}/ has no '# expect: fails' case"
 
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
@@ -79,10 +135,30 @@ def test_committed_expected_answers_are_what_the_oracle_computes(lab_name):
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
 def test_grading_is_deterministic(lab_name):
+    """Two gradings of one submission, the first drawing every picture and the second none
+    (pictures=False), give the same scores, outcomes, reasons and metrics."""
     lab = load_lab(lab_name)
     examples = sorted(lab.examples_dir.glob("*/")) or [lab.reference_file.parent]
     folder = next((f for f in examples if "partly" in f.name), examples[0])
     first = grade_submission(lab, folder, name="same-student")
-    second = grade_submission(lab, folder, name="same-student")
+    second = grade_submission(lab, folder, name="same-student", pictures=False)
     assert [e["score"] for e in first["scenarios"]] == [e["score"] for e in second["scenarios"]]
     assert [e["reason"] for e in first["scenarios"]] == [e["reason"] for e in second["scenarios"]]
+    assert [(e["outcome"], e["metrics"]) for e in first["scenarios"]] == \
+        [(e["outcome"], e["metrics"]) for e in second["scenarios"]]
+    assert any(e["plots"] for e in first["scenarios"]) and not any(e["plots"] for e in second["scenarios"])
+
+
+@pytest.mark.parametrize("lab_name", all_lab_names())
+def test_rerolling_the_hidden_cases_does_not_pay(lab_name):
+    """examples/LAB/partly_wrong over 20 secrets (20 draws of the hidden cases): its hidden
+    total moves by at most 2% of the lab's points, and in every draw it earns some hidden points
+    but not all. Scores only, so nothing is drawn."""
+    lab = load_lab(lab_name)
+    hidden = {s.name for s in lab.hidden_scenarios}
+    hidden_points = lab.points(include_hidden=True) - lab.points(include_hidden=False)
+    totals = [grade_submission(lab, lab.examples_dir / "partly_wrong", secret=f"secret-{i}", only=hidden,
+                               pictures=False)["score"] for i in range(20)]
+    assert max(totals) - min(totals) <= 0.02 * lab.points(), totals
+    assert max(totals) < hidden_points, totals
+    assert 0 < min(totals), totals
