@@ -1,7 +1,7 @@
 """autograder.sandbox.cores: a grading process and its student's workers share one core; two grading
 processes of a batch never share one."""
 import os
-import time
+from multiprocessing import get_context
 
 import pytest
 
@@ -13,15 +13,17 @@ pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.s
                                 reason="needs Linux and two cores")
 
 
-def cores_of_this_process(_):
-    time.sleep(0.2)   # long enough for every process of the pool to take tasks
+def cores_of_this_process(barrier):
+    # Every process of the pool holds a task at once, however slowly each one started.
+    barrier.wait(timeout=120)
     return sorted(os.sched_getaffinity(0))
 
 
 @pytest.mark.parametrize("jobs", [2, 1])
 def test_a_batchs_grading_processes_take_a_core_each(jobs):
-    with batch._start_pool(jobs) as pool:
-        seen = {tuple(cores) for cores in pool.map(cores_of_this_process, range(8))}
+    with get_context("spawn").Manager() as manager, batch._start_pool(jobs) as pool:
+        barrier = manager.Barrier(jobs)
+        seen = {tuple(cores) for cores in pool.map(cores_of_this_process, [barrier] * 4 * jobs)}
     assert all(len(cores) == 1 for cores in seen)
     assert len(seen) == jobs
 
