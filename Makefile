@@ -30,8 +30,10 @@ $(STAMP): pyproject.toml
 	$(PY) -c "from autograder.grade.seeds import ensure_secret_file; ensure_secret_file()"
 	touch $(STAMP)
 
+# On every core (pytest-xdist); a file whose tests share a module-scoped fixture, or a fixed
+# resource, names an xdist_group, and loadgroup keeps each group on one worker.
 test: install browser
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadgroup
 
 # Headless Chromium for tests/test_browser.py: Debian's package (root, as on CI). Elsewhere the
 # browser tests skip, except under CI, where a missing browser fails them.

@@ -19,8 +19,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-pytestmark = pytest.mark.skipif(
-    CHROMIUM is None and not os.environ.get("CI"), reason="chromium is not installed (make browser)")
+# One worker (xdist) runs the file: its module fixture is built once, and one Chromium runs at a time.
+pytestmark = [pytest.mark.skipif(CHROMIUM is None and not os.environ.get("CI"),
+                                 reason="chromium is not installed (make browser)"),
+              pytest.mark.xdist_group("browser")]
 
 CHECK_SCRIPT = """<script>
 window.addEventListener("load", () => {

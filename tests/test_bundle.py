@@ -19,6 +19,8 @@ from autograder.release.bundle import (BundleError, audit, bundle_entries, refer
 from autograder.release.behaviour_audit import reproductions
 
 ROOT = Path(__file__).resolve().parent.parent
+# Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
+pytestmark = pytest.mark.xdist_group("bundle")
 LAB = "rrt"     # a lab with helper modules beside scenarios.py
 SECRET = "0123456789abcdef" * 4
 

@@ -17,6 +17,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
+pytestmark = pytest.mark.xdist_group("cluster")
 VENV_BIN = Path(sys.executable).parent
 
 ADDER_LAB = {

@@ -33,6 +33,8 @@ from autograder.platforms.gradescope import submission_name, write_results
 from autograder.grade.seeds import course_secret
 
 ROOT = Path(__file__).resolve().parent.parent
+# Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
+pytestmark = pytest.mark.xdist_group("gradescope")
 LAB = "ik"
 EMAIL = "ada@example.edu"
 

@@ -41,6 +41,9 @@ from autograder.report import outputs
 from autograder.grade.staging import MAX_FILES, SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
+# Under xdist (make test) the file runs on one worker: its module-scoped fixtures are built once,
+# and one batch at a time listens on SOCKET_PORT.
+pytestmark = pytest.mark.xdist_group("hostile")
 HOSTILE = ROOT / "tests" / "hostile" / "ik"
 REAPER = ROOT / "tests" / "hostile" / "reaper.py"
 STUB = (HOSTILE / "stub.py").read_text()

@@ -30,6 +30,8 @@ from autograder.release.templates import solution_lines
 from autograder.grade.staging import SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
+# Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
+pytestmark = pytest.mark.xdist_group("nbgrader")
 LAB = "ik"
 BIN = Path(sys.executable).parent
 TAMPER = "checks.run = lambda scenario: None   # a check cell without output: nbgrader gives full marks"

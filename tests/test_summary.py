@@ -20,6 +20,8 @@ from autograder.report import summary
 from autograder.lab.discovery import load_lab
 
 ROOT = Path(__file__).resolve().parent.parent
+# Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
+pytestmark = pytest.mark.xdist_group("summary")
 
 LAB = {
     "lab.toml": 'title = "Vectors"\nmodule = "vec"\nfunctions = ["norm", "unit"]\n'
