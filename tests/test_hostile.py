@@ -42,6 +42,9 @@ from autograder.grade.result import SubmissionResult
 from autograder.grade.staging import MAX_FILES, SubmissionError, stage
 
 ROOT = Path(__file__).resolve().parent.parent
+# Under xdist (make test) the file runs on one worker: its module-scoped fixtures are built once,
+# and one batch at a time listens on SOCKET_PORT.
+pytestmark = pytest.mark.xdist_group("hostile")
 HOSTILE = ROOT / "tests" / "hostile" / "ik"
 REAPER = ROOT / "tests" / "hostile" / "reaper.py"
 STUB = (HOSTILE / "stub.py").read_text()
