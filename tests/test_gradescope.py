@@ -32,7 +32,7 @@ from autograder.report import outputs
 from autograder.batch.grading import grade_batch
 from autograder.lab.discovery import load_lab
 from autograder.grade.pipeline import grade_submission
-from autograder.platforms import gradescope
+from autograder.platforms import gradescope, gradescope_results
 from autograder.grade.result import SubmissionResult
 from autograder.platforms.gradescope import submission_name, write_results
 from autograder.grade.seeds import course_secret
@@ -104,7 +104,7 @@ def run_autograder(root, engine):
                           capture_output=True, text=True, timeout=900)
 
 
-# Gradescope's documented results.json fields (GRADESCOPE_SPECS in autograder/report/outputs.py)
+# Gradescope's documented results.json fields (GRADESCOPE_SPECS in autograder/platforms/gradescope_results.py)
 SPEC_TOP_KEYS = {"score", "execution_time", "output", "output_format", "test_output_format", "test_name_format",
                  "visibility", "stdout_visibility", "extra_data", "tests", "leaderboard"}
 SPEC_TEST_KEYS = {"score", "max_score", "status", "name", "name_format", "number", "output", "output_format",
@@ -418,7 +418,7 @@ def test_results_json_validates_against_gradescopes_documented_fields(graded_ik)
     lab = load_lab(LAB)
     for result in (SubmissionResult.failed(lab, EMAIL, "no ik.py in the submission"),
                    SubmissionResult.grader_error(lab, EMAIL, "KeyError: 'x'", trace="Traceback ...")):
-        assert schema_errors(json.loads(outputs.results_json(result))) == []
+        assert schema_errors(json.loads(gradescope_results.results_json(result))) == []
     # the schema is no formality: what Gradescope would reject fails it
     assert schema_errors({**results, "tests": [{**results["tests"][0], "status": "ok"}]})
     assert schema_errors({**results, "visibility": "public"})
@@ -429,7 +429,7 @@ def test_tests_are_html_reason_first_with_their_pictures(graded_ik):
     result, results = graded_ik
     for entry, test in zip(result.scenarios, results["tests"], strict=True):
         output = test["output"]
-        assert test["output_format"] == "html" and len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
+        assert test["output_format"] == "html" and len(output.encode()) <= gradescope_results.TEST_OUTPUT_BYTES
         assert output.startswith(f"<p>{escape(entry.reason)}</p>")
         sources = image_sources(output)
         assert sources == list(entry.plots) and output.count("<img") == len(sources)     # all fit the budget
@@ -454,9 +454,15 @@ def test_pictures_beyond_the_budget_are_shrunk_or_left_out_and_said(graded_ik):
     result, _ = graded_ik
     entry = next(e for e in result.scenarios if not e.hidden and e.plots)
     figure, animation = entry.plots[0], noise_gif()
-    crowded = replace(entry, plots=(figure,) * 6 + (animation,))       # 6 x 85 kB + 1.1 MB
-    output = outputs.gradescope_test_output(crowded)
-    assert len(output.encode()) <= outputs.TEST_OUTPUT_BYTES
+    # A reason padded to leave room for two whole figures and half a third, whatever a figure
+    # weighs: the third must be shrunk, and what follows (three more, a 1.1 MB GIF) left out.
+    words = len(gradescope_results.gradescope_test_output(replace(entry, plots=())).encode())
+    room = int(2.5 * (len(figure) + outputs.picture_bytes(entry.title)))
+    padding = gradescope_results.TEST_OUTPUT_BYTES - outputs.NOTE_RESERVE - words - room
+    assert padding > 0, f"a figure of {len(figure)} bytes leaves no room for the test"
+    crowded = replace(entry, reason=entry.reason + " " + "x" * padding, plots=(figure,) * 6 + (animation,))
+    output = gradescope_results.gradescope_test_output(crowded)
+    assert len(output.encode()) <= gradescope_results.TEST_OUTPUT_BYTES
     sources = image_sources(output)
     whole = [s for s in sources if s == figure]
     smaller = [s for s in sources if s != figure]
@@ -464,7 +470,7 @@ def test_pictures_beyond_the_budget_are_shrunk_or_left_out_and_said(graded_ik):
     for source in smaller:
         assert outputs.MIN_PICTURE_WIDTH <= picture(source).width < picture(figure).width
     note = f"{len(smaller)} shown smaller and {7 - len(sources)} left out of 7 pictures"
-    assert output.startswith(f"<p>{escape(entry.reason)}</p>") and note in output
+    assert output.startswith(f"<p>{escape(crowded.reason)}</p>") and note in output
     assert output.index(note) < output.index("<img")
 
 
@@ -492,7 +498,7 @@ class Markup(HTMLParser):
 def test_the_students_text_is_escaped(write_submission):
     result = grade_submission(load_lab(LAB), write_submission({f"{LAB}.py": HOSTILE_IK}), name=EMAIL,
                               include_hidden=True, secret=course_secret(), reference=None)
-    results = outputs.gradescope_results(result)
+    results = gradescope_results.gradescope_results(result)
     escaped = escape(HOSTILE)     # as the templates escape it (autoescape)
     fk = results["tests"][0]
     assert escaped in fk["output"].split("</p>")[0]                       # the reason quotes the exception

@@ -37,6 +37,7 @@ from types import SimpleNamespace
 
 import pytest
 
+from autograder.batch import work
 from autograder.report import outputs
 from autograder.grade.result import SubmissionResult
 from autograder.grade.staging import MAX_FILES, SubmissionError, stage
@@ -701,7 +702,7 @@ def test_a_result_of_any_size_is_written_within_the_file_budget(tmp_path):
     result = {"lab": "ik", "title": "IK", "name": "alice", "score": 0.0, "max_score": 30, "status": "failed",
               "execution_time": 1.0, "sha256": "", "notes": ["'" * 10_000] * 1_000,
               "scenarios": [entry(i) for i in range(30)]}
-    outputs.write_submission(tmp_path, SubmissionResult.from_json(result), "key")
+    work.write_submission(tmp_path, SubmissionResult.from_json(result), "key")
     sizes = {p.name: p.stat().st_size for p in tmp_path.iterdir()}
     assert sorted(sizes) == ["grading.json", "report.html", "results.json"]
     assert max(sizes.values()) <= outputs.FILE_BYTES, sizes

@@ -30,7 +30,7 @@ from autograder.grade.pipeline import scenario_seed
 from autograder.grade.result import SubmissionResult
 from autograder.sandbox.cores import unpinned
 from autograder.grade.seeds import folder_code_key
-from autograder.batch.work import grade_one, lab_fingerprint, stage_or_finish
+from autograder.batch.work import grade_one, lab_fingerprint, stage_or_finish, write_submission
 
 CONNECT_TIMEOUT = "10s"
 _ONE_AT_A_TIME = threading.Lock()
@@ -153,7 +153,7 @@ def grade_on_cluster(address, lab, tasks, out, secret, fingerprint, force, windo
                 key = f"retry:{key}"  # not the content's key: the next run grades it again
             finally:
                 future.release()
-            outputs.write_submission(Path(out) / outputs.submission_folder(name), result, key)
+            write_submission(Path(out) / outputs.submission_folder(name), result, key)
             yield name, outputs.without_plots(result), False
             yield from refill()
     finally:

@@ -38,7 +38,7 @@ from autograder.report import outputs
 from autograder.grade import seeds
 from autograder.grade.result import SubmissionResult
 from autograder.batch import similarity
-from autograder.batch.work import grade_one, lab_fingerprint
+from autograder.batch.work import grade_one, lab_fingerprint, write_submission
 from autograder.sandbox.cores import pool_cores, take_core
 from autograder.lab.discovery import load_lab
 from autograder.platforms import nbgrader_grades
@@ -194,7 +194,7 @@ def _not_graded(lab, found, out):
     for name, entry in found.items():
         if isinstance(entry, Skipped):
             result = SubmissionResult.skipped(lab, name, entry.reason)
-            outputs.write_submission(Path(out) / outputs.submission_folder(name), result, key="skipped")
+            write_submission(Path(out) / outputs.submission_folder(name), result, key="skipped")
             yield name, result, False
 
 

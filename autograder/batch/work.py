@@ -2,6 +2,7 @@
 (cluster.py): stage one submission, skip it when its last grading still holds, grade it, write
 its files."""
 import hashlib
+import json
 import traceback
 from dataclasses import replace
 from pathlib import Path
@@ -12,7 +13,9 @@ from autograder.grade.pipeline import grade_staged
 from autograder.grade.result import SubmissionResult
 from autograder.grade.staging import SubmissionError, stage
 from autograder.lab.discovery import load_lab
+from autograder.platforms.gradescope_results import results_json
 from autograder.report import outputs
+from autograder.report.outputs import GRADING_FILE, REPORT_FILE, RESULTS_FILE
 
 
 def lab_fingerprint(lab):
@@ -35,7 +38,7 @@ def stage_or_finish(lab, source, name, folder, fingerprint, force):
         result = SubmissionResult.failed(lab, name, str(exc))
         if folder is None:
             return None, None, (name, result, False)
-        outputs.write_submission(folder, result, key=f"unreadable:{fingerprint}")
+        write_submission(folder, result, key=f"unreadable:{fingerprint}")
         return None, None, (name, outputs.without_plots(result), False)
     if staged.from_notebook and folder is not None:   # the code graded, for the TA to read
         rebuilt = (staged.folder / f"{lab.module}.py").read_text(encoding="utf-8")
@@ -76,5 +79,16 @@ def grade_one(lab_name, source, name, out, secret, fingerprint, force, seeds=Non
         staged.cleanup()
     if folder is None:
         return name, result, False
-    outputs.write_submission(folder, result, key)
+    write_submission(folder, result, key)
     return name, outputs.without_plots(result), False
+
+
+def write_submission(folder, result, key):
+    """A graded submission's files in folder: report.html, results.json, then grading.json, whose
+    presence (with the key) marks the submission done. Each file stays within FILE_BYTES."""
+    folder = Path(folder)
+    outputs.remove_partial_files(folder)
+    outputs.atomic_write(folder / REPORT_FILE, outputs.report_html(result))
+    outputs.atomic_write(folder / RESULTS_FILE, results_json(result))
+    outputs.atomic_write(folder / GRADING_FILE, outputs.within_budget(
+        lambda scale: json.dumps(replace(outputs.bounded(result, scale), key=key).to_json(plots=False), indent=2)))

@@ -18,7 +18,7 @@ seccomp, and (no namespaces there) with Landlock or, without it, plain permissio
 it reads; /autograder/source is mode 700 root, the venv world-readable because the worker needs
 it; results.json is written by the grader, in a folder only root may write.
 
-results.json (outputs.gradescope_results): a test per scenario, HTML with its pictures; hidden
+results.json (gradescope_results.gradescope_results): a test per scenario, HTML with its pictures; hidden
 scenarios are `after_published` tests, and no top-level score or output shows a total before
 grades are published.
 
@@ -106,7 +106,8 @@ def grade_in_container(lab_name, root):
 
 
 def write_results(root, result):
-    from autograder.report.outputs import atomic_write, results_json
+    from autograder.platforms.gradescope_results import results_json
+    from autograder.report.outputs import atomic_write
     text = results_json(result)   # within outputs.FILE_BYTES, whatever the student printed
     atomic_write(Path(root) / "results" / "results.json", text)
     return json.loads(text)

@@ -1,5 +1,6 @@
-"""What grading writes: Gradescope's results.json, grading.json (everything, for resuming and
-class summaries), report.html, and grades.csv rebuilt from the per-submission files.
+"""What grading writes: grading.json (everything, for resuming and class summaries),
+report.html, and grades.csv rebuilt from the per-submission files (Gradescope's results.json:
+platforms/gradescope_results.py).
 All files are written atomically (temporary file + rename), so a killed batch leaves either
 the old file or the new one, never half of one.
 
@@ -24,7 +25,7 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from autograder.grade.result import SubmissionResult, submission_status
+from autograder.grade.result import SubmissionResult
 from autograder.report import page as report
 
 GRADING_FILE, RESULTS_FILE, REPORT_FILE = "grading.json", "results.json", "report.html"
@@ -175,81 +176,14 @@ def within_budget(render, limit=FILE_BYTES):
     return text
 
 
-GRADESCOPE_SPECS = "https://gradescope-autograders.readthedocs.io/en/latest/specs/"
-TEST_OUTPUT_BYTES = 300_000       # a test's output, pictures included (UTF-8)
-TEXT_CHARS = {"details": 10_000, "student_output": 20_000}   # the rest of a test's budget is pictures
 NOTE_RESERVE = 400                # room for the note that says which pictures were shrunk or left out
 MIN_PICTURE_WIDTH = 160           # narrower than this a figure is unreadable: left out instead
 SHRINK_TRIES = 4
 
 
-def gradescope_results(result, scale=1.0):
-    """Gradescope's results.json: public scenarios are `visible` tests, hidden ones
-    `after_published`; nothing a student sees before publication adds hidden points in.
-
-    Gradescope's autograder specifications (GRADESCOPE_SPECS) say of the top-level `score`:
-    "optional, but required if not on each test case below. Overrides total of tests if
-    specified", and of visibility: "If test cases are hidden, students will not be able to see
-    their total score". So there is no top-level `score` (nor `execution_time`, which would
-    time the hidden runs): the total is the tests' sum, which Gradescope keeps from students
-    while the `after_published` tests are hidden. The top-level `output` (as plain `text`,
-    not the default `simple_format` that renders HTML) states the public checks' score and
-    status only, and how many points the hidden checks hold. stdout stays `hidden`
-    (instructors only). Every test's output is HTML (gradescope_test_output)."""
-    scenarios = result.scenarios
-    public = [e for e in scenarios if not e.hidden]
-    hidden_points = sum(e.points for e in scenarios if e.hidden)
-    line = (f"{result.lab}: public checks {sum(e.score for e in public):g}/"
-            f"{sum(e.points for e in public):g} ({submission_status(public)})")
-    if hidden_points:
-        line += f"; {hidden_points:g} more points from hidden checks are shown when grades are published"
-    tests = [{
-        "name": entry.title, "score": entry.score, "max_score": entry.points,
-        "status": "passed" if entry.full_marks else "failed",
-        "output": gradescope_test_output(entry, scale), "output_format": "html",
-        "visibility": "after_published" if entry.hidden else "visible",
-        "tags": [result.lab, entry.name],
-    } for entry in scenarios]
-    return {"output": "\n".join([line, *result.notes]), "output_format": "text",
-            "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
-
-
-def gradescope_test_output(entry, scale=1.0):
-    """A test's HTML (templates/gradescope_test.html): the one-line reason first, then the
-    metrics, the pictures, and (public scenarios only) the student's traceback and printed
-    output, in at most TEST_OUTPUT_BYTES.
-
-    Everything but the pictures is escaped: reasons quote the student's values, and the rest is
-    the student's text. Gradescope shows images embedded as data URIs, not files. A hidden
-    scenario at full marks shows no picture (as in report.html: they would show its cases for
-    nothing), and a hidden one never shows the student's output, which could print its cases.
-    Pictures beyond the budget are shrunk or left out (fit_pictures), and the output says so."""
-    hidden = entry.hidden
-    texts = {key: "" if hidden else cut(getattr(entry, key) or "", int(TEXT_CHARS[key] * scale))
-             for key in ("details", "student_output")}
-    uris = [] if hidden and entry.full_marks else list(entry.plots)
-    render = report.TEMPLATES.get_template("gradescope_test.html").render
-    words = render(entry=entry, note="", pictures=[], **texts)
-    budget = int(TEST_OUTPUT_BYTES * scale) - NOTE_RESERVE - len(words.encode())
-    kept, note = fit_pictures(uris, budget, picture_bytes(entry.title))
-    return render(entry=entry, note=note, pictures=kept, **texts)
-
-
 def picture_bytes(alt):
     """The bytes a picture's tag (templates/macros.html) takes beside its data URI, newline included."""
     return len(str(report.TEMPLATES.get_template("macros.html").module.picture(alt, "")).encode()) + 1
-
-
-def fit_pictures(uris, budget, frame=0):
-    """The data URIs, in order, within budget bytes in all (each taking `frame` bytes more): a
-    picture that does not fit what is left is redrawn smaller (fewer pixels, same aspect), or
-    left out when even that fails. Returns (URIs, note) where note names what was shrunk or
-    left out ("" if none)."""
-    kept, shrunk, dropped = fit_uris(uris, budget, frame)
-    parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
-    note = (f"{' and '.join(parts)} of {len(uris)} picture{'s' if len(uris) != 1 else ''}: Gradescope's "
-            f"output is kept under {TEST_OUTPUT_BYTES // 1000} kB per test") if parts else ""
-    return kept, note
 
 
 def fit_uris(uris, budget, frame=0):
@@ -332,23 +266,6 @@ def _fit_report_pictures(result, limit):
     parts = [f"{n} {what}" for n, what in ((shrunk, "shown smaller"), (dropped, "left out")) if n]
     note = f"pictures {' and '.join(parts)}: the report is kept under {limit // 1_000_000} MB"
     return replace(bare, scenarios=tuple(entries), notes=(*result.notes, note))
-
-
-def results_json(result, limit=FILE_BYTES):
-    """Gradescope's results.json of the result, within `limit` bytes."""
-    return within_budget(lambda scale: json.dumps(gradescope_results(bounded(result, scale), scale), indent=2),
-                         limit)
-
-
-def write_submission(folder, result, key):
-    """grading.json last: its presence (with the key) is what marks the submission done. Each
-    file stays within FILE_BYTES."""
-    folder = Path(folder)
-    remove_partial_files(folder)
-    atomic_write(folder / REPORT_FILE, report_html(result))
-    atomic_write(folder / RESULTS_FILE, results_json(result))
-    atomic_write(folder / GRADING_FILE, within_budget(
-        lambda scale: json.dumps(replace(bounded(result, scale), key=key).to_json(plots=False), indent=2)))
 
 
 def read_grading(folder):
