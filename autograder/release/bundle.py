@@ -215,15 +215,15 @@ def audit(entries, lab, secret=None):
 
 
 def reference_samples(lab):
-    """contract_samples of the lab: its reference graded on the public scenarios (None without
-    a reference, then nothing can be compared)."""
+    """contract_samples of the lab: its reference graded on the public scenarios, for its calls
+    alone, so nothing is drawn (None without a reference, then nothing can be compared)."""
     if not lab.reference_file.is_file():
         return None
     from autograder.grade.pipeline import grade_submission
 
     def grade_reference(call_log):
         grade_submission(lab, lab.reference_file.parent, name="bundle-audit", include_hidden=False,
-                         call_log=call_log)
+                         call_log=call_log, pictures=False)
     return contract_samples(lab, grade_reference)
 
 
