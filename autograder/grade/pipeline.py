@@ -117,7 +117,7 @@ def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_pi
         traceback.print_exc(file=sys.stderr)
         pictures, outcome = [], "error"
         reason = f"{reason} (grader error drawing its picture: {type(exc).__name__})"
-    return ScenarioResult(spec.name, spec.title, spec.points, round(score, 4), spec.hidden, outcome,
+    return ScenarioResult(spec.name, spec.title, spec.points, score, spec.hidden, outcome,
                           reason, _plain_metrics(verdict.metrics), seed, round(seconds, 3), output,
                           details, tuple(pictures))
 

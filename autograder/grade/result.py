@@ -18,7 +18,8 @@ text, which the pages and the terminal say once, at the top. A scenario's studen
 what its calls printed; import_output what the module printed while it imported (the same
 for every scenario: shown once).
 
-Scores are points (a scenario's score in [0, points]), times seconds. A scenario's outcome
+Scores are points (a scenario's score in [0, points]) at full float precision, as the JSON
+keeps them (people read two decimals: report.page.score_text); times are seconds. A scenario's outcome
 is one of OUTCOMES: "ok" (the code ran and its answers were judged, right or wrong),
 "failed" (the student's code raised, crashed, could not be imported or is missing a function,
 even in only some of the scenario's cases: pipeline.measure), "timeout", "error" (the
@@ -34,6 +35,7 @@ grader's own fault). A submission's status is one of STATUSES, what a TA reads i
 
 the worst outcome of its scenarios, in that order of severity (error, timeout, failed).
 """
+import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Optional
 
@@ -83,6 +85,17 @@ class ScenarioResult:
                       "metrics": dict(data.get("metrics") or {}), "plots": tuple(data.get("plots") or ())})
 
 
+def total_score(scores):
+    """The sum of scores, correctly rounded (math.fsum), whatever their order: Gradescope adds
+    results.json's tests' scores up itself, and a sum in another order (or compensated, as
+    Ruby's Array#sum is) then agrees with grading.json's total to float precision.
+
+    >>> total_score([0.1, 0.2, 0.3]), sum([0.1, 0.2, 0.3])
+    (0.6, 0.6000000000000001)
+    """
+    return math.fsum(scores)
+
+
 def submission_status(scenarios):
     """The worst outcome of the scenarios: "error", "timeout", "failed", else "graded"."""
     outcomes = {s.outcome for s in scenarios}
@@ -116,9 +129,10 @@ class SubmissionResult:
     @classmethod
     def graded(cls, lab, name, scenarios, execution_time, sha256="", notes=(), problem="",
                import_output=""):
-        """The result of scenarios that each ran to an entry: the total is their sum."""
+        """The result of scenarios that each ran to an entry: the total is their sum
+        (total_score)."""
         scenarios = tuple(scenarios)
-        return cls(lab.name, lab.title, name, round(sum(s.score for s in scenarios), 4),
+        return cls(lab.name, lab.title, name, total_score(s.score for s in scenarios),
                    sum(s.points for s in scenarios), submission_status(scenarios),
                    round(execution_time, 3), sha256, tuple(notes), scenarios,
                    problem=problem, import_output=import_output)
