@@ -200,7 +200,30 @@ def test_people_read_two_decimals_and_json_keeps_full_precision(slow_lab, tmp_pa
     assert "2.14 / 3" in (out / "alice" / "report.html").read_text()
     summary = (out / "summary.html").read_text()
     assert "2.14 / 3" in summary and "2.142" not in summary
-    assert json.loads((out / "alice" / "grading.json").read_text())["score"] == round(15 / 7, 4)   # as graded
+    graded = json.loads((out / "alice" / "grading.json").read_text())
+    assert graded["score"] == graded["scenarios"][0]["score"] == 5 / 7 * 3          # not 2.1429
+    tests = json.loads((out / "alice" / "results.json").read_text())["tests"]
+    assert [t["score"] for t in tests] == [5 / 7 * 3]                                # Gradescope sums these
+
+
+def test_a_grading_json_written_with_four_decimals_is_kept_on_resume(slow_lab, tmp_path):
+    import json
+    (slow_lab / "adder" / "scenarios.py").write_text(SCENARIOS.replace("float(got == 3)", "5 / 7 if got == 3 else 0.0"))
+    folder = write_class(tmp_path / "class", {"alice": GOOD})
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "autograder.cli", "grade", "adder", folder, "--out", out]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    assert subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env).returncode == 0
+    path = out / "alice" / "grading.json"
+    older = json.loads(path.read_text())     # what the pipeline wrote when it rounded to 4 decimals
+    older["score"] = older["scenarios"][0]["score"] = 2.1429
+    path.write_text(json.dumps(older))
+    again = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env)
+    assert again.returncode == 0, again.stderr
+    assert "alice: unchanged, kept (2.14/3 graded)" in again.stderr
+    assert json.loads(path.read_text())["score"] == 2.1429
+    rows = list(csv.DictReader((out / "grades.csv").open()))
+    assert (rows[0]["total"], rows[0]["adds"]) == ("2.14", "2.14")
 
 
 # --- the LMS's own download layouts -------------------------------------------------------------

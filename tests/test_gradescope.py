@@ -10,6 +10,7 @@ dependencies (numpy, pybullet...) come from the test's interpreter instead of a 
 import base64
 import io
 import json
+import math
 import os
 import re
 import stat
@@ -27,6 +28,8 @@ import numpy as np
 import pytest
 from markupsafe import escape
 from PIL import Image
+
+from bench.bench import extract_with_modes   # unzip as Gradescope does
 
 from autograder.report import outputs
 from autograder.batch.grading import grade_batch
@@ -49,16 +52,6 @@ EMAIL = "ada@example.edu"
 TEMPLATES = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "autograder").rglob("*")
                    if p.is_file() and p.suffix not in (".py", ".pyc") and "__pycache__" not in p.parts
                    and "new_lab" not in p.parts)
-
-
-def extract_with_modes(archive_path, folder):
-    """unzip as Gradescope does: files keep the modes stored in the zip."""
-    with zipfile.ZipFile(archive_path) as archive:
-        for info in archive.infolist():
-            target = folder / info.filename
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(archive.read(info))
-            target.chmod((info.external_attr >> 16) & 0o777)
 
 
 @pytest.fixture(scope="module")
@@ -193,7 +186,7 @@ def assert_reveals_no_hidden_score(results, result):
     hidden = [e for e in result.scenarios if e.hidden]
     secrets = [result.score, sum(e.score for e in hidden), *(e.score for e in hidden)]
     spellings = {spell(x) for x in secrets if x != round(x)
-                 for spell in ("{:g}".format, "{:.1f}".format, "{:.2f}".format, "{:.3f}".format, lambda x: str(round(x, 4)))}
+                 for spell in ("{:g}".format, "{:.1f}".format, "{:.2f}".format, "{:.3f}".format, lambda x: str(round(x, 4)), repr)}
     text = "\n".join(visible_before_publication(results))
     for spelling in spellings:
         assert not re.search(rf"(?<![\d.]){re.escape(spelling)}(?!\d)", text), spelling
@@ -395,7 +388,8 @@ def test_before_publication_nothing_visible_shows_a_hidden_score_or_the_total(gr
         f"{LAB}: public checks {points(sum(e.score for e in public), sum(e.points for e in public))} (failed); "
         f"{score_text(sum(e.points for e in hidden))} more points from hidden checks are shown when grades are published")
     assert {t["visibility"] for t in results["tests"]} == {"visible", "after_published"}
-    assert sum(t["score"] for t in results["tests"]) == pytest.approx(result.score)   # the grade, once published
+    assert math.fsum(t["score"] for t in results["tests"]) == result.score   # the grade, once published
+    assert sum(t["score"] for t in results["tests"]) == pytest.approx(result.score, rel=1e-15, abs=0)
 
 
 def test_results_follow_gradescopes_schema(graded_ik):
