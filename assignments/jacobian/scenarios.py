@@ -191,18 +191,18 @@ def check_resolved_rate(ctx, cases):
     """cases: (label, q, lengths, p_d, v_d, gain, damping, qdot, variants): qdot the contract's
     formula gives, variants as rate_hint takes them. The student's rates must equal qdot."""
     tally, worst, drawn = Tally(), 0.0, []
-    for index, (label, q, lengths, p_d, v_d, gain, damping, expected, variants) in enumerate(cases):
+    for index, (label, q, lengths, p_d, v_d, gain, damping, formula_rate, variants) in enumerate(cases):
         kind = ("list", "tuple", "array")[index % 3]
         with tally.case(label) as case:
             kwargs = {"damping": damping} if damping else {}
             answer = expect_vector(ctx.student.resolved_rate(as_input(q, kind), as_input(lengths, kind),
                                                              as_input(p_d, kind), as_input(v_d, kind),
                                                              gain, **kwargs), len(q), "resolved_rate")
-            gap = float(np.linalg.norm(answer - expected))
-            relative = gap / (1.0 + float(np.linalg.norm(expected)))
+            gap = float(np.linalg.norm(answer - formula_rate))
+            relative = gap / (1.0 + float(np.linalg.norm(formula_rate)))
             worst = max(worst, relative)
             case.check(relative < RATE_TOLERANCE,
-                       f"qdot = {np.round(answer, 4).tolist()}, the formula gives {np.round(expected, 4).tolist()}"
+                       f"qdot = {np.round(answer, 4).tolist()}, the formula gives {np.round(formula_rate, 4).tolist()}"
                        f"{rate_hint(answer, variants)}")
             if len(drawn) < 3 and (index % 3 == 0 or not case.ok):
                 arm = shared_arm(ctx.world, lengths)   # the figure's arm and J, measured

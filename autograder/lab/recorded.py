@@ -15,6 +15,7 @@ bundle holds the cases and their answers but no code that could produce them.
 Hidden scenarios (hidden.py) import oracle.py directly and compute answers for their own cases.
 """
 import json
+import math
 from functools import lru_cache
 from pathlib import Path
 
@@ -22,6 +23,7 @@ import numpy as np
 
 EXPECTED_FILE = "expected.json"
 ORACLE_MODULE = "oracle"
+SIGNIFICANT_DIGITS = 12   # what a stale expected.json differs in; numpy builds differ in the last bits
 # Modules of a lab folder that only the grader runs: `release --bundle` refuses to pack them,
 # and refuses public scenarios that import them.
 GRADER_ONLY_MODULES = ("hidden", ORACLE_MODULE)
@@ -73,13 +75,38 @@ def compute_expected(lab):
     return json_ready(lab.import_module(ORACLE_MODULE).expected())
 
 
+def same_recorded(recorded, computed, digits=SIGNIFICANT_DIGITS):
+    """Whether two JSON-ready values are the same answers: equal structure, keys, strings, bools
+    and ints, and floats equal to `digits` significant digits (relative 10**-digits; within
+    10**-digits of each other near zero), so that another numpy build's last bits do not count.
+
+    >>> same_recorded({"g": [-0.052607000000000015]}, {"g": [-0.05260699999999996]})
+    True
+    >>> same_recorded({"g": [-0.052607]}, {"g": [-0.0526071]}), same_recorded([1, 2], [1, 2, 3])
+    (False, False)
+    """
+    if isinstance(recorded, float) or isinstance(computed, float):
+        numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (recorded, computed))
+        return numbers and math.isclose(recorded, computed, rel_tol=10.0 ** -digits, abs_tol=10.0 ** -digits)
+    if type(recorded) is not type(computed):
+        return False
+    if isinstance(recorded, dict):
+        return recorded.keys() == computed.keys() and all(
+            same_recorded(recorded[k], computed[k], digits) for k in recorded)
+    if isinstance(recorded, list):
+        return len(recorded) == len(computed) and all(
+            same_recorded(a, b, digits) for a, b in zip(recorded, computed))
+    return recorded == computed
+
+
 def stale_expected(lab):
-    """[path] when expected.json differs from what oracle.py computes now, else []."""
+    """[path] when expected.json's answers differ from what oracle.py computes now (same_recorded:
+    to SIGNIFICANT_DIGITS), else []."""
     data = compute_expected(lab)
     path = lab.folder / EXPECTED_FILE
     if data is None:
         return []
-    if not path.is_file() or path.read_text() != expected_text(data):
+    if not path.is_file() or not same_recorded(json.loads(path.read_text()), data):
         return [str(path)]
     return []
 
