@@ -266,6 +266,9 @@ def test_canvas_download_loose_files_late_resubmitted_zipped_and_anonymous(slow_
     assert {n: r["total"] for n, r in grades.items()} == {
         "liddellalice": "3", "beebob": "3", "carrollcarol": "0", "anon_Zk9Qw": "3", "dora": ""}
     assert (grades["dora"]["status"], grades["dora"]["folder"], grades["dora"]["max"]) == ("missing", "", "3")
+    # Canvas's LATE mark, shown and never costing a point
+    assert {n: r["late"] for n, r in grades.items()} == {
+        "liddellalice": "", "beebob": "yes", "carrollcarol": "", "anon_Zk9Qw": "yes", "dora": ""}
     assert canvas["101"] == ["Liddell, Alice", "101", "S-101", "alice", "Mon", "3"]     # matched by Canvas's user ID
     assert canvas["102"][-1] == "3" and canvas["103"][-1] == "0"
     assert canvas["104"] == ["Dodo, Dora", "104", "S-104", "dora", "Tue", ""]          # blank: Canvas leaves it
@@ -274,6 +277,9 @@ def test_canvas_download_loose_files_late_resubmitted_zipped_and_anonymous(slow_
     assert "1 students of the roster have no submission (dora)" in run.stdout
     summary = (out / "summary.html").read_text()
     assert "notes.txt" in summary and "dora" in summary.split("No submission")[1]
+    everyone = summary.split("Every submission")[1]
+    assert re.search(r">beebob<.*?<td class=\"late\" title=\"Canvas marked it LATE[^\"]*\">late</td>", everyone, re.S)
+    assert not re.search(r">liddellalice<[^\n]*late", everyone)
     assert (out / "liddellalice" / "report.html").is_file()
 
     again, grades, canvas = grade_cli(folder, out, "--roster", tmp_path / "roster.csv", "--missing", "zero")

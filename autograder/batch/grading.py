@@ -471,7 +471,8 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None, pending=
     nbgrader's scores where they differ from robograde's). pending: the names of submissions
     an interrupted batch had not finished (the summary says so). klass: the class folder read
     (layouts.ClassFolder): its students for the roster, the roster's students without a
-    submission (rows of their own) and the files that are no submission (in the summary)."""
+    submission (rows of their own), the files that are no submission (in the summary) and
+    the submissions the LMS marked late (grades.csv's late column, the summary's)."""
     from autograder.platforms import canvas
     from autograder.report import summary
 
@@ -482,12 +483,13 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None, pending=
     absent = canvas.absent_students(gradebook, members.values()) if gradebook.roster else []
     absent_names = gradebook.absent[:] = [identity["SIS Login ID"] or identity["Student"] for identity in absent]
     names = [s.name for s in lab.scenarios(include_hidden=True)]
+    late = {outputs.printable(name): why for name, why in (klass.late if klass else {}).items()}
     outputs.atomic_write(Path(out) / outputs.GRADES_FILE, outputs.grades_csv(
-        results, names, absent_names, lab.points(include_hidden=True), gradebook.missing))
+        results, names, absent_names, lab.points(include_hidden=True), gradebook.missing, late))
     outputs.atomic_write(Path(out) / canvas.CANVAS_FILE, canvas.canvas_csv(lab, results, gradebook, members, absent))
     # From the fingerprints taken while grading: no submission is staged a second time.
     groups = similarity.copy_groups({r.folder: r.fingerprints or () for r in results}, lab,
                                     {r.folder: r.sha256 for r in results})
     outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(
         lab, results, groups, nbgrader, pending=pending, ignored=klass.ignored if klass is not None else (),
-        absent=absent_names))
+        absent=absent_names, late=late))

@@ -10,7 +10,8 @@ Layouts, recognised entry by entry (one folder may mix them):
   FILE the uploaded file's name, "-1", "-2"... before its extension when re-uploaded (ik-1.py
   is ik.py); `[LATE_]anon_ANONID_FILEID_FILE` when the assignment is anonymous. A student's
   files form one submission, named NAME, their Canvas user ID kept for the roster (column ID);
-  one FILE that is a .zip is that zip's submission;
+  one FILE that is a .zip is that zip's submission; LATE (Canvas's mark of a submission after
+  the due date) makes it late (ClassFolder.late);
 - Moodle's "Download all submissions": a folder `Full Name_PARTICIPANTID_assignsubmission_file_`
   per student holding their files ("download submissions in folders"), or loose files
   `Full Name_PARTICIPANTID_assignsubmission_file_FILE`; named "Full Name" (matched to a
@@ -20,6 +21,9 @@ Layouts, recognised entry by entry (one folder may mix them):
   perhaps under one top folder; named after the submitter's SID (else email, else name), a group
   submission after all of them joined by "+", each member matched to the roster on its own;
 - nbgrader's course (nbgrader_grades.py): STUDENT/LAB/ folders, named STUDENT.
+
+Moodle's and Gradescope's downloads carry no late mark (Gradescope's metadata holds the
+submission time, not the due date): their submissions are never called late.
 
 A file or folder at the top that is none of these is listed in `ignored` with the reason, and
 so is a link (never followed) that is not a submission's only entry (that one is Skipped).
@@ -31,8 +35,8 @@ import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
-CANVAS = re.compile(r"(?P<name>[^_]+(?:_[^_]+)*?)(?:_LATE)?_(?P<user>\d+)_(?P<file_id>\d+)_(?P<file>.+)")
-CANVAS_ANONYMOUS = re.compile(r"(?:LATE_)?anon_(?P<user>[A-Za-z0-9]+)_(?P<file_id>\d+)_(?P<file>.+)")
+CANVAS = re.compile(r"(?P<name>[^_]+(?:_[^_]+)*?)(?P<late>_LATE)?_(?P<user>\d+)_(?P<file_id>\d+)_(?P<file>.+)")
+CANVAS_ANONYMOUS = re.compile(r"(?P<late>LATE_)?anon_(?P<user>[A-Za-z0-9]+)_(?P<file_id>\d+)_(?P<file>.+)")
 MOODLE = re.compile(r"(?P<name>.+?)_(?P<participant>\d+)_assignsubmission_(?P<plugin>[a-z]+)_(?P<file>.*)")
 GRADESCOPE_METADATA = "submission_metadata.yml"
 REUPLOADED = re.compile(r"-\d+(?=\.[^.]+$)")   # Canvas's ik-1.py for a second ik.py
@@ -82,13 +86,15 @@ class Files(tuple):
 @dataclass
 class ClassFolder:
     """What read_class found: entries {name: folder, zip, Files or Skipped}, in name order; the
-    students of each (members {name: (Member, ...)}); and the top-level files that are no
-    submission, as [(file name, reason)]."""
+    students of each (members {name: (Member, ...)}); the top-level files that are no
+    submission, as [(file name, reason)]; and late {name: why} of the submissions the LMS
+    marked late (a mark to show the TA: it never changes a score)."""
     folder: Path
     layout: str
     entries: dict = field(default_factory=dict)
     members: dict = field(default_factory=dict)
     ignored: list = field(default_factory=list)
+    late: dict = field(default_factory=dict)
 
 
 def plain_member(name):
@@ -107,6 +113,18 @@ def canvas_file(name):
         return None
     student = match.groupdict().get("name") or f"anon_{match['user']}"
     return student, match["user"], REUPLOADED.sub("", match["file"])
+
+
+def canvas_marked_late(name):
+    """Whether a file of Canvas's download carries its LATE mark.
+
+    >>> canvas_marked_late("liddellalice_LATE_101_5551_ik.py"), canvas_marked_late("LATE_anon_Zk9_5_ik.py")
+    (True, True)
+    >>> canvas_marked_late("late_101_5551_ik.py")      # a student whose name is Late
+    False
+    """
+    match = CANVAS.fullmatch(name) or CANVAS_ANONYMOUS.fullmatch(name)
+    return match is not None and match["late"] is not None
 
 
 def moodle_entry(name):
@@ -136,6 +154,7 @@ def link_reason(path):
 def read_lms_entries(folder, lab, klass):
     """Fill klass from folder's entries: plain, Canvas and Moodle alike (module docstring)."""
     canvas, moodle = {}, {}     # (student, id) -> [(path, file name)]
+    canvas_late = set()         # (student, id) of which a file is marked LATE
     for path in sorted(folder.iterdir()):
         if path.name.startswith(".") or path.name == "feedback":
             continue
@@ -159,6 +178,8 @@ def read_lms_entries(folder, lab, klass):
                 klass.ignored.append((path.name, reason))
             else:
                 canvas.setdefault((student, user), []).append((path, file))
+                if canvas_marked_late(path.name):
+                    canvas_late.add((student, user))
         elif path.is_dir() or (path.suffix == ".zip" and not path.is_dir()):
             name = path.stem if not path.is_dir() else path.name
             if reason is not None:
@@ -171,8 +192,10 @@ def read_lms_entries(folder, lab, klass):
         else:
             klass.ignored.append((path.name, _not_a_submission(path, lab)))
     for (student, user), files in canvas.items():
-        _add_files(klass, student, user, files, Member(student=student, canvas_id=user if user.isdigit() else "",
-                                                       name_is_canvas_slug=not student.startswith("anon_")))
+        name = _add_files(klass, student, user, files, Member(student=student, canvas_id=user if user.isdigit() else "",
+                                                              name_is_canvas_slug=not student.startswith("anon_")))
+        if (student, user) in canvas_late:
+            klass.late[name] = "Canvas marked it LATE (submitted after the due date)"
     for (student, participant), files in moodle.items():
         _add_files(klass, student, participant, files, Member(student=student))
     klass.layout = ("canvas" if canvas else "moodle" if moodle else "plain")
@@ -188,7 +211,7 @@ def _inner_notebook_folder(path, lab):
 
 def _add_files(klass, student, some_id, files, member):
     """One student's loose files as one submission named `student` (or "student_ID" when that
-    name is taken): a lone zip is the zip's submission."""
+    name is taken), whose name this returns: a lone zip is the zip's submission."""
     name = student if student not in klass.entries else f"{student}_{some_id}"
     zips = [path for path, file in files if file.lower().endswith(".zip")]
     if len(files) == 1 and zips:
@@ -205,6 +228,7 @@ def _add_files(klass, student, some_id, files, member):
                 kept.append((str(path), file))
         klass.entries[name] = Files(kept)
     klass.members[name] = (member,)
+    return name
 
 
 def _not_a_submission(path, lab):

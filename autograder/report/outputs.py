@@ -326,19 +326,20 @@ def csv_text(rows):
 MISSING_STATUS = "missing"   # a roster's student with no submission: a grades.csv row, no folder
 
 
-def grades_csv(results, scenario_names, absent=(), max_score=None, missing="blank"):
+def grades_csv(results, scenario_names, absent=(), max_score=None, missing="blank", late=()):
     """One row per submission: name, total, max, a column per scenario (scores to two decimals:
-    score_text), status, and the submission's folder under OUT (submission_folder); then one
-    per roster student with no submission (absent: names), status "missing", their scores
-    blank or 0 (missing: "blank" or "zero") and no folder."""
-    rows = [["name", "total", "max", *scenario_names, "status", "folder"]]
+    score_text), status, late ("yes" when its name is in `late`, the submissions the LMS marked
+    late; else blank: lateness never changes a score), and the submission's folder under OUT
+    (submission_folder); then one per roster student with no submission (absent: names), status
+    "missing", their scores blank or 0 (missing: "blank" or "zero") and no folder."""
+    rows = [["name", "total", "max", *scenario_names, "status", "late", "folder"]]
     for result in sorted(results, key=lambda r: r.name):
         scores = {e.name: e.score for e in result.scenarios}
         rows.append([result.name, score_text(result.score), score_text(result.max_score),
                      *(score_text(scores.get(n, 0.0)) for n in scenario_names), result.status,
-                     result.folder or result.name])
+                     "yes" if result.name in late else "", result.folder or result.name])
     nothing = "0" if missing == "zero" else ""
     for name in absent:
         rows.append([printable(name), nothing, "" if max_score is None else score_text(max_score),
-                     *(nothing for _ in scenario_names), MISSING_STATUS, ""])
+                     *(nothing for _ in scenario_names), MISSING_STATUS, "", ""])
     return csv_text(rows)

@@ -143,13 +143,16 @@ def nbgrader_differences(results, nbgrader):
     return sorted(differ, key=lambda d: (d[1] is None, d[2] - (d[1] or 0.0), d[0]))
 
 
-def render(lab, results, groups=(), nbgrader=None, pending=(), ignored=(), absent=()):
+def render(lab, results, groups=(), nbgrader=None, pending=(), ignored=(), absent=(), late=None):
     """The whole page (templates/summary.html). results: the batch's SubmissionResults (plots
     not needed), each with its folder under OUT; groups: similarity.copy_groups() of the
     submissions by folder; nbgrader: the course's nbgrader_grades.NbgraderScores, if any; pending: the names
     of the submissions an interrupted batch had not finished; ignored: [(file, reason)] of the
-    class folder's files that are no submission; absent: the roster's students without one."""
+    class folder's files that are no submission; absent: the roster's students without one;
+    late: {name: why} of the submissions the LMS marked late (a tile and a column: the scores
+    are what the code earns, late or not)."""
     results = list(results)
+    late = dict(late or {})
     graded = [r for r in results if r.status != "skipped"]   # the class's statistics
     max_score = lab.points(include_hidden=True)
     totals = [r.score for r in graded] or [0.0]
@@ -158,7 +161,8 @@ def render(lab, results, groups=(), nbgrader=None, pending=(), ignored=(), absen
              ("median", score_text(statistics.median(totals))),
              *((status, str(statuses[status])) for status in STATUSES
                if statuses[status]),
-             ("copy groups", str(len(groups))), *((("no submission", str(len(absent))),) if absent else ())]
+             ("copy groups", str(len(groups))), *((("no submission", str(len(absent))),) if absent else ()),
+             *((("late", str(sum(r.name in late for r in results))),) if late else ())]
     if nbgrader is not None:
         tiles.append(("nbgrader differs", str(len(nbgrader_differences(results, nbgrader)))))
     linked = [(r, "not graded", r.notes[0] if r.notes else "") for r in results if r.status == "skipped"]
@@ -173,7 +177,7 @@ def render(lab, results, groups=(), nbgrader=None, pending=(), ignored=(), absen
         groups=[[(by_folder[m["name"]], by_folder[m["closest"]], m) for m in g["members"]] for g in groups],
         everyone=sorted(results, key=lambda r: r.name), nbgrader=_nbgrader_view(results, nbgrader),
         max_listed=MAX_LISTED, break_pieces=break_pieces, report_href=report_href, first_problem=first_problem,
-        pending=list(pending), ignored=list(ignored), absent=list(absent))
+        pending=list(pending), ignored=list(ignored), absent=list(absent), late=late)
 
 
 def _nbgrader_view(results, nbgrader):
