@@ -161,7 +161,7 @@ def test_grade_a_class_with_zips_broken_and_missing_files(tiny_lab, tmp_path):
     assert run.returncode == 0, run.stderr
     rows = {r["name"]: r for r in csv.DictReader((out / "grades.csv").open())}
     assert set(rows) == {"alice", "bob", "carol", "dave", "erin"}
-    assert list(rows["alice"]) == ["name", "total", "max", "adds", "halves", "hidden_adds", "status", "folder"]
+    assert list(rows["alice"]) == ["name", "total", "max", "adds", "halves", "hidden_adds", "status", "late", "folder"]
     assert (rows["alice"]["total"], rows["alice"]["max"]) == ("15", "15")
     assert rows["bob"]["halves"] == "0" and rows["bob"]["adds"] == "6"   # partial credit from a zip
     assert rows["carol"]["total"] == "0"
