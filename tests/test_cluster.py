@@ -7,6 +7,8 @@ client's: equal seeds and scores then show that the client, not the worker, chos
 import csv
 import json
 import os
+import re
+import signal
 import socket
 import subprocess
 import sys
@@ -47,6 +49,12 @@ def hidden_adds(ctx):
 ''',
 }
 GOOD_ADDER = "def add(a, b):\n    return a + b\n"
+# The adder lab with limits that let a submission sleep through a batch's stop.
+SLEEPY_LAB = {"lab.toml": ADDER_LAB["lab.toml"].replace("Adding numbers", "Adding slowly")
+              .replace("call_seconds = 2", "call_seconds = 100").replace("scenario_seconds = 5", "scenario_seconds = 100"),
+              "scenarios.py": ADDER_LAB["scenarios.py"]}
+SLEEPY_ADDER = "import time\n\ndef add(a, b):\n    time.sleep(90)\n    return a + b\n"
+CLUSTER = {}     # "workers": the pid of `dask worker` (its worker processes run below it)
 
 
 def free_port():
@@ -74,9 +82,10 @@ def assignments(tmp_path_factory):
     for lab in (ROOT / "assignments").iterdir():
         if (lab / "lab.toml").is_file():
             (root / lab.name).symlink_to(lab)
-    for name, text in ADDER_LAB.items():
-        (root / "adder").mkdir(exist_ok=True)
-        (root / "adder" / name).write_text(text)
+    for lab, files in (("adder", ADDER_LAB), ("sleepy", SLEEPY_LAB)):
+        (root / lab).mkdir()
+        for name, text in files.items():
+            (root / lab / name).write_text(text)
     return root
 
 
@@ -98,6 +107,7 @@ def scheduler(assignments, tmp_path_factory):
             [VENV_BIN / "dask", "worker", address, "--nworkers", "2", "--nthreads", "1",
              "--host", "127.0.0.1", "--no-dashboard"],
             env=env, cwd=logs, stdout=subprocess.DEVNULL, stderr=open(logs / "worker.log", "w")))
+        CLUSTER["workers"] = started[1].pid
         wait_for_workers(address, 2)
         yield address
     finally:
@@ -213,3 +223,112 @@ def test_the_course_secret_is_not_sent_with_a_task(assignments, monkeypatch):
     assert kind == "submit"
     assert "s3cret-value" not in repr(args)
     assert set(args[3]) == {"adds", "hidden_adds"}
+
+
+def descendants(pid):
+    """The pids of every process below pid, as /proc shows them now."""
+    children = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                parent = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(parent, []).append(int(entry.name))
+    found, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
+
+
+def still_running(pids):
+    running = []
+    for pid in pids:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state not in ("Z", "X"):
+            running.append(pid)
+    return running
+
+
+def sleepy_class(folder, sleepers):
+    for name in ("alice", *sleepers):
+        (folder / name).mkdir(parents=True)
+        (folder / name / "adder.py").write_text(GOOD_ADDER if name == "alice" else SLEEPY_ADDER)
+    return folder
+
+
+def test_a_cluster_batch_names_what_is_still_grading(assignments, scheduler, tmp_path, monkeypatch):
+    import io
+    from autograder.batch.grading import grade_batch
+    from autograder.lab.discovery import load_lab
+    monkeypatch.setenv("ROBOGRADE_ASSIGNMENTS", str(assignments))
+    folder = sleepy_class(tmp_path / "class", ["bob"])
+    (folder / "bob" / "adder.py").write_text(SLEEPY_ADDER.replace("sleep(90)", "sleep(4)"))
+    log = io.StringIO()
+    grade_batch(load_lab("sleepy"), folder, tmp_path / "out", progress_stream=log, scheduler=scheduler,
+                slow_seconds=1)
+    lines = log.getvalue().splitlines()
+    assert "[1/2] alice: 4/4 graded" in lines and "[2/2] bob: 4/4 graded" in lines, lines
+    slow = [line for line in lines if line.startswith("  still grading")]
+    assert any(re.search(r"bob \(([2-9]|\d\d+) s\)", line) for line in slow), lines   # named again as it runs on
+    assert lines.index("[2/2] bob: 4/4 graded") > lines.index(slow[0])
+    assert not [line for line in lines[lines.index("[2/2] bob: 4/4 graded"):] if "still grading" in line]
+
+
+def grading_servers(pid):
+    """{pid: its descendants} of the grading processes (cluster.GradingServer) below pid."""
+    servers = {}
+    for child in descendants(pid):
+        try:
+            command = Path(f"/proc/{child}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"autograder.batch.cluster" in command:
+            servers[child] = descendants(child)
+    return servers
+
+
+def test_a_signal_stops_a_cluster_batch_and_ends_its_grading_on_the_workers(assignments, scheduler, tmp_path):
+    folder = sleepy_class(tmp_path / "class", ["bob", "carol", "dave"])
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "ROBOGRADE_ASSIGNMENTS": str(assignments)}
+    batch = subprocess.Popen([sys.executable, "-m", "autograder.cli", "grade", "sleepy", folder, "--out", out,
+                              "--scheduler", scheduler], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, cwd=ROOT, env=env, start_new_session=True)
+    head = []
+    for line in batch.stderr:
+        head.append(line)
+        if "alice: 4/4" in line:
+            break
+    else:
+        raise AssertionError("".join(head))
+    for _ in range(100):            # both Dask workers grading a sleeper: a server with a worker below it
+        busy = {server: below for server, below in grading_servers(CLUSTER["workers"]).items() if below}
+        if len(busy) == 2:
+            break
+        time.sleep(0.1)
+    assert len(busy) == 2, "each Dask worker grades a sleeper in a grading process of its own"
+    ours = set(busy) | {pid for below in busy.values() for pid in below}
+    cluster = set(descendants(CLUSTER["workers"])) - ours - set(grading_servers(CLUSTER["workers"]))
+    os.killpg(batch.pid, signal.SIGINT)            # Ctrl-C: the terminal's whole process group
+    try:
+        rest = batch.communicate(timeout=30)[1]    # each sleeper would take 90 s
+    except subprocess.TimeoutExpired:
+        batch.kill()
+        raise AssertionError("the cluster batch did not stop on SIGINT")
+    stderr = "".join(head) + rest
+    assert batch.returncode == 130, stderr
+    assert "1 of 4 submissions finished" in stderr and "Traceback" not in stderr
+    assert {r["name"]: r["total"] for r in grades(out)} == {"alice": "4"}
+    assert "Interrupted" in (out / "summary.html").read_text()
+    for _ in range(100):
+        if not still_running(ours):
+            break
+        time.sleep(0.1)
+    assert still_running(ours) == []                                # no grading of ours goes on
+    assert set(still_running(cluster)) == cluster                   # the cluster's own processes do

@@ -101,11 +101,15 @@ class Progress:
         self.total, self.done, self.stream = total, 0, stream
         self.slow_seconds = slow_seconds
         self.running = {}              # name -> (monotonic start, times reported as slow)
+        self.finished = set()
         self.lock = threading.Lock()
 
     def started(self, name):
+        """name began grading now (a name already finished is left finished: a Dask task's
+        start may be told after its result)."""
         with self.lock:
-            self.running[name] = (time.monotonic(), 0)
+            if name not in self.finished:
+                self.running[name] = (time.monotonic(), 0)
 
     def update(self, name, result, skipped):
         name_shown = outputs.printable(name)   # a name may hold what would retitle the terminal or hide a score
@@ -113,6 +117,7 @@ class Progress:
         note = f"unchanged, kept ({note})" if skipped else note
         with self.lock:
             self.running.pop(name, None)
+            self.finished.add(name)
             self.done += 1
             self._write(f"[{self.done}/{self.total}] {name_shown}: {note}")
 
@@ -273,7 +278,7 @@ def _grade_into(results, progress, lab, found, submissions, out, jobs, force, sc
         secret = seeds.course_secret() if lab.hidden_scenarios else None
         fingerprint = lab_fingerprint(lab)
         if scheduler and submissions:
-            finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force)
+            finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force, progress)
         else:
             tasks = [(lab.name, path if isinstance(path, layouts.Files) else str(path), name, str(out), secret,
                       fingerprint, force) for name, path in submissions.items()]
@@ -457,11 +462,12 @@ def _in_pool(lab, tasks, pool, lost, rest, progress):
     pool.shutdown()
 
 
-def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
+def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force, progress):
+    """grade_on_cluster's triples; progress is told when each starts on a worker."""
     from autograder.batch.cluster import ClusterUnreachable, LabVersionMismatch, grade_on_cluster
     try:
         yield from grade_on_cluster(scheduler, lab, list(submissions.items()), out, secret,
-                                    fingerprint, force)
+                                    fingerprint, force, started=progress.started)
     except (ClusterUnreachable, LabVersionMismatch) as exc:
         raise BatchError(str(exc)) from None
 
