@@ -321,6 +321,15 @@ def test_gradescope_export_with_its_metadata_and_a_group_submission(slow_lab, tm
                                                           "dora": ""}
     assert {student: canvas[student][-1] for student in ("101", "102", "103", "104")} == {
         "101": "3", "102": "0", "103": "0", "104": ""}                  # each member of the group
+    assert {n: r["late"] for n, r in grades.items()} == {"S-101": "", "S-102+carol@example.edu": "", "dora": ""}
+
+    # Given the due date, the export's submission times say who was late (the scores stay)
+    # 9001 at 08:00 UTC, 9002 at midnight local time: after 14:00 UTC in any zone up to +10
+    run, grades, _ = grade_cli(tmp_path / "gradescope", out, "--roster", tmp_path / "roster.csv",
+                               "--due", "2026-01-01 06:00 -08:00")
+    assert {n: (r["late"], r["total"]) for n, r in grades.items()} == {
+        "S-101": ("", "3"), "S-102+carol@example.edu": ("yes", "0"), "dora": ("", "")}
+    assert "after the due date 2026-01-01 06:00:00-08:00" in (out / "summary.html").read_text()
 
 
 def test_gradescope_metadata_reads_the_submitters_not_those_of_older_submissions(tmp_path):

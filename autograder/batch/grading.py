@@ -72,9 +72,9 @@ def find_submissions(folder, lab=None):
     return read_class(folder, lab).entries
 
 
-def read_class(folder, lab=None):
+def read_class(folder, lab=None, due=None):
     try:
-        return layouts.read_class(folder, lab)
+        return layouts.read_class(folder, lab, due)
     except layouts.LayoutError as exc:
         raise BatchError(str(exc)) from None
 
@@ -208,7 +208,7 @@ class _StopSignals:
 
 
 def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stream=sys.stderr,
-                scheduler=None, gradebook=None, nbgrader=None, slow_seconds=SLOW_SECONDS):
+                scheduler=None, gradebook=None, nbgrader=None, slow_seconds=SLOW_SECONDS, due=None):
     """Grade every submission; returns the list of SubmissionResults (without plots, each with
     its folder under OUT).
 
@@ -216,13 +216,15 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     local processes (autograder/batch/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
     nbgrader: nbgrader_grades.NbgraderScores, set beside robograde's in summary.html.
     slow_seconds: a submission still grading after this long is named every as many seconds.
+    due: the due date (an aware datetime): a Gradescope export's submissions made after it are
+    late (grades.csv, the summary), as Canvas's LATE files are.
 
     SIGINT or SIGTERM stops the batch within seconds: nothing queued starts, the grading
     processes (and so their workers) are killed, the class files are written for the
     submissions that finished, and BatchInterrupted is raised. Running the same command again
     resumes: what finished is kept (its grading.json), the rest is graded.
     """
-    klass = read_class(submissions_dir, lab)
+    klass = read_class(submissions_dir, lab, due)
     found = klass.entries
     for file, reason in klass.ignored:
         print(f"not graded: {outputs.printable(file)}: {outputs.printable(reason)}", file=progress_stream)

@@ -22,12 +22,14 @@ Layouts, recognised entry by entry (one folder may mix them):
   submission after all of them joined by "+", each member matched to the roster on its own;
 - nbgrader's course (nbgrader_grades.py): STUDENT/LAB/ folders, named STUDENT.
 
-Moodle's and Gradescope's downloads carry no late mark (Gradescope's metadata holds the
-submission time, not the due date): their submissions are never called late.
+Moodle's download carries no late mark; Gradescope's export holds each submission's time
+(`:created_at:`) but not the due date: given one (read_class's `due`), a submission made
+after it is late.
 
 A file or folder at the top that is none of these is listed in `ignored` with the reason, and
 so is a link (never followed) that is not a submission's only entry (that one is Skipped).
 """
+import datetime
 import json
 import os
 import re
@@ -40,6 +42,8 @@ CANVAS_ANONYMOUS = re.compile(r"(?P<late>LATE_)?anon_(?P<user>[A-Za-z0-9]+)_(?P<
 MOODLE = re.compile(r"(?P<name>.+?)_(?P<participant>\d+)_assignsubmission_(?P<plugin>[a-z]+)_(?P<file>.*)")
 GRADESCOPE_METADATA = "submission_metadata.yml"
 REUPLOADED = re.compile(r"-\d+(?=\.[^.]+$)")   # Canvas's ik-1.py for a second ik.py
+MOMENT = re.compile(r"(?P<date>\d{4}-\d\d-\d\d)(?:[ T](?P<time>\d\d:\d\d(?::\d\d)?)(?:\.(?P<fraction>\d+))?)?"
+                    r"\s*(?P<zone>Z|[+-]\d\d:?\d\d)?")
 
 
 @dataclass(frozen=True)
@@ -314,14 +318,57 @@ def _yaml_scalar(text):
     return "" if text in ("~", "null") else text
 
 
+def parse_moment(text):
+    """A date and time as Gradescope writes one (Ruby's `2026-01-01 23:59:00.000000000 -08:00`)
+    or a TA types one (ISO 8601, the time and zone optional), as an aware datetime: one without
+    a zone is this machine's local time; a date alone is its midnight. ValueError if neither.
+
+    >>> parse_moment("2026-01-01 23:59:00.123456789 -08:00").isoformat()
+    '2026-01-01T23:59:00.123456-08:00'
+    >>> parse_moment("2026-01-02T07:59Z") == parse_moment("2026-01-01 23:59:00 -08:00")
+    True
+    """
+    match = MOMENT.fullmatch(text.strip())
+    if match is None:
+        raise ValueError(f"{text!r} is not a date and time (expected e.g. 2026-03-01 23:59 -08:00)")
+    zone = match["zone"] or ""
+    zone = "+00:00" if zone == "Z" else zone if ":" in zone or not zone else f"{zone[:3]}:{zone[3:]}"
+    time = match["time"] or "00:00"
+    fraction = f".{match['fraction'][:6]}" if match["fraction"] else ""
+    moment = datetime.datetime.fromisoformat(f"{match['date']}T{time}{fraction}{zone}")
+    return moment if moment.tzinfo else moment.astimezone()
+
+
+def read_gradescope_times(path):
+    """{submission folder: its `:created_at:` text} from Gradescope's submission_metadata.yml
+    (each submission's own key, not those under its :history:)."""
+    times, folder, child_indent = {}, None, None
+    for line in path.read_text(encoding="utf-8", errors="replace").splitlines():
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#") or stripped == "---":
+            continue
+        indent = len(line) - len(line.lstrip(" "))
+        if indent == 0 and stripped.endswith(":") and not stripped.startswith("-"):
+            folder, child_indent = _yaml_scalar(stripped[:-1]), None
+            continue
+        if folder is None:
+            continue
+        child_indent = indent if child_indent is None else child_indent
+        if indent == child_indent and stripped.startswith(":created_at:"):
+            times[folder] = _yaml_scalar(stripped[len(":created_at:"):])
+    return times
+
+
 def gradescope_name(member, folder):
     """A Gradescope submitter's submission name: the SID, else the email, else the name."""
     return member.sis_user_id or member.email or member.student or folder
 
 
-def read_gradescope(export, klass):
-    """Fill klass from a Gradescope export (module docstring)."""
+def read_gradescope(export, klass, due=None):
+    """Fill klass from a Gradescope export (module docstring); with `due` (an aware datetime),
+    the submissions made after it are late."""
     metadata = read_gradescope_metadata(export / GRADESCOPE_METADATA)
+    times = read_gradescope_times(export / GRADESCOPE_METADATA) if due is not None else {}
     for path in sorted(export.iterdir()):
         if path.name.startswith(".") or path.name == GRADESCOPE_METADATA:
             continue
@@ -335,6 +382,12 @@ def read_gradescope(export, klass):
         reason = link_reason(path)
         klass.entries[name] = path if reason is None else Skipped(path, reason)
         klass.members[name] = tuple(members) or (plain_member(name),)
+        try:
+            submitted = parse_moment(times[path.name]) if path.name in times else None
+        except ValueError:
+            submitted = None
+        if submitted is not None and submitted > due:
+            klass.late[name] = f"submitted {times[path.name]}, after the due date {due.isoformat(' ')}"
     klass.layout = "gradescope"
 
 
@@ -342,8 +395,9 @@ class LayoutError(ValueError):
     """A class folder with nothing to grade, or unreadable metadata (one line for the TA)."""
 
 
-def read_class(folder, lab=None):
-    """The ClassFolder of `folder` (module docstring), its entries in name order. Given the lab,
+def read_class(folder, lab=None, due=None):
+    """The ClassFolder of `folder` (module docstring), its entries in name order; due (an aware
+    datetime: parse_moment) marks a Gradescope export's submissions made after it late. Given the lab,
     nbgrader's layout too: there each STUDENT/LAB/ folder is STUDENT's submission, and a student
     without one has not submitted the lab. A link is never followed: a linked folder or zip (a
     linked STUDENT/LAB/ too) or a hard-linked zip is Skipped, unless a real submission of the
@@ -361,7 +415,7 @@ def read_class(folder, lab=None):
         if nbgrader_layout:
             _read_nbgrader(folder, lab, klass)
         elif export is not None:
-            read_gradescope(export, klass)
+            read_gradescope(export, klass, due)
         else:
             read_lms_entries(folder, lab, klass)
     except MetadataError as exc:

@@ -24,6 +24,9 @@ def register(sub):
                         "is (default), or 0 points; listed in grades.csv, canvas.csv and the summary")
     p.add_argument("--canvas-column", metavar='"NAME (ID)"',
                    help="canvas.csv's assignment column (default: the lab's name; docs/gradebook.md)")
+    p.add_argument("--due", metavar='"YYYY-MM-DD HH:MM +ZZ:ZZ"',
+                   help="the due date: a Gradescope export's submissions made after it are marked late "
+                        "(grades.csv's late column, the summary; scores never change). Canvas marks its own")
     p.add_argument("--nbgrader-grades", metavar="FILE",
                    help="nbgrader's gradebook.db or a grades.csv of `nbgrader export`: summary.html flags "
                         "every score that differs (default: the course's gradebook.db; docs/instructors.md)")
@@ -43,12 +46,18 @@ def run(args):
     from autograder.platforms import nbgrader_grades
     from autograder.report.summary import nbgrader_differences
 
+    from autograder.batch.layouts import parse_moment
+
     lab = load_lab(args.lab)
+    try:
+        due = parse_moment(args.due) if args.due else None
+    except ValueError as exc:
+        raise CliError(f"--due: {exc}") from None
     try:
         canvas = gradebook.options(args.canvas_column, args.roster, args.missing)
         nbgrader = nbgrader_grades.course_scores(args.submissions, lab.name, args.nbgrader_grades)
         results = grade_batch(lab, args.submissions, args.out, jobs=args.jobs, force=args.force,
-                              scheduler=args.scheduler, gradebook=canvas, nbgrader=nbgrader)
+                              scheduler=args.scheduler, gradebook=canvas, nbgrader=nbgrader, due=due)
     except (BatchError, gradebook.RosterError, nbgrader_grades.GradesError) as exc:
         raise CliError(str(exc)) from None
     except BatchInterrupted as stopped:
