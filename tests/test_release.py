@@ -26,3 +26,19 @@ def test_reference_full_and_template_zero_pass():
     full, zero = graded(lab, lambda e: e.points), graded(lab, lambda e: 0.0, outcome="failed")
     check = verify_release(lab, lambda folder: full if folder == lab.reference_file.parent else zero)
     assert check.ok, check.problems
+
+
+def test_full_and_zero_are_judged_to_float_rounding_and_no_further():
+    """Scores are kept at full precision: a last-bit shortfall is still full marks, a point lost
+    is not."""
+    lab = load_lab("ik")
+    release = lambda reference, template: verify_release(
+        lab, lambda folder: reference if folder == lab.reference_file.parent else template)
+    nearly = graded(lab, lambda e: e.points * (1 - 1e-15))
+    crumb = graded(lab, lambda e: 1e-15, outcome="failed")
+    assert release(nearly, crumb).ok, release(nearly, crumb).problems
+    lost = graded(lab, lambda e: e.points - 0.01)
+    won = graded(lab, lambda e: 0.01, outcome="failed")
+    problems = release(lost, won).problems
+    assert len(problems) == 2, problems
+    assert problems[0].startswith("the reference scores") and problems[1].startswith("the template scores")

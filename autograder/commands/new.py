@@ -26,7 +26,7 @@ def run(args):
     reference = grade_submission(lab, paths["reference"].parent, name="scaffold-check")
     template = grade_submission(lab, paths["template"].parent, name="scaffold-check")
     print(f"reference {reference.score:g}/{reference.max_score:g}, template {template.score:g}")
-    if reference.score < reference.max_score or template.score > 0:
+    if not all(e.full_marks for e in reference.scenarios) or template.score > 1e-9:   # to float rounding
         raise CliError("the scaffold does not grade as it should: reference full, template zero")
     print(f"next: write the handout, the contract and its scenarios, then `robograde release {lab.name}` "
           "(see assignments/README.md)")

@@ -5,7 +5,6 @@ Each `### BEGIN SOLUTION` ... `### END SOLUTION` region becomes `# YOUR CODE HER
 marks, the fresh template zero, and no solution line survives in the template.
 """
 from dataclasses import dataclass, field
-from pathlib import Path
 
 BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
 MIN_LEAK_CHARS = 12   # shorter solution lines ("return q") may legitimately recur
@@ -90,11 +89,11 @@ def verify_release(lab, grade):
         errors = [e.name for e in result.scenarios if e.outcome == "error"]
         if errors:   # a template at zero because the grader broke proves nothing
             problems.append(f"grader errors grading the {which} in {', '.join(errors)}")
-    if reference.score < reference.max_score:
-        lost = [f"{e.name} ({e.reason})" for e in reference.scenarios if e.score < e.points]
+    lost = [f"{e.name} ({e.reason})" for e in reference.scenarios if not e.full_marks]   # to float rounding
+    if lost:
         problems.append(f"the reference scores {reference.score:g}/{reference.max_score:g}: " + "; ".join(lost))
-    if template.score > 0:
-        won = [e.name for e in template.scenarios if e.score > 0]
+    won = [e.name for e in template.scenarios if e.score > 1e-9]
+    if won:
         problems.append(f"the template scores {template.score:g}, not 0 (in {', '.join(won)})")
     if leaks:
         problems.append(f"{len(leaks)} solution lines survive in the template, e.g. {leaks[0]!r}")
