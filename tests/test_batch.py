@@ -200,7 +200,30 @@ def test_people_read_two_decimals_and_json_keeps_full_precision(slow_lab, tmp_pa
     assert "2.14 / 3" in (out / "alice" / "report.html").read_text()
     summary = (out / "summary.html").read_text()
     assert "2.14 / 3" in summary and "2.142" not in summary
-    assert json.loads((out / "alice" / "grading.json").read_text())["score"] == round(15 / 7, 4)   # as graded
+    graded = json.loads((out / "alice" / "grading.json").read_text())
+    assert graded["score"] == graded["scenarios"][0]["score"] == 5 / 7 * 3          # not 2.1429
+    tests = json.loads((out / "alice" / "results.json").read_text())["tests"]
+    assert [t["score"] for t in tests] == [5 / 7 * 3]                                # Gradescope sums these
+
+
+def test_a_grading_json_written_with_four_decimals_is_kept_on_resume(slow_lab, tmp_path):
+    import json
+    (slow_lab / "adder" / "scenarios.py").write_text(SCENARIOS.replace("float(got == 3)", "5 / 7 if got == 3 else 0.0"))
+    folder = write_class(tmp_path / "class", {"alice": GOOD})
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "autograder.cli", "grade", "adder", folder, "--out", out]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    assert subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env).returncode == 0
+    path = out / "alice" / "grading.json"
+    older = json.loads(path.read_text())     # what the pipeline wrote when it rounded to 4 decimals
+    older["score"] = older["scenarios"][0]["score"] = 2.1429
+    path.write_text(json.dumps(older))
+    again = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env)
+    assert again.returncode == 0, again.stderr
+    assert "alice: unchanged, kept (2.14/3 graded)" in again.stderr
+    assert json.loads(path.read_text())["score"] == 2.1429
+    rows = list(csv.DictReader((out / "grades.csv").open()))
+    assert (rows[0]["total"], rows[0]["adds"]) == ("2.14", "2.14")
 
 
 # --- the LMS's own download layouts -------------------------------------------------------------
@@ -243,6 +266,9 @@ def test_canvas_download_loose_files_late_resubmitted_zipped_and_anonymous(slow_
     assert {n: r["total"] for n, r in grades.items()} == {
         "liddellalice": "3", "beebob": "3", "carrollcarol": "0", "anon_Zk9Qw": "3", "dora": ""}
     assert (grades["dora"]["status"], grades["dora"]["folder"], grades["dora"]["max"]) == ("missing", "", "3")
+    # Canvas's LATE mark, shown and never costing a point
+    assert {n: r["late"] for n, r in grades.items()} == {
+        "liddellalice": "", "beebob": "yes", "carrollcarol": "", "anon_Zk9Qw": "yes", "dora": ""}
     assert canvas["101"] == ["Liddell, Alice", "101", "S-101", "alice", "Mon", "3"]     # matched by Canvas's user ID
     assert canvas["102"][-1] == "3" and canvas["103"][-1] == "0"
     assert canvas["104"] == ["Dodo, Dora", "104", "S-104", "dora", "Tue", ""]          # blank: Canvas leaves it
@@ -251,6 +277,9 @@ def test_canvas_download_loose_files_late_resubmitted_zipped_and_anonymous(slow_
     assert "1 students of the roster have no submission (dora)" in run.stdout
     summary = (out / "summary.html").read_text()
     assert "notes.txt" in summary and "dora" in summary.split("No submission")[1]
+    everyone = summary.split("Every submission")[1]
+    assert re.search(r">beebob<.*?<td class=\"late\" title=\"Canvas marked it LATE[^\"]*\">late</td>", everyone, re.S)
+    assert not re.search(r">liddellalice<[^\n]*late", everyone)
     assert (out / "liddellalice" / "report.html").is_file()
 
     again, grades, canvas = grade_cli(folder, out, "--roster", tmp_path / "roster.csv", "--missing", "zero")
@@ -292,6 +321,15 @@ def test_gradescope_export_with_its_metadata_and_a_group_submission(slow_lab, tm
                                                           "dora": ""}
     assert {student: canvas[student][-1] for student in ("101", "102", "103", "104")} == {
         "101": "3", "102": "0", "103": "0", "104": ""}                  # each member of the group
+    assert {n: r["late"] for n, r in grades.items()} == {"S-101": "", "S-102+carol@example.edu": "", "dora": ""}
+
+    # Given the due date, the export's submission times say who was late (the scores stay)
+    # 9001 at 08:00 UTC, 9002 at midnight local time: after 14:00 UTC in any zone up to +10
+    run, grades, _ = grade_cli(tmp_path / "gradescope", out, "--roster", tmp_path / "roster.csv",
+                               "--due", "2026-01-01 06:00 -08:00")
+    assert {n: (r["late"], r["total"]) for n, r in grades.items()} == {
+        "S-101": ("", "3"), "S-102+carol@example.edu": ("yes", "0"), "dora": ("", "")}
+    assert "after the due date 2026-01-01 06:00:00-08:00" in (out / "summary.html").read_text()
 
 
 def test_gradescope_metadata_reads_the_submitters_not_those_of_older_submissions(tmp_path):

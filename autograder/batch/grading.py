@@ -72,9 +72,9 @@ def find_submissions(folder, lab=None):
     return read_class(folder, lab).entries
 
 
-def read_class(folder, lab=None):
+def read_class(folder, lab=None, due=None):
     try:
-        return layouts.read_class(folder, lab)
+        return layouts.read_class(folder, lab, due)
     except layouts.LayoutError as exc:
         raise BatchError(str(exc)) from None
 
@@ -101,11 +101,15 @@ class Progress:
         self.total, self.done, self.stream = total, 0, stream
         self.slow_seconds = slow_seconds
         self.running = {}              # name -> (monotonic start, times reported as slow)
+        self.finished = set()
         self.lock = threading.Lock()
 
     def started(self, name):
+        """name began grading now (a name already finished is left finished: a Dask task's
+        start may be told after its result)."""
         with self.lock:
-            self.running[name] = (time.monotonic(), 0)
+            if name not in self.finished:
+                self.running[name] = (time.monotonic(), 0)
 
     def update(self, name, result, skipped):
         name_shown = outputs.printable(name)   # a name may hold what would retitle the terminal or hide a score
@@ -113,6 +117,7 @@ class Progress:
         note = f"unchanged, kept ({note})" if skipped else note
         with self.lock:
             self.running.pop(name, None)
+            self.finished.add(name)
             self.done += 1
             self._write(f"[{self.done}/{self.total}] {name_shown}: {note}")
 
@@ -203,7 +208,7 @@ class _StopSignals:
 
 
 def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stream=sys.stderr,
-                scheduler=None, gradebook=None, nbgrader=None, slow_seconds=SLOW_SECONDS):
+                scheduler=None, gradebook=None, nbgrader=None, slow_seconds=SLOW_SECONDS, due=None):
     """Grade every submission; returns the list of SubmissionResults (without plots, each with
     its folder under OUT).
 
@@ -211,13 +216,15 @@ def grade_batch(lab, submissions_dir, out, jobs=None, force=False, progress_stre
     local processes (autograder/batch/cluster.py). gradebook: gradebook.CanvasOptions for canvas.csv.
     nbgrader: nbgrader_grades.NbgraderScores, set beside robograde's in summary.html.
     slow_seconds: a submission still grading after this long is named every as many seconds.
+    due: the due date (an aware datetime): a Gradescope export's submissions made after it are
+    late (grades.csv, the summary), as Canvas's LATE files are.
 
     SIGINT or SIGTERM stops the batch within seconds: nothing queued starts, the grading
     processes (and so their workers) are killed, the class files are written for the
     submissions that finished, and BatchInterrupted is raised. Running the same command again
     resumes: what finished is kept (its grading.json), the rest is graded.
     """
-    klass = read_class(submissions_dir, lab)
+    klass = read_class(submissions_dir, lab, due)
     found = klass.entries
     for file, reason in klass.ignored:
         print(f"not graded: {outputs.printable(file)}: {outputs.printable(reason)}", file=progress_stream)
@@ -273,7 +280,7 @@ def _grade_into(results, progress, lab, found, submissions, out, jobs, force, sc
         secret = seeds.course_secret() if lab.hidden_scenarios else None
         fingerprint = lab_fingerprint(lab)
         if scheduler and submissions:
-            finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force)
+            finished = _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force, progress)
         else:
             tasks = [(lab.name, path if isinstance(path, layouts.Files) else str(path), name, str(out), secret,
                       fingerprint, force) for name, path in submissions.items()]
@@ -457,11 +464,12 @@ def _in_pool(lab, tasks, pool, lost, rest, progress):
     pool.shutdown()
 
 
-def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force):
+def _on_cluster(scheduler, lab, submissions, out, secret, fingerprint, force, progress):
+    """grade_on_cluster's triples; progress is told when each starts on a worker."""
     from autograder.batch.cluster import ClusterUnreachable, LabVersionMismatch, grade_on_cluster
     try:
         yield from grade_on_cluster(scheduler, lab, list(submissions.items()), out, secret,
-                                    fingerprint, force)
+                                    fingerprint, force, started=progress.started)
     except (ClusterUnreachable, LabVersionMismatch) as exc:
         raise BatchError(str(exc)) from None
 
@@ -471,7 +479,8 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None, pending=
     nbgrader's scores where they differ from robograde's). pending: the names of submissions
     an interrupted batch had not finished (the summary says so). klass: the class folder read
     (layouts.ClassFolder): its students for the roster, the roster's students without a
-    submission (rows of their own) and the files that are no submission (in the summary)."""
+    submission (rows of their own), the files that are no submission (in the summary) and
+    the submissions the LMS marked late (grades.csv's late column, the summary's)."""
     from autograder.platforms import canvas
     from autograder.report import summary
 
@@ -482,12 +491,13 @@ def write_class_files(lab, out, results, gradebook=None, nbgrader=None, pending=
     absent = canvas.absent_students(gradebook, members.values()) if gradebook.roster else []
     absent_names = gradebook.absent[:] = [identity["SIS Login ID"] or identity["Student"] for identity in absent]
     names = [s.name for s in lab.scenarios(include_hidden=True)]
+    late = {outputs.printable(name): why for name, why in (klass.late if klass else {}).items()}
     outputs.atomic_write(Path(out) / outputs.GRADES_FILE, outputs.grades_csv(
-        results, names, absent_names, lab.points(include_hidden=True), gradebook.missing))
+        results, names, absent_names, lab.points(include_hidden=True), gradebook.missing, late))
     outputs.atomic_write(Path(out) / canvas.CANVAS_FILE, canvas.canvas_csv(lab, results, gradebook, members, absent))
     # From the fingerprints taken while grading: no submission is staged a second time.
     groups = similarity.copy_groups({r.folder: r.fingerprints or () for r in results}, lab,
                                     {r.folder: r.sha256 for r in results})
     outputs.atomic_write(Path(out) / summary.SUMMARY_FILE, summary.render(
         lab, results, groups, nbgrader, pending=pending, ignored=klass.ignored if klass is not None else (),
-        absent=absent_names))
+        absent=absent_names, late=late))

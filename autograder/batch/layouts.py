@@ -10,7 +10,8 @@ Layouts, recognised entry by entry (one folder may mix them):
   FILE the uploaded file's name, "-1", "-2"... before its extension when re-uploaded (ik-1.py
   is ik.py); `[LATE_]anon_ANONID_FILEID_FILE` when the assignment is anonymous. A student's
   files form one submission, named NAME, their Canvas user ID kept for the roster (column ID);
-  one FILE that is a .zip is that zip's submission;
+  one FILE that is a .zip is that zip's submission; LATE (Canvas's mark of a submission after
+  the due date) makes it late (ClassFolder.late);
 - Moodle's "Download all submissions": a folder `Full Name_PARTICIPANTID_assignsubmission_file_`
   per student holding their files ("download submissions in folders"), or loose files
   `Full Name_PARTICIPANTID_assignsubmission_file_FILE`; named "Full Name" (matched to a
@@ -21,9 +22,14 @@ Layouts, recognised entry by entry (one folder may mix them):
   submission after all of them joined by "+", each member matched to the roster on its own;
 - nbgrader's course (nbgrader_grades.py): STUDENT/LAB/ folders, named STUDENT.
 
+Moodle's download carries no late mark; Gradescope's export holds each submission's time
+(`:created_at:`) but not the due date: given one (read_class's `due`), a submission made
+after it is late.
+
 A file or folder at the top that is none of these is listed in `ignored` with the reason, and
 so is a link (never followed) that is not a submission's only entry (that one is Skipped).
 """
+import datetime
 import json
 import os
 import re
@@ -31,11 +37,13 @@ import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
-CANVAS = re.compile(r"(?P<name>[^_]+(?:_[^_]+)*?)(?:_LATE)?_(?P<user>\d+)_(?P<file_id>\d+)_(?P<file>.+)")
-CANVAS_ANONYMOUS = re.compile(r"(?:LATE_)?anon_(?P<user>[A-Za-z0-9]+)_(?P<file_id>\d+)_(?P<file>.+)")
+CANVAS = re.compile(r"(?P<name>[^_]+(?:_[^_]+)*?)(?P<late>_LATE)?_(?P<user>\d+)_(?P<file_id>\d+)_(?P<file>.+)")
+CANVAS_ANONYMOUS = re.compile(r"(?P<late>LATE_)?anon_(?P<user>[A-Za-z0-9]+)_(?P<file_id>\d+)_(?P<file>.+)")
 MOODLE = re.compile(r"(?P<name>.+?)_(?P<participant>\d+)_assignsubmission_(?P<plugin>[a-z]+)_(?P<file>.*)")
 GRADESCOPE_METADATA = "submission_metadata.yml"
 REUPLOADED = re.compile(r"-\d+(?=\.[^.]+$)")   # Canvas's ik-1.py for a second ik.py
+MOMENT = re.compile(r"(?P<date>\d{4}-\d\d-\d\d)(?:[ T](?P<time>\d\d:\d\d(?::\d\d)?)(?:\.(?P<fraction>\d+))?)?"
+                    r"\s*(?P<zone>Z|[+-]\d\d:?\d\d)?")
 
 
 @dataclass(frozen=True)
@@ -82,13 +90,15 @@ class Files(tuple):
 @dataclass
 class ClassFolder:
     """What read_class found: entries {name: folder, zip, Files or Skipped}, in name order; the
-    students of each (members {name: (Member, ...)}); and the top-level files that are no
-    submission, as [(file name, reason)]."""
+    students of each (members {name: (Member, ...)}); the top-level files that are no
+    submission, as [(file name, reason)]; and late {name: why} of the submissions the LMS
+    marked late (a mark to show the TA: it never changes a score)."""
     folder: Path
     layout: str
     entries: dict = field(default_factory=dict)
     members: dict = field(default_factory=dict)
     ignored: list = field(default_factory=list)
+    late: dict = field(default_factory=dict)
 
 
 def plain_member(name):
@@ -107,6 +117,18 @@ def canvas_file(name):
         return None
     student = match.groupdict().get("name") or f"anon_{match['user']}"
     return student, match["user"], REUPLOADED.sub("", match["file"])
+
+
+def canvas_marked_late(name):
+    """Whether a file of Canvas's download carries its LATE mark.
+
+    >>> canvas_marked_late("liddellalice_LATE_101_5551_ik.py"), canvas_marked_late("LATE_anon_Zk9_5_ik.py")
+    (True, True)
+    >>> canvas_marked_late("late_101_5551_ik.py")      # a student whose name is Late
+    False
+    """
+    match = CANVAS.fullmatch(name) or CANVAS_ANONYMOUS.fullmatch(name)
+    return match is not None and match["late"] is not None
 
 
 def moodle_entry(name):
@@ -136,6 +158,7 @@ def link_reason(path):
 def read_lms_entries(folder, lab, klass):
     """Fill klass from folder's entries: plain, Canvas and Moodle alike (module docstring)."""
     canvas, moodle = {}, {}     # (student, id) -> [(path, file name)]
+    canvas_late = set()         # (student, id) of which a file is marked LATE
     for path in sorted(folder.iterdir()):
         if path.name.startswith(".") or path.name == "feedback":
             continue
@@ -159,6 +182,8 @@ def read_lms_entries(folder, lab, klass):
                 klass.ignored.append((path.name, reason))
             else:
                 canvas.setdefault((student, user), []).append((path, file))
+                if canvas_marked_late(path.name):
+                    canvas_late.add((student, user))
         elif path.is_dir() or (path.suffix == ".zip" and not path.is_dir()):
             name = path.stem if not path.is_dir() else path.name
             if reason is not None:
@@ -171,8 +196,10 @@ def read_lms_entries(folder, lab, klass):
         else:
             klass.ignored.append((path.name, _not_a_submission(path, lab)))
     for (student, user), files in canvas.items():
-        _add_files(klass, student, user, files, Member(student=student, canvas_id=user if user.isdigit() else "",
-                                                       name_is_canvas_slug=not student.startswith("anon_")))
+        name = _add_files(klass, student, user, files, Member(student=student, canvas_id=user if user.isdigit() else "",
+                                                              name_is_canvas_slug=not student.startswith("anon_")))
+        if (student, user) in canvas_late:
+            klass.late[name] = "Canvas marked it LATE (submitted after the due date)"
     for (student, participant), files in moodle.items():
         _add_files(klass, student, participant, files, Member(student=student))
     klass.layout = ("canvas" if canvas else "moodle" if moodle else "plain")
@@ -188,7 +215,7 @@ def _inner_notebook_folder(path, lab):
 
 def _add_files(klass, student, some_id, files, member):
     """One student's loose files as one submission named `student` (or "student_ID" when that
-    name is taken): a lone zip is the zip's submission."""
+    name is taken), whose name this returns: a lone zip is the zip's submission."""
     name = student if student not in klass.entries else f"{student}_{some_id}"
     zips = [path for path, file in files if file.lower().endswith(".zip")]
     if len(files) == 1 and zips:
@@ -205,6 +232,7 @@ def _add_files(klass, student, some_id, files, member):
                 kept.append((str(path), file))
         klass.entries[name] = Files(kept)
     klass.members[name] = (member,)
+    return name
 
 
 def _not_a_submission(path, lab):
@@ -290,14 +318,57 @@ def _yaml_scalar(text):
     return "" if text in ("~", "null") else text
 
 
+def parse_moment(text):
+    """A date and time as Gradescope writes one (Ruby's `2026-01-01 23:59:00.000000000 -08:00`)
+    or a TA types one (ISO 8601, the time and zone optional), as an aware datetime: one without
+    a zone is this machine's local time; a date alone is its midnight. ValueError if neither.
+
+    >>> parse_moment("2026-01-01 23:59:00.123456789 -08:00").isoformat()
+    '2026-01-01T23:59:00.123456-08:00'
+    >>> parse_moment("2026-01-02T07:59Z") == parse_moment("2026-01-01 23:59:00 -08:00")
+    True
+    """
+    match = MOMENT.fullmatch(text.strip())
+    if match is None:
+        raise ValueError(f"{text!r} is not a date and time (expected e.g. 2026-03-01 23:59 -08:00)")
+    zone = match["zone"] or ""
+    zone = "+00:00" if zone == "Z" else zone if ":" in zone or not zone else f"{zone[:3]}:{zone[3:]}"
+    time = match["time"] or "00:00"
+    fraction = f".{match['fraction'][:6]}" if match["fraction"] else ""
+    moment = datetime.datetime.fromisoformat(f"{match['date']}T{time}{fraction}{zone}")
+    return moment if moment.tzinfo else moment.astimezone()
+
+
+def read_gradescope_times(path):
+    """{submission folder: its `:created_at:` text} from Gradescope's submission_metadata.yml
+    (each submission's own key, not those under its :history:)."""
+    times, folder, child_indent = {}, None, None
+    for line in path.read_text(encoding="utf-8", errors="replace").splitlines():
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#") or stripped == "---":
+            continue
+        indent = len(line) - len(line.lstrip(" "))
+        if indent == 0 and stripped.endswith(":") and not stripped.startswith("-"):
+            folder, child_indent = _yaml_scalar(stripped[:-1]), None
+            continue
+        if folder is None:
+            continue
+        child_indent = indent if child_indent is None else child_indent
+        if indent == child_indent and stripped.startswith(":created_at:"):
+            times[folder] = _yaml_scalar(stripped[len(":created_at:"):])
+    return times
+
+
 def gradescope_name(member, folder):
     """A Gradescope submitter's submission name: the SID, else the email, else the name."""
     return member.sis_user_id or member.email or member.student or folder
 
 
-def read_gradescope(export, klass):
-    """Fill klass from a Gradescope export (module docstring)."""
+def read_gradescope(export, klass, due=None):
+    """Fill klass from a Gradescope export (module docstring); with `due` (an aware datetime),
+    the submissions made after it are late."""
     metadata = read_gradescope_metadata(export / GRADESCOPE_METADATA)
+    times = read_gradescope_times(export / GRADESCOPE_METADATA) if due is not None else {}
     for path in sorted(export.iterdir()):
         if path.name.startswith(".") or path.name == GRADESCOPE_METADATA:
             continue
@@ -311,6 +382,12 @@ def read_gradescope(export, klass):
         reason = link_reason(path)
         klass.entries[name] = path if reason is None else Skipped(path, reason)
         klass.members[name] = tuple(members) or (plain_member(name),)
+        try:
+            submitted = parse_moment(times[path.name]) if path.name in times else None
+        except ValueError:
+            submitted = None
+        if submitted is not None and submitted > due:
+            klass.late[name] = f"submitted {times[path.name]}, after the due date {due.isoformat(' ')}"
     klass.layout = "gradescope"
 
 
@@ -318,8 +395,9 @@ class LayoutError(ValueError):
     """A class folder with nothing to grade, or unreadable metadata (one line for the TA)."""
 
 
-def read_class(folder, lab=None):
-    """The ClassFolder of `folder` (module docstring), its entries in name order. Given the lab,
+def read_class(folder, lab=None, due=None):
+    """The ClassFolder of `folder` (module docstring), its entries in name order; due (an aware
+    datetime: parse_moment) marks a Gradescope export's submissions made after it late. Given the lab,
     nbgrader's layout too: there each STUDENT/LAB/ folder is STUDENT's submission, and a student
     without one has not submitted the lab. A link is never followed: a linked folder or zip (a
     linked STUDENT/LAB/ too) or a hard-linked zip is Skipped, unless a real submission of the
@@ -337,7 +415,7 @@ def read_class(folder, lab=None):
         if nbgrader_layout:
             _read_nbgrader(folder, lab, klass)
         elif export is not None:
-            read_gradescope(export, klass)
+            read_gradescope(export, klass, due)
         else:
             read_lms_entries(folder, lab, klass)
     except MetadataError as exc:
