@@ -38,7 +38,7 @@ class Workers:
         if self._server is None or self._server.error is not None:
             if self._server is not None:
                 self._server.close()
-            self._server = start_forkserver(self.staged.folder, self.lab.limits)
+            self._server = start_forkserver(self.staged.folder, self.lab.limits, ahead=True)
         return StudentProcess(self.lab.module, self.staged.folder, self.lab.limits, forkserver=self._server)
 
     def close(self):

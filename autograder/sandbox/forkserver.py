@@ -36,6 +36,7 @@ from autograder.worker import protocol
 
 CHILD_SCRIPT = isolation.WORKER_DIR / "child.py"
 REPLY_SECONDS = 20.0      # the server's start (numpy import) included; an idle server answers in ms
+KILLED = -getattr(signal, "SIGKILL", 9)   # the code of a worker gone with its server
 
 
 def worker_environment(home, plotting):
@@ -226,11 +227,32 @@ class Worker:
         self._pid, self.code = None, None
         self.failure = None       # why the server could not fork it, if it could not
 
+    def send(self, message):
+        protocol.write_frame(self.to_worker, message)
+
+    def receive(self, deadline=None):
+        return protocol.read_frame(self.from_worker, deadline)
+
+    def outputs(self, limit):
+        """(what the module printed while importing, what its calls printed): BoundedOutputs."""
+        from autograder.sandbox.student_process import BoundedOutput
+        return (BoundedOutput(os.fdopen(self.output, "rb", buffering=0), limit),
+                BoundedOutput(os.fdopen(self.calls_output, "rb", buffering=0), limit))
+
+    def close_pipes(self):
+        """Close the grader's ends of the request and reply pipes (the outputs close as drained)."""
+        for fd in (self.to_worker, self.from_worker):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self.to_worker = self.from_worker = -1
+
     def pid(self):
         if self._pid is None:
             reply = self.server._reply(self._request)
             if "pid" not in reply:     # fork() failed in the server (it lives on)
-                self.code = -signal.SIGKILL
+                self.code = KILLED
                 self.failure = f"it could not fork a worker ({reply.get('error', 'no reason')})"
                 raise ForkserverDied(self.failure)
             self._pid = reply["pid"]
@@ -245,12 +267,12 @@ class Worker:
         except ForkserverDied:
             pass
         if self.code is None:
-            self.code = -signal.SIGKILL
+            self.code = KILLED
 
     def exit_code(self, wait=0.0):
         if self.code is None:
             try:
                 self.code = self.server.exit_code(self.pid(), wait)
             except ForkserverDied:
-                self.code = -signal.SIGKILL
+                self.code = KILLED
         return self.code

@@ -1,8 +1,8 @@
 """The sandbox, as the grader builds it: which isolation a worker gets (chosen once per grading
 process) and the cell each worker is started in. The worker seals itself (autograder/worker/seal.py).
 
-$ROBOGRADE_SANDBOX picks the mode: auto (the default: jail where it works, else basic), jail or
-basic. `robograde doctor` shows the choice and why, and tries it.
+$ROBOGRADE_SANDBOX picks the mode: auto (the default: jail where it works, else basic, else
+process), jail, basic or process. `robograde doctor` shows the choice and why, and tries it.
 
   jail   bubblewrap: fresh pid, network, IPC and UTS namespaces (and a user namespace when the
          grader is not root). The filesystem holds /usr, the venv, the worker package and this
@@ -11,6 +11,11 @@ basic. `robograde doctor` shows the choice and why, and tries it.
          the kernel has it, gives the worker the same filesystem view; where it does not, the
          project tree, the submissions and the output folder are made unreadable to the worker
          uids instead (shield()).
+  process  no sandbox: a fresh interpreter per scenario's worker (processes.py), started without
+         fork, speaking the same data-only protocol over its standard pipes, stopped by the
+         grader's timeouts, with whatever resource limits the platform has. For a student's
+         own machine where the other two cannot work (Windows; anything without fork, fcntl,
+         resource or Unix-socket fd passing); auto never picks it where basic works.
 
 In both modes a grader running as root gives each submission being graded its own uid,
 UID_BASE + slot (one lock file per slot), so RLIMIT_NPROC, which the kernel counts per uid,
@@ -30,7 +35,6 @@ the worker's side alone: nothing of this module runs inside the sandbox. Tempora
 (TempFolder: a cell's private copy, a staged submission, a simulation's scratch) are locked by
 their owner and swept once abandoned (remove_orphans).
 """
-import fcntl
 import os
 import shutil
 import signal
@@ -46,8 +50,13 @@ from pathlib import Path
 from autograder import PROJECT_ROOT
 from autograder.worker.seal import landlock_abi, libseccomp_version
 
+try:   # POSIX only: without it (Windows) temp folders are not locked and only process mode runs
+    import fcntl
+except ImportError:
+    fcntl = None
+
 SANDBOX_ENV = "ROBOGRADE_SANDBOX"
-MODES = ("auto", "jail", "basic")
+MODES = ("auto", "jail", "basic", "process")
 UID_BASE, UID_SLOTS = 61000, 128          # below systemd's DynamicUser range (61184-65519)
 WORKER_DIR = Path(__file__).resolve().parent.parent / "worker"   # mounted in the sandbox
 SUBMISSION_MOUNT = "/submission"          # where the jail shows the submission
@@ -60,8 +69,8 @@ class SandboxUnavailable(RuntimeError):
 
 
 class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap")):
-    """What this machine gives a worker, found once per process by choose(): mode "jail" or
-    "basic"; reason, why, in one line; root, whether the grader is root (each worker then runs
+    """What this machine gives a worker, found once per process by choose(): mode "jail",
+    "basic" or "process"; reason, why, in one line; root, whether the grader is root (each worker then runs
     under its own uid); seccomp, libseccomp's version ("" when missing); landlock, the kernel's
     Landlock ABI (0 when it has none); bwrap, bwrap's path ("" when missing)."""
 
@@ -70,6 +79,8 @@ class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap
         """How student code is kept out of the grader's files."""
         if self.mode == "jail":
             return "namespaces"
+        if self.mode == "process":
+            return "none"
         if self.landlock:
             return "landlock"
         return "permissions" if self.root else "none"
@@ -80,13 +91,18 @@ class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap
         Landlock give the worker a filesystem view of its own, else that list (doctor names it,
         grade warns of it). File permissions shut only this course tree, the submissions, the
         output folder and the other workers' copies; all else readable by every uid stays so."""
-        return [f"{what}: {detail}" for what, detail in UNPROTECTED.get(self.filesystem, [])]
+        extra = UNPROTECTED_PROCESS if self.mode == "process" else []
+        return [f"{what}: {detail}" for what, detail in [*UNPROTECTED.get(self.filesystem, []), *extra]]
 
     def warning(self):
         """One line for a batch graded here when the worker's view is not its own, else None."""
         if self.filesystem not in UNPROTECTED:
             return None
         what = " and ".join(what for what, _ in UNPROTECTED[self.filesystem])
+        if self.mode == "process":
+            return (f"robograde: warning: process mode (no sandbox: {self.reason}): student code runs "
+                    f"as this user and can read {what}, start programs and use the network "
+                    "(robograde doctor); grade in a container of its own, as on Gradescope")
         return (f"robograde: warning: {self.mode} mode without Landlock: student code can read {what} "
                 "(robograde doctor); grade in a container of its own, as on Gradescope")
 
@@ -100,6 +116,11 @@ UNPROTECTED = {   # by Isolation.filesystem: (what, in detail)
         ("every file the grader's uid can read", "the reference, the course secret, other submissions, the outputs"),
         ("/proc of every process", "the grader's own included, with its environment")],
 }
+UNPROTECTED_PROCESS = [   # what process mode leaves open besides the files
+    ("programs, the network, other processes", "no seccomp filter: it may start programs, open "
+     "sockets and signal every process of its user"),
+    ("resource limits where the platform has none", "Windows: no CPU, memory or file size limit "
+     "beyond the grader's timeouts")]
 
 
 _chosen = {}
@@ -116,7 +137,14 @@ def choose(requested=None):
 
 
 def _choose(requested):
-    root = os.geteuid() == 0
+    root = _is_root()
+    missing = forkserver_problem()
+    if requested == "process" or (requested == "auto" and missing):
+        how = "forced by ROBOGRADE_SANDBOX=process" if requested == "process" else missing
+        return Isolation("process", how, root=root, seccomp="", landlock=0, bwrap="")
+    if missing:
+        raise SandboxUnavailable(f"{SANDBOX_ENV}={requested}, but {missing} "
+                                 f"(here only {SANDBOX_ENV}=process or auto can run)")
     bwrap = shutil.which("bwrap") or ""
     problem = _bwrap_problem(bwrap, root)
     found = dict(root=root, seccomp=libseccomp_version(), landlock=landlock_abi(), bwrap=bwrap)
@@ -130,6 +158,34 @@ def _choose(requested):
                                  "apt-get install libseccomp2 (or make the jail work: bubblewrap)")
     how = "forced by ROBOGRADE_SANDBOX=basic" if requested == "basic" else f"no jail: {problem}"
     return Isolation("basic", how, **found)
+
+
+def _is_root():
+    return hasattr(os, "geteuid") and os.geteuid() == 0
+
+
+def forkserver_problem():
+    """None where the forkserver of jail and basic mode can run, else why not (one line): it
+    needs fork, fcntl, resource and file descriptors passed over Unix sockets."""
+    if os.name == "nt":
+        return "Windows has no fork"
+    missing = [what for what, there in (
+        ("os.fork", hasattr(os, "fork")), ("fcntl", fcntl is not None), ("resource", _importable("resource")),
+        ("Unix-socket fd passing", _unix_fd_passing())) if not there]
+    return f"this Python has no {', '.join(missing)}" if missing else None
+
+
+def _importable(name):
+    try:
+        __import__(name)
+    except ImportError:
+        return False
+    return True
+
+
+def _unix_fd_passing():
+    import socket
+    return all(hasattr(socket, name) for name in ("AF_UNIX", "socketpair", "send_fds", "recv_fds"))
 
 
 def _bwrap_problem(bwrap, root):
@@ -239,7 +295,7 @@ def _slot_folder():
     folder = base / "robograde-slots"
     folder.mkdir(mode=0o700, exist_ok=True)
     info = folder.stat()
-    if info.st_uid != os.geteuid() or info.st_mode & 0o077:
+    if info.st_uid != os.geteuid() or info.st_mode & 0o077:   # root only: POSIX
         raise SandboxUnavailable(f"{folder} must belong to uid {os.geteuid()} with mode 700")
     return folder
 
@@ -253,7 +309,8 @@ class Cell:
 
     def __init__(self, isolation, submission_dir, limits):
         self.isolation, self.source = isolation, Path(submission_dir).resolve()
-        self.slot = UidSlot.acquire() if isolation.root else None
+        # Process mode runs workers as the grader's user: switching needs fork (kill_uid).
+        self.slot = UidSlot.acquire() if isolation.root and isolation.mode != "process" else None
         self._copy = self._copy_folder = self._scratch_folder = None
         try:
             # The worker's own copy, readable by its uid alone (the original may be unreadable
@@ -444,6 +501,7 @@ def private_copy(source, gid):
 
 
 LOCK_FILE = ".robograde-lock"
+_NOFOLLOW, _CLOEXEC = getattr(os, "O_NOFOLLOW", 0), getattr(os, "O_CLOEXEC", 0)   # POSIX only
 OLD_LAYOUT_DAYS = 1
 
 
@@ -462,9 +520,10 @@ class TempFolder:
         try:
             # Locked under another name, then renamed: a sweep never finds the lock file unlocked.
             fresh = self.path / (LOCK_FILE + ".new")
-            fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+            fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | _NOFOLLOW | _CLOEXEC, 0o600)
             try:
-                fcntl.flock(fd, fcntl.LOCK_EX)
+                if fcntl is not None:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
                 os.rename(fresh, self.path / LOCK_FILE)
             except BaseException:
                 os.close(fd)
@@ -480,9 +539,12 @@ class TempFolder:
 
 
 def _remove_held(path, fd, owner):
+    if fcntl is None:            # no lock to hold (Windows: and an open file cannot be removed)
+        os.close(fd)
     if os.getpid() == owner:     # a forked child exiting leaves its parent's folder alone
         shutil.rmtree(path, ignore_errors=True)
-    os.close(fd)                 # released only once the folder is gone
+    if fcntl is not None:
+        os.close(fd)             # released only once the folder is gone
 
 
 _swept = set()
@@ -494,7 +556,8 @@ def remove_orphans(kind):
     (TempFolder) can be locked: its owner died, even by SIGKILL, and a SIGKILLed batch cannot
     clean up (an orphaned private copy would stay readable to the next worker given its slot's
     uid). A folder without a lock file (the layout of older versions) is abandoned once it is
-    more than OLD_LAYOUT_DAYS old. The pid in a name proves nothing: from another pid namespace,
+    more than OLD_LAYOUT_DAYS old, and so is every folder where there is no flock (no fcntl:
+    Windows). The pid in a name proves nothing: from another pid namespace,
     or once the pid is reused, a live owner looks dead and a dead one alive."""
     if kind in _swept:
         return []
@@ -503,7 +566,8 @@ def remove_orphans(kind):
     for path in Path(tempfile.gettempdir()).glob(f"robograde-{kind}-*-*"):
         try:
             info = path.lstat()
-            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.geteuid() and _remove_if_abandoned(path, info):
+            ours = not hasattr(os, "geteuid") or info.st_uid == os.geteuid()
+            if stat.S_ISDIR(info.st_mode) and ours and _remove_if_abandoned(path, info):
                 removed.append(path)
         except FileNotFoundError:   # another sweep, or its owner, removed it meanwhile
             pass
@@ -512,7 +576,9 @@ def remove_orphans(kind):
 
 def _remove_if_abandoned(path, info):
     try:
-        fd = os.open(path / LOCK_FILE, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+        if fcntl is None:        # no locks here: a folder is abandoned once it is old
+            raise FileNotFoundError
+        fd = os.open(path / LOCK_FILE, os.O_RDONLY | _NOFOLLOW | _CLOEXEC)
     except FileNotFoundError:
         if time.time() - info.st_mtime < OLD_LAYOUT_DAYS * 86400:
             return False        # an older robograde's, or one being made: maybe live

@@ -21,6 +21,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from autograder.sandbox import isolation
 from autograder.sandbox.forkserver import Forkserver, ForkserverDied
 from autograder.sandbox.isolation import SandboxUnavailable
 from autograder.worker import protocol
@@ -42,44 +43,27 @@ class Limits:
     output_bytes: int = 32 * 1024    # stdout+stderr kept (head and tail): within the report's own cut
 
 
-DRAIN_SECONDS = 10.0     # the longest the grader waits for a worker's output to be read
+DRAIN_SECONDS = 10.0
+KILLED = -getattr(signal, "SIGKILL", 9)   # the exit code of a worker that is gone (POSIX's number)     # the longest the grader waits for a worker's output to be read
 
 
-class BoundedOutput:
-    """Drains a pipe in a thread, keeping the first and the last `limit` / 2 bytes and
-    counting what lies between: a long output's end (the last prints before a failure) is
-    what a student needs most, and its start shows what ran first."""
+class _Kept:
+    """The first and the last `limit` / 2 bytes of what was added, and how much lay between."""
 
-    def __init__(self, stream, limit):
-        self.limit, self.head, self.tail, self.total = limit, bytearray(), bytearray(), 0
-        self._thread = threading.Thread(target=self._drain, args=(stream,), daemon=True)
-        self._thread.start()
+    def __init__(self, limit):
+        self.half, self.head, self.tail, self.total = limit // 2, bytearray(), bytearray(), 0
 
-    def _drain(self, stream):
-        half = self.limit // 2
-        while True:
-            chunk = stream.read1(65536) if hasattr(stream, "read1") else stream.read(65536)
-            if not chunk:
-                break
-            self.total += len(chunk)
-            room = half - len(self.head)
-            if room > 0:
-                self.head += chunk[:room]
-                chunk = chunk[room:]
-            if chunk:
-                self.tail += chunk
-                del self.tail[:-half or len(self.tail)]
-        stream.close()
+    def add(self, chunk):
+        self.total += len(chunk)
+        room = self.half - len(self.head)
+        if room > 0:
+            self.head += chunk[:room]
+            chunk = chunk[room:]
+        if chunk:
+            self.tail += chunk
+            del self.tail[:-self.half or len(self.tail)]
 
-    def text(self, timeout=1.0, most=DRAIN_SECONDS):
-        """What was kept, once the pipe has ended or `timeout` s passed without more output
-        (at most `most` s in all): a killed worker's last prints, still in the pipe, are read."""
-        deadline = time.monotonic() + most
-        while True:
-            seen = self.total
-            self._thread.join(max(0.0, min(timeout, deadline - time.monotonic())))
-            if not self._thread.is_alive() or self.total == seen or time.monotonic() >= deadline:
-                break
+    def text(self):
         head, tail = bytes(self.head), bytes(self.tail)
         skipped = self.total - len(head) - len(tail)
         if skipped <= 0:
@@ -89,8 +73,75 @@ class BoundedOutput:
                 + tail.decode("utf-8", errors="replace"))
 
 
-def start_forkserver(submission_dir, limits=Limits(), python=sys.executable):
-    """The forkserver for one submission's workers (Limits: the lab's resource limits)."""
+class BoundedOutput:
+    """Drains a pipe in a thread, keeping the first and the last `limit` / 2 bytes and
+    counting what lies between: a long output's end (the last prints before a failure) is
+    what a student needs most, and its start shows what ran first.
+
+    With a `boundary` (bytes), the pipe holds two outputs, before and after the first
+    occurrence of it (process mode's one output pipe: processes.py), each kept so; part(0) and
+    part(1) read them (the second is empty while the boundary has not come)."""
+
+    def __init__(self, stream, limit, boundary=None):
+        self.total, self.boundary = 0, boundary
+        self.parts = [_Kept(limit)] + ([_Kept(limit)] if boundary else [])
+        self._thread = threading.Thread(target=self._drain, args=(stream,), daemon=True)
+        self._thread.start()
+
+    def _drain(self, stream):
+        carry, current = b"", 0
+        while True:
+            chunk = stream.read1(65536) if hasattr(stream, "read1") else stream.read(65536)
+            if not chunk:
+                break
+            self.total += len(chunk)
+            if current == len(self.parts) - 1:
+                self.parts[current].add(chunk)
+                continue
+            data = carry + chunk         # the boundary may span two reads
+            found = data.find(self.boundary)
+            if found >= 0:
+                self.parts[0].add(data[:found])
+                self.parts[1].add(data[found + len(self.boundary):])
+                carry, current = b"", 1
+            else:
+                keep = min(len(data), len(self.boundary) - 1)
+                self.parts[0].add(data[:len(data) - keep])
+                carry = data[len(data) - keep:]
+        self.parts[current].add(carry)
+        stream.close()
+
+    def text(self, timeout=1.0, most=DRAIN_SECONDS, part=0):
+        """What was kept, once the pipe has ended or `timeout` s passed without more output
+        (at most `most` s in all): a killed worker's last prints, still in the pipe, are read."""
+        deadline = time.monotonic() + most
+        while True:
+            seen = self.total
+            self._thread.join(max(0.0, min(timeout, deadline - time.monotonic())))
+            if not self._thread.is_alive() or self.total == seen or time.monotonic() >= deadline:
+                break
+        return self.parts[part].text()
+
+    def part(self, index):
+        """One of the outputs, as an object whose text() is this one's for that part."""
+        return _Part(self, index)
+
+
+class _Part:
+    def __init__(self, output, index):
+        self._output, self._index = output, index
+
+    def text(self, timeout=1.0, most=DRAIN_SECONDS):
+        return self._output.text(timeout, most, self._index)
+
+
+def start_forkserver(submission_dir, limits=Limits(), python=sys.executable, ahead=False):
+    """The forkserver for one submission's workers (Limits: the lab's resource limits); in
+    process mode (isolation.py), which has no forkserver, the ProcessLauncher that plays its
+    part, starting each next worker as soon as one is handed out when `ahead`."""
+    if isolation.choose().mode == "process":
+        from autograder.sandbox.processes import ProcessLauncher
+        return ProcessLauncher(submission_dir, limits, python, ahead=ahead)
     return Forkserver(submission_dir, limits, python)
 
 
@@ -121,13 +172,9 @@ class StudentProcess:
             self._worker = self.server.spawn(module_name)
         except ForkserverDied as exc:   # reported when the worker is first used
             self._worker, self.import_error = None, self._server_failure(exc)
-            self._to_child = self._from_child = -1
             self._output = None
             return
-        self._to_child, self._from_child = self._worker.to_worker, self._worker.from_worker
-        self._import_output = BoundedOutput(os.fdopen(self._worker.output, "rb", buffering=0),
-                                            limits.output_bytes)
-        self._output = BoundedOutput(os.fdopen(self._worker.calls_output, "rb", buffering=0), limits.output_bytes)
+        self._import_output, self._output = self._worker.outputs(limits.output_bytes)
 
     def _grader_failure(self):
         """Why the worker is gone if that was not the student's doing, else None."""
@@ -158,7 +205,7 @@ class StudentProcess:
         """Read the worker's first frame, written by our code alone, and let it import; the
         failure (always the grader's) if there is one, else None."""
         try:
-            message = protocol.read_frame(self._from_child, self._started + self.limits.import_seconds)
+            message = self._worker.receive(self._started + self.limits.import_seconds)
         except TimeoutError:
             return SandboxUnavailable(
                 f"the worker did not seal its jail within {self.limits.import_seconds:g} s")
@@ -174,7 +221,7 @@ class StudentProcess:
             return SandboxUnavailable("the worker did not begin with its seal")
         self.sandbox = [str(layer) for layer in message["sealed"]]
         try:
-            protocol.write_frame(self._to_child, {"import": True})
+            self._worker.send({"import": True})
         except OSError:
             pass   # gone meanwhile: the next read says how
         self._import_started = time.monotonic()
@@ -183,7 +230,7 @@ class StudentProcess:
     def _imported(self):
         """Read the worker's answer to the import (the student's to write); the failure or None."""
         try:
-            message = protocol.read_frame(self._from_child, self._import_started + self.limits.import_seconds)
+            message = self._worker.receive(self._import_started + self.limits.import_seconds)
         except TimeoutError:
             return StudentTimeout(
                 f"importing {self.module_name}.py took longer than {self.limits.import_seconds:g} s "
@@ -227,8 +274,8 @@ class StudentProcess:
         code = self._worker.exit_code(wait=1.0)
         if code is None:
             return "still running"
-        if code < 0:
-            name = signal.Signals(-code).name if -code in signal.Signals._value2member_map_ else str(-code)
+        if code < 0:   # POSIX: the signal that ended it
+            name = signal.Signals(-code).name if -code in signal.Signals._value2member_map_ else f"signal {-code}"
             hints = {"SIGKILL": "killed, e.g. for memory or CPU", "SIGSEGV": "segmentation fault",
                      "SIGXCPU": "CPU time limit", "SIGXFSZ": "file size limit"}
             return f"signal {name}" + (f": {hints[name]}" if name in hints else "")
@@ -236,7 +283,7 @@ class StudentProcess:
 
     def exit_code(self):
         """The worker's exit code (negative: the signal that ended it), None while it runs."""
-        return self._worker.exit_code() if self._worker else -signal.SIGKILL
+        return self._worker.exit_code() if self._worker else KILLED
 
     def close(self):
         """Kill the worker (through its forkserver) and close the grader's ends of its pipes."""
@@ -245,12 +292,7 @@ class StudentProcess:
         self._closed = True
         if self._worker is not None:
             self._worker.kill()
-        for fd in (self._to_child, self._from_child):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
-        self._to_child = self._from_child = -1
+            self._worker.close_pipes()
         if self._own_server:
             self.server.close()
 
@@ -287,8 +329,8 @@ class StudentProcess:
         timeout = min(self.limits.call_seconds, budget_left)
         started = time.monotonic()
         try:
-            protocol.write_frame(self._to_child, {"call": name, "args": list(args), "kwargs": kwargs})
-            reply = protocol.read_frame(self._from_child, started + timeout)
+            self._worker.send({"call": name, "args": list(args), "kwargs": kwargs})
+            reply = self._worker.receive(started + timeout)
         except TimeoutError:
             self.close()
             raise StudentTimeout(f"{name}() did not return within {timeout:.3g} s") from None

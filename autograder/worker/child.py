@@ -2,7 +2,10 @@
 
 Run as: python -I child.py --forkserver CONTROL_FD SUBMISSION_DIR JAIL_CONFIG_JSON
 (forkserver.py says how it is asked for workers): it imports numpy once, then forks one
-worker per request, which is given three pipes and speaks this protocol on two of them:
+worker per request, which is given three pipes and speaks this protocol on two of them.
+Or, in process mode (sandbox/processes.py: no fork anywhere), as one worker started from scratch:
+python -I child.py --process MODULE SUBMISSION_DIR CONFIG_JSON, speaking the same protocol on
+its stdin and stdout.
 
 Messages out: {"sealed": [layers]} or {"sandbox_error": text}, written before any of the
               student's code exists in the process: the only frames the grader trusts.
@@ -135,9 +138,10 @@ def text(value, limit=None):
     return value[:limit].encode("utf-8", "backslashreplace").decode("utf-8")
 
 
-def serve(in_fd, out_fd, module_name, submission_dir, calls_output_fd=None):
+def serve(in_fd, out_fd, module_name, submission_dir, calls_output_fd=None, after_import=None):
     """Once the grader says so, import the student's module from the submission's own sources
-    alone, then answer calls; what they print goes to calls_output_fd, when given."""
+    alone, then answer calls; what they print goes to calls_output_fd, when given, and
+    after_import() runs once the module imported, before the grader hears of it."""
     try:
         go = protocol.read_frame(in_fd)
     except EOFError:
@@ -155,6 +159,8 @@ def serve(in_fd, out_fd, module_name, submission_dir, calls_output_fd=None):
         return
     if calls_output_fd is not None:
         switch_output(calls_output_fd)
+    if after_import is not None:
+        after_import()
     protocol.write_frame(out_fd, {"ready": {"functions": functions}})
     while True:
         try:
@@ -207,6 +213,53 @@ def switch_output(fd):
     os.dup2(fd, 1)
     os.dup2(fd, 2)
     os.close(fd)
+
+
+# -- process mode: one worker started from scratch (sandbox/processes.py) ------------------------
+def process_worker(module_name, submission_dir, config):
+    """The protocol on stdin (in) and stdout (out), moved to fds of their own; fd 0 then reads
+    nothing and fd 1 writes where fd 2 does (the student's output pipe), where the line
+    config["output_boundary"] parts what the import printed from what the calls print."""
+    in_fd, out_fd = os.dup(0), os.dup(1)
+    try:
+        import msvcrt       # Windows: frames are bytes, never newline-translated text
+        for fd in (in_fd, out_fd):
+            msvcrt.setmode(fd, os.O_BINARY)
+    except ImportError:
+        pass
+    nothing = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(nothing, 0)
+    os.close(nothing)
+    os.dup2(2, 1)
+    try:
+        layers = seal.enter_process(config)
+        try:
+            import numpy  # noqa: F401  (before the go-ahead: the grader's time, not the student's)
+        except ImportError:   # a numpy-free lab's worker
+            pass
+    except Exception as exc:  # fail closed, as in the other modes
+        protocol.write_frame(out_fd, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
+        return
+    protocol.write_frame(out_fd, {"sealed": ["a process of its own", *layers]})
+    boundary = str(config.get("output_boundary", "")).encode()
+    serve(in_fd, out_fd, module_name, submission_dir, after_import=lambda: mark_output(boundary))
+    try:
+        sys.stdout.flush()
+    except BaseException:
+        pass
+
+
+def mark_output(boundary):
+    """Write the boundary on the output pipe once what the import printed is flushed there."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BaseException:   # a stream the student replaced or closed
+            pass
+    try:
+        os.write(2, boundary)
+    except OSError:
+        pass
 
 
 # -- the forkserver (protocol: forkserver.py) ---------------------------------------------------
@@ -326,4 +379,6 @@ def reseed():
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--forkserver"]:
         forkserver(int(sys.argv[2]), os.path.abspath(sys.argv[3]), json.loads(sys.argv[4]))
-    os._exit(0)
+    elif sys.argv[1:2] == ["--process"]:
+        process_worker(sys.argv[2], os.path.abspath(sys.argv[3]), json.loads(sys.argv[4]))
+    os._exit(0)   # skip the student's atexit hooks

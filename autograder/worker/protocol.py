@@ -141,11 +141,20 @@ def _read_exactly(fd, n, deadline):
             ready, _, _ = select.select([fd], [], [], wait)
             if not ready:
                 raise TimeoutError
-        read = os.readv(fd, [view[got:]])
+        read = _read_into(fd, view[got:])
         if not read:
             raise EOFError
         got += read
     return data
+
+
+def _read_into(fd, view):
+    """Read into view (at most its length); the number of bytes read, 0 at the end."""
+    if hasattr(os, "readv"):
+        return os.readv(fd, [view])
+    chunk = os.read(fd, len(view))      # Windows has no readv: one copy more
+    view[:len(chunk)] = chunk
+    return len(chunk)
 
 
 def read_frame(fd, deadline=None):

@@ -28,18 +28,25 @@ die_with_parent and the probes landlock_abi and libseccomp_version), never the o
 import ctypes
 import errno
 import os
-import resource
 import signal
 import stat
 import struct
 import sys
 
+try:   # POSIX only: on Windows a worker runs without resource limits (process mode)
+    import resource
+except ImportError:
+    resource = None
+
 PR_SET_PDEATHSIG, PR_SET_NO_NEW_PRIVS = 1, 38
+SIGKILL = getattr(signal, "SIGKILL", 9)
 
 
 def _prctl(option, value):
+    if not sys.platform.startswith("linux"):   # a student's Mac or Windows: only rlimits, if any
+        return
     libc = ctypes.CDLL(None, use_errno=True)
-    if not hasattr(libc, "prctl"):   # not Linux (a student's Mac): only rlimits apply there
+    if not hasattr(libc, "prctl"):
         return
     if libc.prctl(option, ctypes.c_ulong(value), 0, 0, 0) != 0:
         raise OSError(ctypes.get_errno(), f"prctl({option}) failed")
@@ -48,7 +55,7 @@ def _prctl(option, value):
 def die_with_parent(parent_pid):
     """For a batch's grading processes: SIGKILL when the batch process dies, even by SIGKILL,
     so no grading (and no worker) outlives it."""
-    _prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    _prctl(PR_SET_PDEATHSIG, SIGKILL)
     if os.getppid() != parent_pid:
         os._exit(1)
 
@@ -61,7 +68,7 @@ def enter(config, cpu=True):
         os.setgroups([])
         os.setresgid(config["gid"], config["gid"], config["gid"])
         os.setresuid(config["uid"], config["uid"], config["uid"])
-    _prctl(PR_SET_PDEATHSIG, signal.SIGKILL)   # after the uid change, which clears it
+    _prctl(PR_SET_PDEATHSIG, SIGKILL)   # after the uid change, which clears it
     if config.get("parent") and os.getppid() != config["parent"]:
         os._exit(1)                             # the grader died before we could notice
     for name, value in config.get("rlimits", {}).items():
@@ -72,12 +79,42 @@ def enter(config, cpu=True):
 def enter_forked(config, server_pid):
     """In a worker forked by the forkserver: die with it (fork clears the death signal), and
     the CPU limit, counted from the fork."""
-    _prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    _prctl(PR_SET_PDEATHSIG, SIGKILL)
     if os.getppid() != server_pid:
         os._exit(1)
     value = config.get("rlimits", {}).get("RLIMIT_CPU")
     if value is not None:
         resource.setrlimit(resource.RLIMIT_CPU, (value, value))
+
+
+def enter_process(config):
+    """In a worker of process mode (a fresh interpreter per scenario, on any platform): die with
+    the grader where Linux offers it, then every resource limit of config["rlimits"] this
+    platform has (none on Windows; RLIMIT_AS is left alone on macOS, which does not apply it to
+    what a process maps). A limit above the process's hard limit is lowered to it; one the
+    system refuses is skipped, since the student's own code on their own machine needs no more
+    to be graded. Returns the layers applied, in words ("resource limits (cpu, fsize, ...)")."""
+    layers = []
+    if sys.platform.startswith("linux"):
+        _prctl(PR_SET_PDEATHSIG, SIGKILL)
+        if config.get("parent") and os.getppid() != config["parent"]:
+            os._exit(1)                         # the grader died before we could notice
+        layers.append("death with the grader")
+    applied = []
+    for name, value in (config.get("rlimits", {}) if resource is not None else {}).items():
+        number = getattr(resource, name, None)
+        if number is None or (name == "RLIMIT_AS" and sys.platform == "darwin"):
+            continue
+        try:
+            hard = resource.getrlimit(number)[1]
+            value = value if hard == resource.RLIM_INFINITY else min(value, hard)
+            resource.setrlimit(number, (value, value))
+        except (ValueError, OSError):
+            continue
+        applied.append(name[len("RLIMIT_"):].lower())
+    if applied:
+        layers.append(f"resource limits ({', '.join(applied)})")
+    return layers
 
 
 def seal(config):
@@ -194,7 +231,9 @@ CLONE_THREAD = 0x00010000
 WRITE_FLAGS = (os.O_WRONLY, os.O_RDWR, os.O_CREAT, os.O_TRUNC, 0o20000000)   # last: __O_TMPFILE
 INT = 0xFFFFFFFF           # the kernel reads an int argument from the register's low 32 bits
 F_SETFL, O_ASYNC = 4, 0o20000
-STOP_SIGNALS = (signal.SIGSTOP, signal.SIGTSTP, signal.SIGTTIN, signal.SIGTTOU)
+# Windows has none of these: seccomp never runs there, the numbers only fill the table.
+STOP_SIGNALS = tuple(getattr(signal, name, number) for name, number in
+                     (("SIGSTOP", 19), ("SIGTSTP", 20), ("SIGTTIN", 21), ("SIGTTOU", 22)))
 REFUSED_ARGUMENT = {       # (syscall, argument): the values refused, whatever the others
     # An fd's owner gets SIGIO (or F_SETSIG's signal) from the kernel, past the kill() rules.
     ("fcntl", 1): (8, 10, 15,                        # F_SETOWN, F_SETSIG, F_SETOWN_EX
