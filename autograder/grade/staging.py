@@ -48,6 +48,9 @@ ZIP_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, RuntimeError, NotImpleme
 SKIPPED_DIRS = {"feedback", ".git", ".ipynb_checkpoints", "__MACOSX"}
 NEVER_KEPT = {".pyc", ".pyo", ".pyd", ".so", ".dylib", ".dll", ".pth"}   # code with no source to read
 LINK_NOTES = (": a symbolic link, not ", ": a hard link (")   # how the notes name a link left out
+# POSIX flags Windows lacks (where symbolic links are listed and left out before any open), and
+# Windows' own, without which a file opens as text.
+NOFOLLOW, NONBLOCK, BINARY = (getattr(os, name, 0) for name in ("O_NOFOLLOW", "O_NONBLOCK", "O_BINARY"))
 
 
 class SubmissionError(Exception):
@@ -197,7 +200,7 @@ def _copy_file(path, folder, relative, room, notes):
     """Copy one regular file with no other name to folder/relative, never through a link,
     reading at most room + 1 bytes; returns the bytes copied. Checked on the file opened:
     what is copied is what was checked."""
-    fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    fd = os.open(path, os.O_RDONLY | NOFOLLOW | NONBLOCK | BINARY)
     with open(fd, "rb") as data:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):   # replaced since it was listed
@@ -249,7 +252,7 @@ def _declared_directory(handle):
 
 def _extract_zip(source, folder, notes):
     try:
-        fd = os.open(source, os.O_RDONLY | os.O_NOFOLLOW)
+        fd = os.open(source, os.O_RDONLY | NOFOLLOW | BINARY)
     except OSError as exc:
         if os.path.islink(source):
             raise SubmissionError(f"{source.name} is a symbolic link: links are not followed") from None

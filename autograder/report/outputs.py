@@ -60,7 +60,8 @@ def atomic_write(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}{TEMPORARY_MARK}")
     try:
-        os.fchmod(fd, 0o666 & ~current_umask())
+        if hasattr(os, "fchmod"):   # not on Windows (before Python 3.13), which has no such modes
+            os.fchmod(fd, 0o666 & ~current_umask())
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
             handle.flush()

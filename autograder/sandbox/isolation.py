@@ -501,7 +501,6 @@ def private_copy(source, gid):
 
 
 LOCK_FILE = ".robograde-lock"
-_NOFOLLOW, _CLOEXEC = getattr(os, "O_NOFOLLOW", 0), getattr(os, "O_CLOEXEC", 0)   # POSIX only
 OLD_LAYOUT_DAYS = 1
 
 
@@ -511,23 +510,26 @@ class TempFolder:
     until cleanup() (or garbage collection, or exit) removes the folder. The kernel drops the
     lock when the process dies, so another run's sweep (remove_orphans) knows a live folder from
     an abandoned one whatever pid namespace either run is in. name (str) and path (Path): the
-    folder. The first TempFolder of each kind in a process sweeps that kind first."""
+    folder. The first TempFolder of each kind in a process sweeps that kind first. Where there
+    is no flock (no fcntl: Windows) the folder has no LOCK_FILE, which every sweep, with flock
+    or without, takes for a live folder until it is OLD_LAYOUT_DAYS old."""
 
     def __init__(self, kind, mode=0o700):
         remove_orphans(kind)
         self.name = tempfile.mkdtemp(prefix=f"robograde-{kind}-{os.getpid()}-")
         self.path = Path(self.name)
+        fd = None
         try:
-            # Locked under another name, then renamed: a sweep never finds the lock file unlocked.
-            fresh = self.path / (LOCK_FILE + ".new")
-            fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | _NOFOLLOW | _CLOEXEC, 0o600)
-            try:
-                if fcntl is not None:
+            if fcntl is not None:
+                # Locked under another name, then renamed: a sweep never finds the lock file unlocked.
+                fresh = self.path / (LOCK_FILE + ".new")
+                fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+                try:
                     fcntl.flock(fd, fcntl.LOCK_EX)
-                os.rename(fresh, self.path / LOCK_FILE)
-            except BaseException:
-                os.close(fd)
-                raise
+                    os.rename(fresh, self.path / LOCK_FILE)
+                except BaseException:
+                    os.close(fd)
+                    raise
             os.chmod(self.path, mode)
         except BaseException:
             shutil.rmtree(self.path, ignore_errors=True)
@@ -539,11 +541,9 @@ class TempFolder:
 
 
 def _remove_held(path, fd, owner):
-    if fcntl is None:            # no lock to hold (Windows: and an open file cannot be removed)
-        os.close(fd)
     if os.getpid() == owner:     # a forked child exiting leaves its parent's folder alone
         shutil.rmtree(path, ignore_errors=True)
-    if fcntl is not None:
+    if fd is not None:
         os.close(fd)             # released only once the folder is gone
 
 
@@ -557,7 +557,7 @@ def remove_orphans(kind):
     clean up (an orphaned private copy would stay readable to the next worker given its slot's
     uid). A folder without a lock file (the layout of older versions) is abandoned once it is
     more than OLD_LAYOUT_DAYS old, and so is every folder where there is no flock (no fcntl:
-    Windows). The pid in a name proves nothing: from another pid namespace,
+    Windows; such a run makes no lock files). The pid in a name proves nothing: from another pid namespace,
     or once the pid is reused, a live owner looks dead and a dead one alive."""
     if kind in _swept:
         return []
@@ -576,9 +576,9 @@ def remove_orphans(kind):
 
 def _remove_if_abandoned(path, info):
     try:
-        if fcntl is None:        # no locks here: a folder is abandoned once it is old
+        if fcntl is None:        # no flock here: a lock file proves nothing, the age does
             raise FileNotFoundError
-        fd = os.open(path / LOCK_FILE, os.O_RDONLY | _NOFOLLOW | _CLOEXEC)
+        fd = os.open(path / LOCK_FILE, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
     except FileNotFoundError:
         if time.time() - info.st_mtime < OLD_LAYOUT_DAYS * 86400:
             return False        # an older robograde's, or one being made: maybe live
