@@ -13,6 +13,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import sysconfig
 import venv
 from pathlib import Path
@@ -173,3 +174,17 @@ def test_auto_never_picks_process_mode_where_the_forkserver_runs():
     from autograder.sandbox import isolation
     assert isolation.forkserver_problem() is None
     assert isolation.choose("auto").mode in ("jail", "basic")
+
+
+def test_doctor_shows_what_process_mode_promises_and_judges_only_that():
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "doctor"], capture_output=True, text=True,
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), "ROBOGRADE_SANDBOX": "process"},
+                         timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.startswith("isolation: process (forced by ROBOGRADE_SANDBOX=process)")
+    rows = {line.split("  ")[0]: line for line in run.stdout.splitlines()}
+    assert rows["read the course secret"].split()[-2:] == ["no", "jail"]      # shown, not judged
+    assert "stopped: forever() did not return within 2 s" in rows["loop forever in a call"]
+    assert rows["loop forever in a call"].endswith("yes")
+    assert rows["return an object, not plain data"].endswith("yes")
+    assert "all 4 checks hold" in run.stdout and "not protected in this mode" in run.stdout

@@ -1,13 +1,19 @@
 """`robograde doctor`: which isolation student code gets on this machine, why, and a proof.
 
-Prints the mode $ROBOGRADE_SANDBOX resolves to (jail or basic) and the reason, what the machine
-offers (bubblewrap, libseccomp, Landlock, worker uids), then starts a real worker in that mode
-with a probe module that tries what hostile code would. Every attempt must be refused and a
+Prints the mode $ROBOGRADE_SANDBOX resolves to (jail, basic or process) and the reason, what the
+machine offers (bubblewrap, libseccomp, Landlock, worker uids), then starts a real worker in that
+mode with a probe module that tries what hostile code would. Every attempt must be refused and a
 thread must still run. Exit status 1 when an attempt succeeds, 2 when the isolation asked for
 is impossible here (one line saying what to install).
+
+Process mode (a student's own machine without fork: Windows) jails nothing, so its attempts
+are shown, not judged ("no jail"); what it does promise is checked instead: the worker is a
+process of its own, a call that never returns is stopped at the time limit, and only plain
+data comes back.
 """
 import os
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -15,6 +21,7 @@ from pathlib import Path
 from autograder import PROJECT_ROOT
 from autograder.sandbox.isolation import SANDBOX_ENV, UID_BASE, UID_SLOTS, SandboxUnavailable, choose
 from autograder.commands.common import CliError, table
+from autograder.sandbox.student_process import Limits
 
 PROBE = '''
 import ctypes, os, socket, threading
@@ -40,6 +47,19 @@ def _fork(_):
     if pid == 0:
         os._exit(0)
     os.waitpid(pid, 0)
+
+
+def pid():
+    return os.getpid()
+
+
+def forever():
+    while True:
+        pass
+
+
+def an_object():
+    return object()
 
 
 def _thread(_):
@@ -79,16 +99,26 @@ def run(args):
     with tempfile.TemporaryDirectory(prefix="robograde-doctor-") as tmp:
         checks, started, layers = probe(Path(tmp))
     print(f"worker: ready in {1000 * started:.0f} ms, sealed by: {', '.join(layers) or 'nothing'}")
-    print(table([[what, got, "yes" if ok else "NO"] for what, got, ok in checks],
+    print(table([[what, got, NOT_JUDGED if ok is None else "yes" if ok else "NO"] for what, got, ok in checks],
                 ["attempt", "result", "as it should"]))
-    failed = [what for what, _, ok in checks if not ok]
+    judged = [check for check in checks if check[2] is not None]
+    failed = [what for what, _, ok in judged if not ok]
     if failed:
-        print(f"{len(failed)} of {len(checks)} checks FAILED: {', '.join(failed)}")
+        print(f"{len(failed)} of {len(judged)} checks FAILED: {', '.join(failed)}")
         raise SystemExit(1)
-    print(f"all {len(checks)} checks hold")
+    shown = len(checks) - len(judged)
+    print(f"all {len(judged)} checks hold" + (
+        f"; {shown} attempts are not refused: process mode has no jail (only your own code "
+        "should run in it)" if shown else ""))
+
+
+NOT_JUDGED = "no jail"
 
 
 def describe(isolation):
+    if isolation.mode == "process":
+        yield from describe_process(isolation)
+        return
     if isolation.root:
         yield (f"grader is root: each worker runs as its own uid ({UID_BASE}-"
                f"{UID_BASE + UID_SLOTS - 1}), so the process limit holds per worker")
@@ -106,6 +136,16 @@ def describe(isolation):
     if isolation.unprotected:
         yield "not protected in this mode (grade in a container of its own: docs/instructors.md):"
         yield from (f"  - {item}" for item in isolation.unprotected)
+
+
+def describe_process(isolation):
+    user = f"uid {os.geteuid()}" if hasattr(os, "geteuid") else "your user"
+    yield ("each scenario's worker: a fresh Python process the grader starts (no fork), "
+           "speaking only plain data (JSON) over its pipes, ended at its time limits")
+    yield f"it runs as the grader's own user ({user}), with no namespaces, Landlock or seccomp"
+    yield f"python: {sys.version.split()[0]} on {sys.platform}"
+    yield "not protected in this mode (fine for your own code; a course grades in jail or basic mode):"
+    yield from (f"  - {item}" for item in isolation.unprotected)
 
 
 def probe(tmp):
@@ -130,20 +170,42 @@ def probe(tmp):
                 ("signal the grader", "signal", None), ("SysV shared memory", "shm", None)]
     attempts = [a for a in attempts if a[1] not in ("read", "list") or (a[2] is not None and Path(a[2]).exists())]
     checks = []
+    jailed = choose().mode != "process"
     started = time.monotonic()
     try:
-        with StudentProcess("probe", tmp / "probe") as worker:
+        with StudentProcess("probe", tmp / "probe", Limits() if jailed else PROCESS_LIMITS) as worker:
             worker.wait_ready()
             seconds = time.monotonic() - started
             for what, action, target in attempts:
                 got = worker.call("attempt", action, None if target is None else str(target))
-                checks.append((what, got, got.startswith("refused")))
+                checks.append((what, got, got.startswith("refused") if jailed else None))
             got = worker.call("attempt", "thread")
             checks.append(("run a thread", got, got == "allowed"))
             layers = worker.sandbox
+            if not jailed:
+                checks += process_checks(worker)
     except SandboxUnavailable as exc:
         raise CliError(str(exc)) from None
     finally:
         other.cleanup()
         written.unlink(missing_ok=True)
     return checks, seconds, layers
+
+
+PROCESS_LIMITS = Limits(call_seconds=2.0)   # the probe's loop is stopped at 2 s, not 10
+
+
+def process_checks(worker):
+    """What process mode promises, tried: [(what, result, held)]. Ends the worker."""
+    from autograder.sandbox.errors import BadReturnValue, StudentTimeout
+    checks = []
+    pid = worker.call("pid")
+    checks.append(("run in a process of its own", f"pid {pid} (the grader's: {os.getpid()})", pid != os.getpid()))
+    for what, function, error in (("return an object, not plain data", "an_object", BadReturnValue),
+                                  ("loop forever in a call", "forever", StudentTimeout)):
+        try:
+            got, held = f"returned {worker.call(function)!r}", False
+        except error as exc:
+            got, held = ("refused: not plain data" if error is BadReturnValue else f"stopped: {exc.reason}"), True
+        checks.append((what, got, held))
+    return checks
