@@ -6,6 +6,9 @@ the protocol. isolation.py builds the rest: its own uid, namespaces or Landlock,
 seccomp, applied by the worker itself before the student's module is imported (no preexec_fn:
 forking a threaded grader to run Python in the child is unsafe, and it forbids vfork).
 
+In process mode (no fork: Windows) the worker is a fresh interpreter instead, with none of
+that jail (processes.py); everything below holds the same.
+
 Whose fault a failure is comes only from what the student cannot forge: the worker's first
 frame, read before the grader lets it import the student's module (child.py), the forkserver's
 answers, exit statuses. A worker that dies, stalls or fails to seal before that go-ahead is the

@@ -161,7 +161,9 @@ def read_frame(fd, deadline=None):
     """Read one message; deadline is a time.monotonic() value or None to block.
 
     Raises TimeoutError past the deadline, EOFError when the other side closed the pipe and
-    ProtocolError for an oversized, malformed or out-of-range frame (decode).
+    ProtocolError for an oversized, malformed or out-of-range frame (decode). A deadline waits
+    in select(), which takes pipes on POSIX only: process mode's grader waits for frames in a
+    thread instead (sandbox/processes.py FrameReader).
     """
     (length,) = HEADER.unpack(_read_exactly(fd, HEADER.size, deadline))
     if length > MAX_FRAME_BYTES:
