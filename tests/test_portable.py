@@ -188,3 +188,24 @@ def test_doctor_shows_what_process_mode_promises_and_judges_only_that():
     assert rows["loop forever in a call"].endswith("yes")
     assert rows["return an object, not plain data"].endswith("yes")
     assert "all 4 checks hold" in run.stdout and "not protected in this mode" in run.stdout
+
+
+def test_process_mode_workers_are_fresh_and_keep_import_and_call_output_apart(tmp_path, monkeypatch):
+    from autograder.sandbox import isolation
+    from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
+    monkeypatch.setenv(isolation.SANDBOX_ENV, "process")
+    (tmp_path / "lab.py").write_text("import os\nprint('IMPORTING')\nCALLS = []\n\n"
+                                     "def count():\n    CALLS.append(1)\n    print('CALLED')\n"
+                                     "    return [len(CALLS), os.getpid()]\n")
+    launcher = start_forkserver(tmp_path, Limits(), ahead=True)
+    try:
+        seen = []
+        for _ in range(3):
+            with StudentProcess("lab", tmp_path, forkserver=launcher) as worker:
+                seen.append(worker.call("count"))
+                assert worker.sandbox[0] == "a process of its own"
+            assert worker.import_output() == "IMPORTING\n" and worker.output() == "CALLED\n"
+    finally:
+        launcher.close()
+    assert [calls for calls, _ in seen] == [1, 1, 1]            # module state lasted one worker
+    assert len({pid for _, pid in seen}) == 3 and os.getpid() not in {pid for _, pid in seen}
