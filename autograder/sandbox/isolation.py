@@ -17,7 +17,7 @@ process), jail, basic or process. `robograde doctor` shows the choice and why, a
          own machine where the other two cannot work (Windows; anything without fork, fcntl,
          resource or Unix-socket fd passing); auto never picks it where basic works.
 
-In both modes a grader running as root gives each submission being graded its own uid,
+In jail and basic mode a grader running as root gives each submission being graded its own uid,
 UID_BASE + slot (one lock file per slot), so RLIMIT_NPROC, which the kernel counts per uid,
 holds, and workers cannot signal each other or read each other's private copy of the
 submission; every process of that uid is killed when the submission is done, and a uid is
@@ -70,8 +70,8 @@ class SandboxUnavailable(RuntimeError):
 
 class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap")):
     """What this machine gives a worker, found once per process by choose(): mode "jail",
-    "basic" or "process"; reason, why, in one line; root, whether the grader is root (each worker then runs
-    under its own uid); seccomp, libseccomp's version ("" when missing); landlock, the kernel's
+    "basic" or "process"; reason, why, in one line; root, whether the grader is root (each
+    worker then runs under its own uid, but in process mode); seccomp, libseccomp's version ("" when missing); landlock, the kernel's
     Landlock ABI (0 when it has none); bwrap, bwrap's path ("" when missing)."""
 
     @property
@@ -295,7 +295,7 @@ def _slot_folder():
     folder = base / "robograde-slots"
     folder.mkdir(mode=0o700, exist_ok=True)
     info = folder.stat()
-    if info.st_uid != os.geteuid() or info.st_mode & 0o077:   # root only: POSIX
+    if info.st_uid != os.geteuid() or info.st_mode & 0o077:
         raise SandboxUnavailable(f"{folder} must belong to uid {os.geteuid()} with mode 700")
     return folder
 
@@ -557,8 +557,8 @@ def remove_orphans(kind):
     clean up (an orphaned private copy would stay readable to the next worker given its slot's
     uid). A folder without a lock file (the layout of older versions) is abandoned once it is
     more than OLD_LAYOUT_DAYS old, and so is every folder where there is no flock (no fcntl:
-    Windows; such a run makes no lock files). The pid in a name proves nothing: from another pid namespace,
-    or once the pid is reused, a live owner looks dead and a dead one alive."""
+    Windows; such a run makes no lock files). The pid in a name proves nothing: from another
+    pid namespace, or once the pid is reused, a live owner looks dead and a dead one alive."""
     if kind in _swept:
         return []
     _swept.add(kind)

@@ -46,8 +46,8 @@ class Limits:
     output_bytes: int = 32 * 1024    # stdout+stderr kept (head and tail): within the report's own cut
 
 
-DRAIN_SECONDS = 10.0
-KILLED = -getattr(signal, "SIGKILL", 9)   # the exit code of a worker that is gone (POSIX's number)     # the longest the grader waits for a worker's output to be read
+DRAIN_SECONDS = 10.0     # the longest the grader waits for a worker's output to be read
+KILLED = -getattr(signal, "SIGKILL", 9)   # the exit code of a worker that is gone (POSIX's number)
 
 
 class _Kept:
