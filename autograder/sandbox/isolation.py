@@ -1,8 +1,8 @@
 """The sandbox, as the grader builds it: which isolation a worker gets (chosen once per grading
 process) and the cell each worker is started in. The worker seals itself (autograder/worker/seal.py).
 
-$ROBOGRADE_SANDBOX picks the mode: auto (the default: jail where it works, else basic), jail or
-basic. `robograde doctor` shows the choice and why, and tries it.
+$ROBOGRADE_SANDBOX picks the mode: auto (the default: jail where it works, else basic, else
+process), jail, basic or process. `robograde doctor` shows the choice and why, and tries it.
 
   jail   bubblewrap: fresh pid, network, IPC and UTS namespaces (and a user namespace when the
          grader is not root). The filesystem holds /usr, the venv, the worker package and this
@@ -11,8 +11,13 @@ basic. `robograde doctor` shows the choice and why, and tries it.
          the kernel has it, gives the worker the same filesystem view; where it does not, the
          project tree, the submissions and the output folder are made unreadable to the worker
          uids instead (shield()).
+  process  no sandbox: a fresh interpreter per scenario's worker (processes.py), started without
+         fork, speaking the same data-only protocol over its standard pipes, stopped by the
+         grader's timeouts, with whatever resource limits the platform has. For a student's
+         own machine where the other two cannot work (Windows; anything without fork, fcntl,
+         resource or Unix-socket fd passing); auto never picks it where basic works.
 
-In both modes a grader running as root gives each submission being graded its own uid,
+In jail and basic mode a grader running as root gives each submission being graded its own uid,
 UID_BASE + slot (one lock file per slot), so RLIMIT_NPROC, which the kernel counts per uid,
 holds, and workers cannot signal each other or read each other's private copy of the
 submission; every process of that uid is killed when the submission is done, and a uid is
@@ -30,7 +35,6 @@ the worker's side alone: nothing of this module runs inside the sandbox. Tempora
 (TempFolder: a cell's private copy, a staged submission, a simulation's scratch) are locked by
 their owner and swept once abandoned (remove_orphans).
 """
-import fcntl
 import os
 import shutil
 import signal
@@ -46,8 +50,13 @@ from pathlib import Path
 from autograder import PROJECT_ROOT
 from autograder.worker.seal import landlock_abi, libseccomp_version
 
+try:   # POSIX only: without it (Windows) temp folders are not locked and only process mode runs
+    import fcntl
+except ImportError:
+    fcntl = None
+
 SANDBOX_ENV = "ROBOGRADE_SANDBOX"
-MODES = ("auto", "jail", "basic")
+MODES = ("auto", "jail", "basic", "process")
 UID_BASE, UID_SLOTS = 61000, 128          # below systemd's DynamicUser range (61184-65519)
 WORKER_DIR = Path(__file__).resolve().parent.parent / "worker"   # mounted in the sandbox
 SUBMISSION_MOUNT = "/submission"          # where the jail shows the submission
@@ -60,9 +69,9 @@ class SandboxUnavailable(RuntimeError):
 
 
 class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap")):
-    """What this machine gives a worker, found once per process by choose(): mode "jail" or
-    "basic"; reason, why, in one line; root, whether the grader is root (each worker then runs
-    under its own uid); seccomp, libseccomp's version ("" when missing); landlock, the kernel's
+    """What this machine gives a worker, found once per process by choose(): mode "jail",
+    "basic" or "process"; reason, why, in one line; root, whether the grader is root (each
+    worker then runs under its own uid, but in process mode); seccomp, libseccomp's version ("" when missing); landlock, the kernel's
     Landlock ABI (0 when it has none); bwrap, bwrap's path ("" when missing)."""
 
     @property
@@ -70,6 +79,8 @@ class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap
         """How student code is kept out of the grader's files."""
         if self.mode == "jail":
             return "namespaces"
+        if self.mode == "process":
+            return "none"
         if self.landlock:
             return "landlock"
         return "permissions" if self.root else "none"
@@ -80,13 +91,18 @@ class Isolation(namedtuple("Isolation", "mode reason root seccomp landlock bwrap
         Landlock give the worker a filesystem view of its own, else that list (doctor names it,
         grade warns of it). File permissions shut only this course tree, the submissions, the
         output folder and the other workers' copies; all else readable by every uid stays so."""
-        return [f"{what}: {detail}" for what, detail in UNPROTECTED.get(self.filesystem, [])]
+        extra = UNPROTECTED_PROCESS if self.mode == "process" else []
+        return [f"{what}: {detail}" for what, detail in [*UNPROTECTED.get(self.filesystem, []), *extra]]
 
     def warning(self):
         """One line for a batch graded here when the worker's view is not its own, else None."""
         if self.filesystem not in UNPROTECTED:
             return None
         what = " and ".join(what for what, _ in UNPROTECTED[self.filesystem])
+        if self.mode == "process":
+            return (f"robograde: warning: process mode (no sandbox: {self.reason}): student code runs "
+                    f"as this user and can read {what}, start programs and use the network "
+                    "(robograde doctor); grade in a container of its own, as on Gradescope")
         return (f"robograde: warning: {self.mode} mode without Landlock: student code can read {what} "
                 "(robograde doctor); grade in a container of its own, as on Gradescope")
 
@@ -100,6 +116,11 @@ UNPROTECTED = {   # by Isolation.filesystem: (what, in detail)
         ("every file the grader's uid can read", "the reference, the course secret, other submissions, the outputs"),
         ("/proc of every process", "the grader's own included, with its environment")],
 }
+UNPROTECTED_PROCESS = [   # what process mode leaves open besides the files
+    ("programs, the network, other processes", "no seccomp filter: it may start programs, open "
+     "sockets and signal every process of its user"),
+    ("resource limits where the platform has none", "Windows: no CPU, memory or file size limit "
+     "beyond the grader's timeouts")]
 
 
 _chosen = {}
@@ -116,7 +137,14 @@ def choose(requested=None):
 
 
 def _choose(requested):
-    root = os.geteuid() == 0
+    root = _is_root()
+    missing = forkserver_problem()
+    if requested == "process" or (requested == "auto" and missing):
+        how = "forced by ROBOGRADE_SANDBOX=process" if requested == "process" else missing
+        return Isolation("process", how, root=root, seccomp="", landlock=0, bwrap="")
+    if missing:
+        raise SandboxUnavailable(f"{SANDBOX_ENV}={requested}, but {missing} "
+                                 f"(here only {SANDBOX_ENV}=process or auto can run)")
     bwrap = shutil.which("bwrap") or ""
     problem = _bwrap_problem(bwrap, root)
     found = dict(root=root, seccomp=libseccomp_version(), landlock=landlock_abi(), bwrap=bwrap)
@@ -130,6 +158,34 @@ def _choose(requested):
                                  "apt-get install libseccomp2 (or make the jail work: bubblewrap)")
     how = "forced by ROBOGRADE_SANDBOX=basic" if requested == "basic" else f"no jail: {problem}"
     return Isolation("basic", how, **found)
+
+
+def _is_root():
+    return hasattr(os, "geteuid") and os.geteuid() == 0
+
+
+def forkserver_problem():
+    """None where the forkserver of jail and basic mode can run, else why not (one line): it
+    needs fork, fcntl, resource and file descriptors passed over Unix sockets."""
+    if os.name == "nt":
+        return "Windows has no fork"
+    missing = [what for what, there in (
+        ("os.fork", hasattr(os, "fork")), ("fcntl", fcntl is not None), ("resource", _importable("resource")),
+        ("Unix-socket fd passing", _unix_fd_passing())) if not there]
+    return f"this Python has no {', '.join(missing)}" if missing else None
+
+
+def _importable(name):
+    try:
+        __import__(name)
+    except ImportError:
+        return False
+    return True
+
+
+def _unix_fd_passing():
+    import socket
+    return all(hasattr(socket, name) for name in ("AF_UNIX", "socketpair", "send_fds", "recv_fds"))
 
 
 def _bwrap_problem(bwrap, root):
@@ -253,7 +309,8 @@ class Cell:
 
     def __init__(self, isolation, submission_dir, limits):
         self.isolation, self.source = isolation, Path(submission_dir).resolve()
-        self.slot = UidSlot.acquire() if isolation.root else None
+        # Process mode runs workers as the grader's user: switching needs fork (kill_uid).
+        self.slot = UidSlot.acquire() if isolation.root and isolation.mode != "process" else None
         self._copy = self._copy_folder = self._scratch_folder = None
         try:
             # The worker's own copy, readable by its uid alone (the original may be unreadable
@@ -453,22 +510,26 @@ class TempFolder:
     until cleanup() (or garbage collection, or exit) removes the folder. The kernel drops the
     lock when the process dies, so another run's sweep (remove_orphans) knows a live folder from
     an abandoned one whatever pid namespace either run is in. name (str) and path (Path): the
-    folder. The first TempFolder of each kind in a process sweeps that kind first."""
+    folder. The first TempFolder of each kind in a process sweeps that kind first. Where there
+    is no flock (no fcntl: Windows) the folder has no LOCK_FILE, which every sweep, with flock
+    or without, takes for a live folder until it is OLD_LAYOUT_DAYS old."""
 
     def __init__(self, kind, mode=0o700):
         remove_orphans(kind)
         self.name = tempfile.mkdtemp(prefix=f"robograde-{kind}-{os.getpid()}-")
         self.path = Path(self.name)
+        fd = None
         try:
-            # Locked under another name, then renamed: a sweep never finds the lock file unlocked.
-            fresh = self.path / (LOCK_FILE + ".new")
-            fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX)
-                os.rename(fresh, self.path / LOCK_FILE)
-            except BaseException:
-                os.close(fd)
-                raise
+            if fcntl is not None:
+                # Locked under another name, then renamed: a sweep never finds the lock file unlocked.
+                fresh = self.path / (LOCK_FILE + ".new")
+                fd = os.open(fresh, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
+                    os.rename(fresh, self.path / LOCK_FILE)
+                except BaseException:
+                    os.close(fd)
+                    raise
             os.chmod(self.path, mode)
         except BaseException:
             shutil.rmtree(self.path, ignore_errors=True)
@@ -482,7 +543,8 @@ class TempFolder:
 def _remove_held(path, fd, owner):
     if os.getpid() == owner:     # a forked child exiting leaves its parent's folder alone
         shutil.rmtree(path, ignore_errors=True)
-    os.close(fd)                 # released only once the folder is gone
+    if fd is not None:
+        os.close(fd)             # released only once the folder is gone
 
 
 _swept = set()
@@ -494,8 +556,9 @@ def remove_orphans(kind):
     (TempFolder) can be locked: its owner died, even by SIGKILL, and a SIGKILLed batch cannot
     clean up (an orphaned private copy would stay readable to the next worker given its slot's
     uid). A folder without a lock file (the layout of older versions) is abandoned once it is
-    more than OLD_LAYOUT_DAYS old. The pid in a name proves nothing: from another pid namespace,
-    or once the pid is reused, a live owner looks dead and a dead one alive."""
+    more than OLD_LAYOUT_DAYS old, and so is every folder where there is no flock (no fcntl:
+    Windows; such a run makes no lock files). The pid in a name proves nothing: from another
+    pid namespace, or once the pid is reused, a live owner looks dead and a dead one alive."""
     if kind in _swept:
         return []
     _swept.add(kind)
@@ -503,7 +566,8 @@ def remove_orphans(kind):
     for path in Path(tempfile.gettempdir()).glob(f"robograde-{kind}-*-*"):
         try:
             info = path.lstat()
-            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.geteuid() and _remove_if_abandoned(path, info):
+            ours = not hasattr(os, "geteuid") or info.st_uid == os.geteuid()
+            if stat.S_ISDIR(info.st_mode) and ours and _remove_if_abandoned(path, info):
                 removed.append(path)
         except FileNotFoundError:   # another sweep, or its owner, removed it meanwhile
             pass
@@ -512,6 +576,8 @@ def remove_orphans(kind):
 
 def _remove_if_abandoned(path, info):
     try:
+        if fcntl is None:        # no flock here: a lock file proves nothing, the age does
+            raise FileNotFoundError
         fd = os.open(path / LOCK_FILE, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
     except FileNotFoundError:
         if time.time() - info.st_mtime < OLD_LAYOUT_DAYS * 86400:

@@ -141,18 +141,29 @@ def _read_exactly(fd, n, deadline):
             ready, _, _ = select.select([fd], [], [], wait)
             if not ready:
                 raise TimeoutError
-        read = os.readv(fd, [view[got:]])
+        read = _read_into(fd, view[got:])
         if not read:
             raise EOFError
         got += read
     return data
 
 
+def _read_into(fd, view):
+    """Read into view (at most its length); the number of bytes read, 0 at the end."""
+    if hasattr(os, "readv"):
+        return os.readv(fd, [view])
+    chunk = os.read(fd, len(view))      # Windows has no readv: one copy more
+    view[:len(chunk)] = chunk
+    return len(chunk)
+
+
 def read_frame(fd, deadline=None):
     """Read one message; deadline is a time.monotonic() value or None to block.
 
     Raises TimeoutError past the deadline, EOFError when the other side closed the pipe and
-    ProtocolError for an oversized, malformed or out-of-range frame (decode).
+    ProtocolError for an oversized, malformed or out-of-range frame (decode). A deadline waits
+    in select(), which takes pipes on POSIX only: process mode's grader waits for frames in a
+    thread instead (sandbox/processes.py FrameReader).
     """
     (length,) = HEADER.unpack(_read_exactly(fd, HEADER.size, deadline))
     if length > MAX_FRAME_BYTES:
