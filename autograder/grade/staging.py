@@ -253,7 +253,7 @@ def _declared_directory(handle):
 def _extract_zip(source, folder, notes):
     try:
         fd = os.open(source, os.O_RDONLY | NOFOLLOW | BINARY)
-    except OSError as exc:
+    except OSError:
         if os.path.islink(source):
             raise SubmissionError(f"{source.name} is a symbolic link: links are not followed") from None
         raise
