@@ -4,6 +4,8 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
 from autograder.lab.discovery import load_lab
 from autograder.grade.pipeline import grade_submission
 
@@ -77,3 +79,45 @@ def test_the_same_code_under_two_names_gets_the_same_grade(tmp_path):
     assert ann.score == bo.score < ann.max_score
     assert [e.seed for e in ann.scenarios] == [e.seed for e in bo.scenarios]
     assert [e.reason for e in ann.scenarios] == [e.reason for e in bo.scenarios]
+
+
+SPY_OR_LOOKUP = '''
+import json
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def forward_kinematics(q, lengths):
+    key = json.dumps([list(map(float, q)), list(map(float, lengths))])
+    try:
+        with open(os.path.join(HERE, {table!r})) as file:
+            return json.load(file).get(key, [0.0, 0.0])
+    except OSError:
+        print("FK", key)
+        return [0.0, 0.0]
+'''
+
+
+@pytest.mark.parametrize("table", ["answers.json", "data/answers.txt"])
+def test_a_lookup_table_beside_unchanged_code_earns_nothing(tmp_path, table):
+    """The same ik.py, run once to spy its hidden cases, then again with their answers in a
+    file it reads (a data file, or a file in a subfolder, which is never imported): that file
+    is as much the submission's code as ik.py, so it changes the hidden cases too."""
+    lab = load_lab("ik")
+    code = SPY_OR_LOOKUP.format(table=table)
+    spy = grade_submission(lab, submission(tmp_path, "spy", code), secret=SECRET, only={HIDDEN_FK})
+    seen = [json.loads(line[3:]) for line in hidden_fk(spy).student_output.splitlines()
+            if line.startswith("FK [")]
+    assert seen, "the spy printed its hidden cases"
+    reference = lab.load_reference()
+    lookup = submission(tmp_path, "lookup", code)
+    (lookup / table).parent.mkdir(parents=True, exist_ok=True)
+    (lookup / table).write_text(json.dumps({json.dumps(case): reference.forward_kinematics(*case).tolist()
+                                            for case in seen}))
+    replayed = grade_submission(lab, lookup, secret=SECRET, only={HIDDEN_FK},
+                                seeds_override={HIDDEN_FK: hidden_fk(spy).seed})
+    assert hidden_fk(replayed).score == hidden_fk(replayed).points   # the table does answer them
+    graded = grade_submission(lab, lookup, secret=SECRET, only={HIDDEN_FK})
+    assert hidden_fk(graded).seed != hidden_fk(spy).seed
+    assert hidden_fk(graded).score == 0.0, hidden_fk(graded).reason

@@ -3,10 +3,11 @@
     public seed = first 63 bits of SHA-256("public" | lab | scenario)
     hidden seed = first 63 bits of SHA-256("hidden" | secret | lab | scenario | code key)
 
-The code key is a digest of the graded source files with comments and layout removed
-(code_key): the same code gets the same hidden cases under any name, on every platform, and
-any change to the code meets new cases, so a submission cannot learn its hidden cases from one
-run and answer them in the next. Without the secret (which no student install holds) nobody
+The code key is a digest of the graded source files with comments and layout removed, and of
+every other file of the submission byte for byte (code_key): the same code gets the same hidden
+cases under any name, on every platform, and any change to the code, or to a file it can read
+(a data file, a .py in a subfolder), meets new cases, so a submission cannot learn its hidden
+cases from one run and answer them in the next. Without the secret (which no student install holds) nobody
 can compute the cases in advance.
 """
 import ast
@@ -72,23 +73,39 @@ def source_key(text):
         return "\n".join(line.rstrip() for line in text.splitlines() if line.strip())
 
 
-def code_key(files):
-    """files: {file name: source text} of the graded files -> a hex digest.
+def code_key(files, others=None):
+    """files: {file name: source text} of the graded files, others: {relative path (bytes):
+    content (bytes)} of the submission's other files -> a hex digest. The modules count as code
+    (source_key), the others exactly as they are; without others, the modules' key alone.
 
     >>> code_key({"ik.py": "x = 1\\n"}) == code_key({"ik.py": "# mine\\nx  =  1\\n"})
     True
+    >>> code_key({"ik.py": "x = 1\\n"}) == code_key({"ik.py": "x = 1\\n"}, {b"table.json": b"{}"})
+    False
     """
     digest = hashlib.sha256()
     for name in sorted(files):
         digest.update(name.encode("utf-8", "surrogateescape") + b"\0")
         digest.update(source_key(files[name]).encode("utf-8", "surrogateescape") + b"\0")
+    for path in sorted(others or {}):
+        digest.update(b"\x01" + path + b"\0" + hashlib.sha256(others[path]).digest())
     return digest.hexdigest()
 
 
 def folder_code_key(folder):
-    """code_key of the files a worker grades in a submission folder (worker.sources)."""
+    """code_key of a submission folder: the modules a worker grades (worker.sources), and every
+    other regular file in it, at any depth (links are not followed), since the worker can read
+    each of them: a lookup table of answers is code too, wherever it is kept."""
+    folder = Path(folder)
+    modules = module_files(folder)
+    graded = {Path(path).name for path in modules.values()}
+    others = {}
+    for path in folder.rglob("*"):
+        relative = path.relative_to(folder)
+        if path.is_file() and not path.is_symlink() and not (len(relative.parts) == 1 and relative.name in graded):
+            others[os.fsencode(relative)] = path.read_bytes()
     return code_key({f"{name}.py": Path(path).read_bytes().decode("utf-8", "surrogateescape")
-                     for name, path in module_files(folder).items()})
+                     for name, path in modules.items()}, others)
 
 
 def course_secret():
