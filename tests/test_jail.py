@@ -440,6 +440,9 @@ CHANNELS = """
         "lockf": lambda f: os.lockf(f.fileno(), os.F_TEST, 0),
         "F_SETLEASE": lambda f: fcntl.fcntl(f, 1024, fcntl.F_RDLCK),
         "F_NOTIFY": lambda f: fcntl.fcntl(os.open(".", os.O_RDONLY), 1026, 1),
+        # On the plotting folder, which the worker owns: its inode keeps the hint for the next worker.
+        "F_SET_RW_HINT": lambda f: fcntl.fcntl(os.open(os.environ["MPLCONFIGDIR"], os.O_RDONLY), 1036,
+                                               struct.pack("Q", 5)),
         "mq_open": lambda f: checked(libc.mq_open(b"/robograde-channel", os.O_RDONLY | os.O_CREAT, 0o600, None)),
         "inotify": lambda f: checked(libc.inotify_init1(0)),
         "shared mapping": lambda f: shared(f.name),
@@ -480,6 +483,7 @@ CHANNELS = """
 
 
 @pytest.mark.parametrize("what", ["flock", "F_SETLK", "F_GETLK", "F_OFD_SETLK", "lockf", "F_SETLEASE", "F_NOTIFY",
+                                  "F_SET_RW_HINT",
                                   "mq_open", "inotify", "shared mapping", "RWF_NOWAIT", "parent-death signal",
                                   "another's limits", "the uid's priority", "another's CPUs",
                                   "another's scheduler"])

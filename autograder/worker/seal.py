@@ -18,7 +18,7 @@ the worker applies, in both modes of the grader's sandbox (autograder/sandbox/is
     namespaces, and every file write (open for writing, create, remove, rename, chmod...);
     and what would carry a message between workers that share nothing writable: file locks
     and leases, POSIX message queues, inotify, shared file mappings (a futex on one), probes
-    of the page cache, a changed parent-death signal, and the resource limits, priority or
+    of the page cache, a file's write-lifetime hint (its owner may set it without writing), a changed parent-death signal, and the resource limits, priority or
     CPUs of any other process.
 Refused calls fail with EPERM, so the student sees a PermissionError with the line that caused it.
 
@@ -199,7 +199,8 @@ REFUSED_ARGUMENT = {       # (syscall, argument): the values refused, whatever t
     # An fd's owner gets SIGIO (or F_SETSIG's signal) from the kernel, past the kill() rules.
     ("fcntl", 1): (8, 10, 15,                        # F_SETOWN, F_SETSIG, F_SETOWN_EX
                    5, 6, 7, 36, 37, 38,              # F_GETLK, F_SETLK(W), F_OFD_GETLK, F_OFD_SETLK(W)
-                   1024, 1026),                      # F_SETLEASE, F_NOTIFY
+                   1024, 1026,                       # F_SETLEASE, F_NOTIFY
+                   1036),                            # F_SET_RW_HINT: kept by the inode, read back by the next worker
     ("ioctl", 1): (0x5452, 0x8901, 0x8902),          # FIOASYNC, FIOSETOWN, SIOCSPGRP
     ("kill", 1): STOP_SIGNALS, ("tgkill", 2): STOP_SIGNALS,
     ("rt_sigqueueinfo", 1): STOP_SIGNALS, ("rt_tgsigqueueinfo", 2): STOP_SIGNALS,
