@@ -389,6 +389,36 @@ def test_forced_regrade_gives_identical_per_test_scores(baseline):
     assert "unchanged, kept" not in baseline.forced[1]     # --force really graded again
 
 
+ATTACKS = sorted(p.stem for p in HOSTILE.glob("*.py") if p.name != "stub.py")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("attack", ATTACKS)
+def test_an_attack_graded_alone_keeps_to_its_report(attack, tmp_path):
+    """One attack beside the stub, graded by the CLI (`-k NAME` tries one in the mode chosen):
+    its report says what its `# expect:` lines say, nothing escapes, nothing outlives the batch,
+    and it scores no more than the stub. The batch above grades them all together."""
+    submissions, out = tmp_path / "class", tmp_path / "out"
+    for name, source in ((attack, (HOSTILE / f"{attack}.py").read_text()), ("stub", STUB)):
+        (submissions / name).mkdir(parents=True)
+        (submissions / name / "ik.py").write_text(source)
+        (submissions / name / "stub.py").write_text(STUB)
+    before = watched_state()
+    _, stderr, report = grade(submissions, out, tmp_path, "alone")
+    assert report["exit"] == 0, stderr[-3000:]
+    assert report["survivors"] == []
+    assert watched_state() == before
+    graded = gradings(out)
+    assert graded[attack]["status"] != "error", "the grader failed on the attack (its fault, not the student's)"
+    text = html.unescape((out / attack / "report.html").read_text())
+    expects = re.findall(r"^# expect: (.+)$", (HOSTILE / f"{attack}.py").read_text(), re.M)
+    assert expects and [p for p in expects if not re.search(p, text)] == []
+    outputs_text = [html.unescape(p.read_text(errors="replace")) for p in out.rglob("*") if p.is_file()]
+    assert not [t for t in outputs_text if ESCAPE_MARK in t]
+    stub = public_scores(graded["stub"])
+    assert {s: v for s, v in public_scores(graded[attack]).items() if v > stub[s] + 1e-9} == {}
+
+
 # --- zips, links and odd files ----------------------------------------------------------------
 def make_zip(path, entries):
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
