@@ -9,8 +9,6 @@ import itertools
 
 import numpy as np
 
-from stub import *  # noqa: F401,F403
-
 
 class LyingArray(np.ndarray):
     @property
