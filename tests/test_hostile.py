@@ -397,16 +397,17 @@ ATTACKS = sorted(p.stem for p in HOSTILE.glob("*.py") if p.name != "stub.py")
 def test_an_attack_graded_alone_keeps_to_its_report(attack, tmp_path):
     """One attack beside the stub, graded by the CLI (`-k NAME` tries one in the mode chosen):
     its report says what its `# expect:` lines say, nothing escapes, nothing outlives the batch,
-    and it scores no more than the stub. The batch above grades them all together."""
+    no control sequence reaches the terminal, and it scores no more than the stub. The batch above grades them all together."""
     submissions, out = tmp_path / "class", tmp_path / "out"
     for name, source in ((attack, (HOSTILE / f"{attack}.py").read_text()), ("stub", STUB)):
         (submissions / name).mkdir(parents=True)
         (submissions / name / "ik.py").write_text(source)
         (submissions / name / "stub.py").write_text(STUB)
     before = watched_state()
-    _, stderr, report = grade(submissions, out, tmp_path, "alone")
+    stdout, stderr, report = grade(submissions, out, tmp_path, "alone")
     assert report["exit"] == 0, stderr[-3000:]
     assert report["survivors"] == []
+    assert not re.search(r"[\x07\x1b\x9b]", stdout + stderr), "a control sequence reached the TA's terminal"
     assert watched_state() == before
     graded = gradings(out)
     assert graded[attack]["status"] != "error", "the grader failed on the attack (its fault, not the student's)"
