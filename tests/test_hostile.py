@@ -446,6 +446,22 @@ def test_zip_entries_are_kept_inside_the_submission(tmp_path):
         staged.cleanup()
 
 
+def test_a_name_given_twice_in_a_zip_is_named_in_the_notes(tmp_path):
+    """The TA's zip viewer may show the first ik.py while the last one is graded: say so."""
+    path = tmp_path / "twice.zip"
+    with zipfile.ZipFile(path, "w") as archive, pytest.warns(UserWarning, match="Duplicate name"):
+        archive.writestr("ik.py", "shown = 1\n")
+        archive.writestr("helper.py", "x = 1\n")
+        archive.writestr("ik.py", "graded = 1\n")
+    staged = stage(path)
+    try:
+        assert (staged.folder / "ik.py").read_text() == "graded = 1\n"
+        assert staged.notes == ["ik.py: 2 entries of that name in the zip, the last one extracted "
+                                "(a zip viewer may show another)"]
+    finally:
+        staged.cleanup()
+
+
 def test_zip_limits_refuse_bombs_and_floods(tmp_path):
     bomb = make_zip(tmp_path / "bomb.zip", {"ik.py": b"0" * (30 << 20)})   # 30 MiB in a few KB
     with pytest.raises(SubmissionError, match="larger than 20 MiB"):

@@ -7,7 +7,8 @@ the student's original folder is never written, and no link is followed: symboli
 files with more than one hard link (another name of a file anywhere on the disk, one only
 root may read perhaps), are skipped and noted, never copied. Zips are extracted entry by entry with the same rules: no
 absolute or `..` paths, no links, at most MAX_FILES files, MAX_TOTAL_BYTES and MAX_DEPTH
-folders deep, and an entry that inflates past the size it declares stops the extraction.
+folders deep, and an entry that inflates past the size it declares stops the extraction; a
+name given to several entries is noted (the last is extracted).
 A zip is refused from its end-of-central-directory record alone when that declares more
 than MAX_ZIP_ENTRIES entries or a central directory of more than MAX_CENTRAL_DIRECTORY_BYTES,
 before the directory itself is read; a folder, once it lists more than MAX_ZIP_ENTRIES
@@ -273,6 +274,12 @@ def _extract_entries(archive, folder, notes):
     count = total = 0
     if len(archive.infolist()) > MAX_ZIP_ENTRIES:
         raise SubmissionError(f"the zip holds more than {MAX_ZIP_ENTRIES} entries")
+    # A name given twice: the last entry is extracted (as unzip does), while a zip viewer or
+    # a tool that renames the second may show the TA the first: the report names each.
+    names = [entry.filename for entry in archive.infolist() if not entry.is_dir()]
+    for name in sorted({n for n in names if names.count(n) > 1}):
+        notes.append(f"{name}: {names.count(name)} entries of that name in the zip, the last one "
+                     "extracted (a zip viewer may show another)")
     for entry in archive.infolist():
         if entry.is_dir():
             continue
