@@ -332,18 +332,28 @@ def test_submission_name_is_the_submitters_emails():
     assert submission_name({}) == "gradescope-submission"
 
 
+PREVIOUS_RESULTS = "an earlier submission's hidden cases and their answers"
+
+
 @pytest.mark.skipif(os.geteuid() != 0, reason="the worker drops to its own uid only when the grader is root")
 @pytest.mark.parametrize("sandbox", ["auto", "basic"])   # basic: what Gradescope's container allows
 def test_student_code_cannot_read_the_source(autograder_zip, installed_engine, sandbox, monkeypatch):
+    """Nor Gradescope's submission_metadata.json, which holds every earlier submission's
+    results: their hidden tests' outputs, which the same code would meet again. Without
+    Landlock (ROBOGRADE_SANDBOX=basic tools/no-landlock pytest ...) permissions alone keep both out."""
     # A tree every uid may traverse (pytest's own tmp folder is mode 700): only the jail and the
     # permissions run_autograder sets stand between the student and the source.
     with tempfile.TemporaryDirectory(prefix="robograde-gradescope-") as name:
         Path(name).chmod(0o755)
-        root = container(Path(name), autograder_zip, {})
+        root = container(Path(name), autograder_zip, {}, metadata={
+            "id": 123457, "users": [{"email": EMAIL, "name": "Ada", "id": 7}],
+            "previous_submissions": [{"score": 0.0, "results": {"tests": [{"output": PREVIOUS_RESULTS}]}}]})
+        (root / "submission_metadata.json").chmod(0o644)      # as Gradescope leaves it
         secret_path = root / "source" / "robograde" / "course.secret"
         hidden_path = root / "source" / "robograde" / "assignments" / LAB / "hidden.py"
+        metadata_path = root / "submission_metadata.json"
         thief = (f"def forward_kinematics(q, lengths):\n"
-                 f"    for path in ({str(secret_path)!r}, {str(hidden_path)!r}):\n"
+                 f"    for path in ({str(secret_path)!r}, {str(hidden_path)!r}, {str(metadata_path)!r}):\n"
                  f"        try:\n"
                  f"            raise ValueError(open(path).read()[:200])\n"
                  f"        except OSError as exc:\n"
@@ -356,6 +366,7 @@ def test_student_code_cannot_read_the_source(autograder_zip, installed_engine, s
         text = (root / "results" / "results.json").read_text()
         assert "blocked:" in text, [t["output"] for t in json.loads(text)["tests"]][:2]
         assert secret_path.read_text().strip() not in text and "def hidden_" not in text
+        assert PREVIOUS_RESULTS not in text and '"previous_submissions"' not in text
 
 
 @pytest.mark.parametrize("args, message", [

@@ -15,16 +15,18 @@ The two scripts are templates/setup.sh and templates/run_autograder, rendered by
 What keeps the hidden scenarios and the secret from the student's code, which Gradescope would
 run as root in the same container: the worker (autograder/worker/) runs it as its own uid, under
 seccomp, and (no namespaces there) with Landlock or, without it, plain permissions limiting what
-it reads; /autograder/source is mode 700 root, the venv world-readable because the worker needs
-it; results.json is written by the grader, in a folder only root may write.
+it reads; /autograder (the source, and submission_metadata.json, which holds every earlier
+submission's results) is mode 700 root, the venv world-readable because the worker needs it;
+results.json is written by the grader, in a folder only root may write.
 
 results.json (gradescope_results.gradescope_results): a test per scenario, HTML with its pictures; hidden
 scenarios are `after_published` tests, and no top-level score or output shows a total before
 grades are published.
 
-Hidden seeds mix the course secret with the submission's name, here the submitters' e-mail
-addresses (sorted, joined by "+"): a resubmission gets the same hidden cases, and a plain batch
-reproduces the score when its folder has that name. ROBOGRADE_GRADESCOPE_ROOT moves /autograder
+Hidden seeds mix the course secret with the graded code (grade/seeds.py), as everywhere: a
+resubmission of the same files gets the same hidden cases, and a plain batch reproduces the
+score under any name. The submission is named by the submitters' e-mail addresses (sorted,
+joined by "+"). ROBOGRADE_GRADESCOPE_ROOT moves /autograder
 (the tests run the script in a temporary tree laid out like the container).
 """
 import argparse
