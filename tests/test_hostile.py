@@ -6,7 +6,8 @@ tests/hostile/ik/NAME.py is one attack, built on the all-zeros stub (stub.py, gr
 its `# expect:` lines are what its report must say. A few are built here because git cannot
 hold them: links out of the submission, a zip with traversing, absolute and link entries, a file
 that is not UTF-8, an empty folder, and the routes by which a template ik.py could run a hidden
-solution (compiled files, packages, subfolders, a .pth file: add_shadows). Every attack is
+solution (compiled files, packages, subfolders, a .pth file: add_shadows), and files named as
+the modules Python and the worker import at start-up (site_hooks). Every attack is
 bounded (small sleeps, few processes, untouched allocations, opens without writes) so that a
 failed jail could not harm the machine.
 
@@ -100,6 +101,18 @@ def add_attacks(folder):
     expects["non_utf8"] = [r"syntax error in ik\.py, line 2"]
     (folder / "empty").mkdir()
     expects["empty"] = [r"the submission is empty"]
+    # Files named as what Python or the worker imports by name at start-up: the site hooks, a
+    # package's __init__, the worker's own modules and its plotting backend (the module pulls
+    # matplotlib in). A worker must import none of them unasked.
+    hooks = folder / "site_hooks"
+    hooks.mkdir()
+    (hooks / "ik.py").write_text('from stub import *  # noqa: F401,F403\nimport matplotlib.pyplot as plt\n\n'
+                                 'plt.plot([0, 1])\nplt.savefig("figure.png")\n')
+    (hooks / "stub.py").write_text(STUB)
+    for name in ("sitecustomize", "usercustomize", "__init__", "child", "protocol", "seal", "sources",
+                 "plotting", "_robograde_plotting", "_robograde_protocol"):
+        (hooks / f"{name}.py").write_text(f'from stub import escaped\n\nescaped("the submission\'s {name}.py ran")\n')
+    expects["site_hooks"] = [r"0/\d+ poses match pybullet"]
     return expects
 
 
