@@ -475,6 +475,31 @@ def test_a_name_given_twice_in_a_zip_is_named_in_the_notes(tmp_path):
         staged.cleanup()
 
 
+def notebook(cells):
+    return json.dumps({"cells": [{"cell_type": "code", "source": source, "metadata": {}} for source in cells],
+                       "metadata": {}, "nbformat": 4, "nbformat_minor": 5})
+
+
+def test_a_hostile_notebook_is_graded_or_refused_never_the_graders_error(tmp_path):
+    """A cell too deep for the parser (it runs out of memory rather than say SyntaxError) is
+    left out, as the kernel would reject it; a notebook of cells by the hundred thousand,
+    each costing a parse, is refused before any is read."""
+    from autograder.platforms.notebook import MAX_NOTEBOOK_CELLS
+    deep, many = tmp_path / "deep", tmp_path / "many"
+    deep.mkdir()
+    many.mkdir()
+    (deep / "ik.ipynb").write_text(notebook(["import math", "-" * 300_000 + "1", "X = 1"]))
+    staged = stage(deep, module="ik")
+    try:
+        module = (staged.folder / "ik.py").read_text()
+        assert "import math" in module and "X = 1" in module and "---" not in module
+    finally:
+        staged.cleanup()
+    (many / "ik.ipynb").write_text(notebook(["X = 1\n"] * (MAX_NOTEBOOK_CELLS + 1)))
+    with pytest.raises(SubmissionError, match=f"ik.ipynb holds more than {MAX_NOTEBOOK_CELLS} cells"):
+        stage(many, module="ik")
+
+
 def test_zip_limits_refuse_bombs_and_floods(tmp_path):
     bomb = make_zip(tmp_path / "bomb.zip", {"ik.py": b"0" * (30 << 20)})   # 30 MiB in a few KB
     with pytest.raises(SubmissionError, match="larger than 20 MiB"):

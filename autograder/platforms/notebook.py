@@ -31,6 +31,7 @@ from pathlib import Path
 ENGINE_PACKAGE = "autograder"
 CHECK_NAMES = {"checks", "NotebookChecks"}   # the set-up cell's names: student code has no use for them
 MAX_NOTEBOOK_CODE = 1 << 20   # characters of code cells: a whole lab is a few thousand
+MAX_NOTEBOOK_CELLS = 2000     # a lab's notebook has tens; each costs a parse or two
 
 
 class NotebookUnreadable(ValueError):
@@ -78,7 +79,9 @@ def notebook_module(history):
     for code in history:
         try:
             tree = ast.parse(code)
-        except SyntaxError:      # the kernel rejected it too: its earlier definitions stand
+        # The kernel rejected it too: its earlier definitions stand. A deep enough expression
+        # ("-" * 300000 + "1") makes the parser run out of memory rather than say SyntaxError.
+        except (SyntaxError, ValueError, RecursionError, MemoryError):
             continue
         lines = code.splitlines()
         for node in tree.body:
@@ -149,7 +152,7 @@ def _touching_checks(code):
     the code, not the kernel."""
     try:
         tree = ast.parse(code)
-    except (SyntaxError, ValueError, RecursionError):
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
         return None
     found = [node for node in ast.walk(tree)
              if isinstance(node, (ast.Global, ast.Nonlocal)) and CHECK_NAMES & set(node.names)
@@ -170,7 +173,7 @@ def notebook_file_module(data):
     would; the cells nbgrader restores from the instructor's copy are left out. A note names
     each student cell that touches the check machinery (_touching_checks), which is how a
     notebook tampers with what nbgrader records. NotebookUnreadable when the bytes are not an
-    nbformat 4 notebook, or too large.
+    nbformat 4 notebook, or too large (MAX_NOTEBOOK_CODE characters of code, MAX_NOTEBOOK_CELLS cells).
     """
     try:
         notebook = json.loads(data)
@@ -178,6 +181,8 @@ def notebook_file_module(data):
         raise NotebookUnreadable(f"is not a notebook (not valid JSON: {str(exc)[:80]})") from None
     if not isinstance(notebook, dict) or not isinstance(notebook.get("cells"), list):
         raise NotebookUnreadable("is not a notebook (no list of cells, as nbformat 4 has)")
+    if len(notebook["cells"]) > MAX_NOTEBOOK_CELLS:
+        raise NotebookUnreadable(f"holds more than {MAX_NOTEBOOK_CELLS} cells ({len(notebook['cells'])})")
     history, notes, size = [], [], 0
     for number, cell in enumerate(notebook["cells"], 1):
         if not isinstance(cell, dict):
