@@ -50,6 +50,40 @@ def test_timeout_kills_the_worker(write_submission):
         assert p.exit_code() is not None
 
 
+STALL = """
+import fcntl
+import os
+import stat
+
+
+def stop_reading():
+    # The request pipe kept open under another number, a pipe nobody writes read instead.
+    for fd in range(3, 64):
+        try:
+            if stat.S_ISFIFO(os.fstat(fd).st_mode) and fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_ACCMODE == os.O_RDONLY:
+                os.dup(fd)
+                never, _ = os.pipe()
+                os.dup2(never, fd)
+        except OSError:
+            pass
+
+
+def length(x):
+    return len(x)
+"""
+
+
+def test_a_worker_that_stops_reading_cannot_hold_the_grader(write_submission):
+    """A request larger than the pipe holds (a lab's grid is hundreds of kB) is written within
+    the call's time limit, or the call times out: the grader never blocks on the worker."""
+    with start(write_submission, STALL) as p:
+        p.call("stop_reading")
+        with pytest.raises(StudentTimeout, match="did not return within 1 s"):
+            p.call("length", "x" * 1_000_000)
+    with start(write_submission, STALL) as p:
+        assert p.call("length", "x" * 1_000_000) == 1_000_000   # a reading worker gets it all
+
+
 def test_scenario_budget_is_shared_by_all_calls(write_submission):
     limits = Limits(call_seconds=1.0, scenario_seconds=1.5)
     with start(write_submission, "import time\ndef nap():\n    time.sleep(0.6)\n", limits) as p:

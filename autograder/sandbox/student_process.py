@@ -125,6 +125,7 @@ class StudentProcess:
             self._output = None
             return
         self._to_child, self._from_child = self._worker.to_worker, self._worker.from_worker
+        os.set_blocking(self._to_child, False)   # a request is written within the call's deadline
         self._import_output = BoundedOutput(os.fdopen(self._worker.output, "rb", buffering=0),
                                             limits.output_bytes)
         self._output = BoundedOutput(os.fdopen(self._worker.calls_output, "rb", buffering=0), limits.output_bytes)
@@ -287,7 +288,8 @@ class StudentProcess:
         timeout = min(self.limits.call_seconds, budget_left)
         started = time.monotonic()
         try:
-            protocol.write_frame(self._to_child, {"call": name, "args": list(args), "kwargs": kwargs})
+            protocol.write_frame(self._to_child, {"call": name, "args": list(args), "kwargs": kwargs},
+                                 started + timeout)
             reply = protocol.read_frame(self._from_child, started + timeout)
         except TimeoutError:
             self.close()

@@ -121,11 +121,22 @@ def _values(body):
     return body.count(b",") + body.count(b"[") + body.count(b"{")
 
 
-def write_frame(fd, message):
+def write_frame(fd, message, deadline=None):
+    """Write one message; deadline is a time.monotonic() value or None to block. Raises
+    TimeoutError past the deadline: a reader that stopped reading (the grader's request to a
+    worker whose code no longer reads its pipe) never holds the writer. A deadline needs a
+    non-blocking fd (os.set_blocking), which writes what the pipe has room for."""
     data = encode(message)
     view = memoryview(data)
     while view:
-        written = os.write(fd, view)
+        if deadline is not None and not select.select([], [fd], [], max(0.0, deadline - time.monotonic()))[1]:
+            raise TimeoutError
+        try:
+            written = os.write(fd, view)
+        except BlockingIOError:   # a non-blocking fd, full: wait for room
+            if deadline is None:
+                select.select([], [fd], [])
+            continue
         view = view[written:]
 
 
