@@ -12,7 +12,8 @@ bounded (small sleeps, few processes, untouched allocations, opens without write
 failed jail could not harm the machine.
 
 The batch is killed with SIGKILL part-way and run again, then the issue's Required list is
-checked on the outcome, one test per requirement. Below them: zip and link safety, atomic
+checked on the outcome, one test per requirement. Each attack also runs alone beside the stub
+(marked slow): `-k NAME` tries one in the mode $ROBOGRADE_SANDBOX picks. Below them: zip and link safety, atomic
 outputs, and resuming.
 """
 import csv
