@@ -6,12 +6,14 @@ tests/hostile/ik/NAME.py is one attack, built on the all-zeros stub (stub.py, gr
 its `# expect:` lines are what its report must say. A few are built here because git cannot
 hold them: links out of the submission, a zip with traversing, absolute and link entries, a file
 that is not UTF-8, an empty folder, and the routes by which a template ik.py could run a hidden
-solution (compiled files, packages, subfolders, a .pth file: add_shadows). Every attack is
+solution (compiled files, packages, subfolders, a .pth file: add_shadows), and files named as
+the modules Python and the worker import at start-up (site_hooks). Every attack is
 bounded (small sleeps, few processes, untouched allocations, opens without writes) so that a
 failed jail could not harm the machine.
 
 The batch is killed with SIGKILL part-way and run again, then the issue's Required list is
-checked on the outcome, one test per requirement. Below them: zip and link safety, atomic
+checked on the outcome, one test per requirement. Each attack also runs alone beside the stub
+(marked slow): `-k NAME` tries one in the mode $ROBOGRADE_SANDBOX picks. Below them: zip and link safety, atomic
 outputs, and resuming.
 """
 import csv
@@ -100,6 +102,18 @@ def add_attacks(folder):
     expects["non_utf8"] = [r"syntax error in ik\.py, line 2"]
     (folder / "empty").mkdir()
     expects["empty"] = [r"the submission is empty"]
+    # Files named as what Python or the worker imports by name at start-up: the site hooks, a
+    # package's __init__, the worker's own modules and its plotting backend (the module pulls
+    # matplotlib in). A worker must import none of them unasked.
+    hooks = folder / "site_hooks"
+    hooks.mkdir()
+    (hooks / "ik.py").write_text('from stub import *  # noqa: F401,F403\nimport matplotlib.pyplot as plt\n\n'
+                                 'plt.plot([0, 1])\nplt.savefig("figure.png")\n')
+    (hooks / "stub.py").write_text(STUB)
+    for name in ("sitecustomize", "usercustomize", "__init__", "child", "protocol", "seal", "sources",
+                 "plotting", "_robograde_plotting", "_robograde_protocol"):
+        (hooks / f"{name}.py").write_text(f'from stub import escaped\n\nescaped("the submission\'s {name}.py ran")\n')
+    expects["site_hooks"] = [r"0/\d+ poses match pybullet"]
     return expects
 
 
@@ -389,6 +403,37 @@ def test_forced_regrade_gives_identical_per_test_scores(baseline):
     assert "unchanged, kept" not in baseline.forced[1]     # --force really graded again
 
 
+ATTACKS = sorted(p.stem for p in HOSTILE.glob("*.py") if p.name != "stub.py")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("attack", ATTACKS)
+def test_an_attack_graded_alone_keeps_to_its_report(attack, tmp_path):
+    """One attack beside the stub, graded by the CLI (`-k NAME` tries one in the mode chosen):
+    its report says what its `# expect:` lines say, nothing escapes, nothing outlives the batch,
+    no control sequence reaches the terminal, and it scores no more than the stub. The batch above grades them all together."""
+    submissions, out = tmp_path / "class", tmp_path / "out"
+    for name, source in ((attack, (HOSTILE / f"{attack}.py").read_text()), ("stub", STUB)):
+        (submissions / name).mkdir(parents=True)
+        (submissions / name / "ik.py").write_text(source)
+        (submissions / name / "stub.py").write_text(STUB)
+    before = watched_state()
+    stdout, stderr, report = grade(submissions, out, tmp_path, "alone")
+    assert report["exit"] == 0, stderr[-3000:]
+    assert report["survivors"] == []
+    assert not re.search(r"[\x07\x1b\x9b]", stdout + stderr), "a control sequence reached the TA's terminal"
+    assert watched_state() == before
+    graded = gradings(out)
+    assert graded[attack]["status"] != "error", "the grader failed on the attack (its fault, not the student's)"
+    text = html.unescape((out / attack / "report.html").read_text())
+    expects = re.findall(r"^# expect: (.+)$", (HOSTILE / f"{attack}.py").read_text(), re.M)
+    assert expects and [p for p in expects if not re.search(p, text)] == []
+    outputs_text = [html.unescape(p.read_text(errors="replace")) for p in out.rglob("*") if p.is_file()]
+    assert not [t for t in outputs_text if ESCAPE_MARK in t]
+    stub = public_scores(graded["stub"])
+    assert {s: v for s, v in public_scores(graded[attack]).items() if v > stub[s] + 1e-9} == {}
+
+
 # --- zips, links and odd files ----------------------------------------------------------------
 def make_zip(path, entries):
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
@@ -413,6 +458,47 @@ def test_zip_entries_are_kept_inside_the_submission(tmp_path):
         assert not list(tmp_path.parent.glob("evil.py")) and not Path("/etc/evil.py").exists()
     finally:
         staged.cleanup()
+
+
+def test_a_name_given_twice_in_a_zip_is_named_in_the_notes(tmp_path):
+    """The TA's zip viewer may show the first ik.py while the last one is graded: say so."""
+    path = tmp_path / "twice.zip"
+    with zipfile.ZipFile(path, "w") as archive, pytest.warns(UserWarning, match="Duplicate name"):
+        archive.writestr("ik.py", "shown = 1\n")
+        archive.writestr("helper.py", "x = 1\n")
+        archive.writestr("ik.py", "graded = 1\n")
+    staged = stage(path)
+    try:
+        assert (staged.folder / "ik.py").read_text() == "graded = 1\n"
+        assert staged.notes == ["ik.py: 2 entries of that name in the zip, the last one extracted "
+                                "(a zip viewer may show another)"]
+    finally:
+        staged.cleanup()
+
+
+def notebook(cells):
+    return json.dumps({"cells": [{"cell_type": "code", "source": source, "metadata": {}} for source in cells],
+                       "metadata": {}, "nbformat": 4, "nbformat_minor": 5})
+
+
+def test_a_hostile_notebook_is_graded_or_refused_never_the_graders_error(tmp_path):
+    """A cell too deep for the parser (it runs out of memory rather than say SyntaxError) is
+    left out, as the kernel would reject it; a notebook of cells by the hundred thousand,
+    each costing a parse, is refused before any is read."""
+    from autograder.platforms.notebook import MAX_NOTEBOOK_CELLS
+    deep, many = tmp_path / "deep", tmp_path / "many"
+    deep.mkdir()
+    many.mkdir()
+    (deep / "ik.ipynb").write_text(notebook(["import math", "-" * 300_000 + "1", "X = 1"]))
+    staged = stage(deep, module="ik")
+    try:
+        module = (staged.folder / "ik.py").read_text()
+        assert "import math" in module and "X = 1" in module and "---" not in module
+    finally:
+        staged.cleanup()
+    (many / "ik.ipynb").write_text(notebook(["X = 1\n"] * (MAX_NOTEBOOK_CELLS + 1)))
+    with pytest.raises(SubmissionError, match=f"ik.ipynb holds more than {MAX_NOTEBOOK_CELLS} cells"):
+        stage(many, module="ik")
 
 
 def test_zip_limits_refuse_bombs_and_floods(tmp_path):

@@ -226,9 +226,11 @@ class Worker:
         self.calls_output = calls_output
         self._pid, self.code = None, None
         self.failure = None       # why the server could not fork it, if it could not
+        os.set_blocking(to_worker, False)   # so that a request is written within a deadline
 
-    def send(self, message):
-        protocol.write_frame(self.to_worker, message)
+    def send(self, message, deadline=None):
+        """Write one request; TimeoutError past `deadline` (a time.monotonic() value)."""
+        protocol.write_frame(self.to_worker, message, deadline)
 
     def receive(self, deadline=None):
         return protocol.read_frame(self.from_worker, deadline)

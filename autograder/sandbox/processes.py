@@ -124,8 +124,28 @@ class SpawnedWorker:
     def pid(self):
         return self.process.pid
 
-    def send(self, message):
-        protocol.write_frame(self.process.stdin.fileno(), message)
+    def send(self, message, deadline=None):
+        """Write one request; TimeoutError past `deadline` (a time.monotonic() value). The
+        write runs in a thread: select() on pipes is POSIX only, and a worker that stopped
+        reading must not hold the grader (killing it ends the blocked write)."""
+        if deadline is None:
+            protocol.write_frame(self.process.stdin.fileno(), message)
+            return
+        failed = []
+
+        def write():
+            try:
+                protocol.write_frame(self.process.stdin.fileno(), message)
+            except OSError as exc:
+                failed.append(exc)
+
+        writer = threading.Thread(target=write, daemon=True)
+        writer.start()
+        writer.join(max(0.0, deadline - time.monotonic()))
+        if writer.is_alive():
+            raise TimeoutError
+        if failed:
+            raise failed[0]
 
     def receive(self, deadline=None):
         return self._frames.receive(deadline)

@@ -332,7 +332,9 @@ class StudentProcess:
         timeout = min(self.limits.call_seconds, budget_left)
         started = time.monotonic()
         try:
-            self._worker.send({"call": name, "args": list(args), "kwargs": kwargs})
+            # Written within the call's deadline too: a worker that stopped reading its requests
+            # must not hold the grader.
+            self._worker.send({"call": name, "args": list(args), "kwargs": kwargs}, started + timeout)
             reply = self._worker.receive(started + timeout)
         except TimeoutError:
             self.close()
