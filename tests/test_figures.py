@@ -9,8 +9,8 @@
 - a legend hides no data: no plotted point (line vertices, markers, scatter offsets) and no
   image lies under it.
 
-The figures are the ones the report draws: pipeline.report_pictures is wrapped so that each
-figure, drawn by plots.figure_png as in a report, is kept with its scenario's verdict.
+The figures are the ones the report draws: the grading of pictured_gradings.py, which
+test_lab_verdicts.py reads too, keeps each figure it draws with its scenario's verdict.
 """
 import re
 
@@ -20,12 +20,10 @@ from matplotlib.image import AxesImage
 from matplotlib.legend import Legend
 from matplotlib.text import Text
 
-from autograder.grade import pipeline
-from autograder.lab import plots
-from autograder.lab.discovery import all_lab_names, load_lab
-from test_lab_verdicts import SUBMISSIONS, pictured_submission
+from autograder.lab.discovery import all_lab_names
+from pictured_gradings import PICTURED, drawn_figures, most_failing
 
-pytestmark = pytest.mark.xdist_group("figures")
+pytestmark = pytest.mark.xdist_group(PICTURED)
 
 NUMBER = r"(-?\d+(?:\.\d+)?(?:e[-+]?\d+)?)"
 # (pattern in a reason, the axes it must fall in): "x" the value on x, "xy" the point (x, y)
@@ -39,25 +37,6 @@ FAILING_VALUES = [
 UNITLESS = re.compile(r"^(case|cases|count|iteration|iterations|step|steps|samples|waypoint|problem|"
                       r"index|fraction|share|objective|cost|U_\w+)\b", re.IGNORECASE)
 UNIT = re.compile(r"\([^()]*\)\s*$|\[[^\[\]]*\]\s*$")
-
-
-def drawn_figures(lab, folder, label):
-    """[(scenario name, its verdict, a Figure drawn as the report draws it)] of one grading."""
-    kept = []
-
-    def keep(spec, verdict, score, every_picture=False):
-        for picture in verdict.figures:
-            figure = picture() if callable(picture) else picture
-            plots.figure_png(figure)
-            kept.append((spec.name, verdict, figure))
-        return []
-
-    original, pipeline.report_pictures = pipeline.report_pictures, keep
-    try:
-        pipeline.grade_submission(lab, folder, name=label, every_picture=True)
-    finally:
-        pipeline.report_pictures = original
-    return kept
 
 
 def visible_axes(figure):
@@ -199,13 +178,8 @@ def graded_cases():
 
 @pytest.mark.parametrize("lab_name, which", list(graded_cases()))
 def test_report_figures_can_be_read(lab_name, which):
-    lab = load_lab(lab_name)
-    if which == "reference":
-        folder, label = lab.reference_file.parent, "reference"
-    else:
-        label = pictured_submission(lab)
-        folder = SUBMISSIONS / lab_name / label
-    kept = drawn_figures(lab, folder, label)
+    label = "reference" if which == "reference" else most_failing(lab_name)
+    kept = drawn_figures(lab_name, label)
     assert kept, f"{label} drew no figure"
     problems = figure_problems(kept)
     assert not problems, f"{lab_name} {label}:\n" + "\n".join(problems)

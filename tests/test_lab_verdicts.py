@@ -6,13 +6,14 @@ implementation in tests/submissions/LAB/NAME/ gets what its first line declares:
 
 Discovered, not registered: a new folder is a new test. `make test` grades a sample (the
 reference, the template, every honest alternative and the most-failing wrong one of each lab);
-the rest are marked slow, and `make test-all`, which CI runs, grades them all. The cases are named from the folders
-alone (collecting imports no lab); each test loads its lab when it runs.
+the rest are marked slow, and `make test-all`, which CI runs, grades them all. The cases are named
+from the folders alone (collecting imports no lab); each test loads its lab when it runs.
 
 Pictures are checked on a sample: most cases are graded with pictures=False (nothing drawn;
 the same scores, reasons and metrics, which test_grading_is_deterministic checks), while in each
-lab the reference, with every picture (hidden scenarios' too), and the wrong implementation
-that declares the most failing scenarios draw every figure and GIF, each a valid image.
+lab the reference and the wrong implementation that declares the most failing scenarios draw
+every figure and GIF (hidden scenarios' too), each a valid image. Those two gradings are made
+once (pictured_gradings.py) and read here and by test_figures.py.
 """
 import base64
 import io
@@ -23,9 +24,10 @@ from PIL import Image
 
 from autograder.lab.discovery import all_lab_names, load_lab
 from autograder.grade.pipeline import grade_submission
+from pictured_gradings import (PICTURED, SUBMISSIONS, first_line_words, most_failing, pictured_result,
+                               submission_folders)
 
 ROOT = Path(__file__).resolve().parent.parent
-SUBMISSIONS = Path(__file__).resolve().parent / "submissions"
 IMAGE_FORMATS = {"data:image/png;base64,": "PNG", "data:image/gif;base64,": "GIF"}
 
 
@@ -36,35 +38,23 @@ def declared(folder, lab):
     return words[0], words[1:]
 
 
-def submission_folders(lab_name):
-    folder = SUBMISSIONS / lab_name
-    return sorted(folder.glob("*/")) if folder.is_dir() else []
-
-
-def first_line_words(folder):
-    """The words after '# expect:' of the folder's first .py file (read without loading a lab)."""
-    path = next(iter(sorted(folder.glob("*.py"))), None)
-    first = path.read_text().splitlines()[0] if path else ""
-    return first.split(":", 1)[1].split() if first.startswith("# expect:") else []
-
-
 def in_the_quick_sample(name, folders):
     """The folders `make test` grades: every honest alternative (a false failure is the worse
     bug) and the wrong one naming the most failing scenarios (the one pictured); `make
     test-all` (CI) grades every folder (the others are marked slow)."""
-    words = {f.name: first_line_words(f) for f in folders}
-    wrong = [(-len(w) + 1, n) for n, w in words.items() if w[:1] == ["fails"]]
-    return {n for n, w in words.items() if w[:1] == ["full"]} | ({min(wrong)[1]} if wrong else set())
+    honest = {f.name for f in folders if first_line_words(f)[:1] == ["full"]}
+    return honest | ({most_failing(name)} - {None})
 
 
 def cases():
     for name in all_lab_names():
-        yield pytest.param(name, "reference", id=f"{name}-reference")
+        yield pytest.param(name, "reference", id=f"{name}-reference", marks=pytest.mark.xdist_group(PICTURED))
         yield pytest.param(name, "template", id=f"{name}-template")
         folders = submission_folders(name)
-        sample = in_the_quick_sample(name, folders)
+        sample, pictured = in_the_quick_sample(name, folders), most_failing(name)
         for folder in folders:
-            marks = () if folder.name in sample else (pytest.mark.slow,)
+            marks = (() if folder.name in sample else (pytest.mark.slow,)) + \
+                ((pytest.mark.xdist_group(PICTURED),) if folder.name == pictured else ())
             yield pytest.param(name, folder.name, id=f"{name}-{folder.name}", marks=marks)
 
 
@@ -78,9 +68,7 @@ def case_folder(lab, label):
 
 def pictured_submission(lab):
     """The lab's wrong implementation that names the most failing scenarios (ties: by name)."""
-    failing = [(-len(scenarios), f.name) for f in submission_folders(lab.name)
-               for kind, scenarios in [declared(f, lab)] if kind == "fails"]
-    return min(failing)[1] if failing else None
+    return most_failing(lab.name)
 
 
 def assert_valid_images(result):
@@ -106,8 +94,8 @@ def test_verdict(lab_name, label):
     pictures = label in ("reference", pictured_submission(lab))
     expectation = {"reference": ("full", []), "template": ("zero", [])}.get(label)
     kind, scenarios = expectation or declared(folder, lab)
-    result = grade_submission(lab, folder, name=label, pictures=pictures,
-                              every_picture=pictures and label == "reference")
+    result = pictured_result(lab_name, label) if pictures else grade_submission(lab, folder, name=label,
+                                                                               pictures=False)
     by_name = {e.name: e for e in result.scenarios}
     lost = {n: (e.score, e.points, e.reason) for n, e in by_name.items() if e.score < e.points}
     assert not [e for e in result.scenarios if e.outcome == "error"], \
@@ -154,15 +142,16 @@ def test_committed_expected_answers_are_what_the_oracle_computes(lab_name):
     assert not public_modules(lab) & set(GRADER_ONLY_MODULES), "public scenarios import grader-only code"
 
 
+@pytest.mark.xdist_group(PICTURED)
 @pytest.mark.parametrize("lab_name", all_lab_names())
 def test_grading_is_deterministic(lab_name):
-    """Two gradings of one submission, the first drawing every picture and the second none
-    (pictures=False), give the same scores, outcomes, reasons and metrics."""
+    """Two gradings of the reference, the first drawing every picture (hidden scenarios' too:
+    the pictured sample's grading) and the second none (pictures=False), give the same scores,
+    outcomes, reasons and metrics. (Drawing the failures of a wrong implementation breaks
+    nothing either: test_verdict finds no grader error in the pictured wrong one.)"""
     lab = load_lab(lab_name)
-    examples = sorted(lab.examples_dir.glob("*/")) or [lab.reference_file.parent]
-    folder = next((f for f in examples if "partly" in f.name), examples[0])
-    first = grade_submission(lab, folder, name="same-student")
-    second = grade_submission(lab, folder, name="same-student", pictures=False)
+    first = pictured_result(lab_name, "reference")
+    second = grade_submission(lab, lab.reference_file.parent, name="reference", pictures=False)
     assert [e.score for e in first.scenarios] == [e.score for e in second.scenarios]
     assert [e.reason for e in first.scenarios] == [e.reason for e in second.scenarios]
     assert [(e.outcome, e.metrics) for e in first.scenarios] == \
