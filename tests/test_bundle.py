@@ -135,8 +135,8 @@ def test_a_leaking_bundle_is_not_written(tmp_path):
 
 def test_unwritable_bundle_is_one_clear_error(tmp_path):
     (tmp_path / "file").write_text("not a folder")
-    with pytest.raises(CliError, match="cannot write"):
-        write_student_bundle(load_lab(LAB), tmp_path / "file" / "out.zip")
+    with pytest.raises(CliError, match="cannot write"):    # any lab: the smallest audit is potential's
+        write_student_bundle(load_lab("potential"), tmp_path / "file" / "out.zip")
 
 
 class _Respelt(ast.NodeTransformer):
@@ -179,9 +179,11 @@ def test_behaviour_audit_refuses_a_renamed_copy_of_a_reference_function(tmp_path
 
 
 @pytest.mark.parametrize("lab_name", all_lab_names())
-def test_every_labs_bundle_ships_no_function_that_computes_an_answer(lab_name, tmp_path):
-    lab = load_lab(lab_name)
-    write_bundle(lab, tmp_path / f"{lab_name}.zip")    # refused (BundleError) if one does
-    with zipfile.ZipFile(tmp_path / f"{lab_name}.zip") as archive:
-        names = archive.namelist()
+def test_every_labs_bundle_ships_no_function_that_computes_an_answer(lab_name, tmp_path, request):
+    if lab_name == LAB:       # the module's bundle, written (and so audited) by the fixture
+        names = request.getfixturevalue("bundle")[1]
+    else:
+        write_bundle(load_lab(lab_name), tmp_path / f"{lab_name}.zip")    # refused (BundleError) if one does
+        with zipfile.ZipFile(tmp_path / f"{lab_name}.zip") as archive:
+            names = archive.namelist()
     assert not any(Path(n).name in ("hidden.py", "oracle.py") for n in names)
