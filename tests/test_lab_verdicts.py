@@ -159,7 +159,13 @@ def test_grading_is_deterministic(lab_name):
     assert any(e.plots for e in first.scenarios) and not any(e.plots for e in second.scenarios)
 
 
-@pytest.mark.parametrize("lab_name", all_lab_names())
+# make test re-rolls one lab's hidden cases: the seeding is one engine path for every lab; the
+# other labs' hidden.py are lab content, like the verdict matrix, and test-all (CI) re-rolls them.
+REROLLED_IN_MAKE_TEST = "rrt"
+
+
+@pytest.mark.parametrize("lab_name", [
+    pytest.param(name, marks=() if name == REROLLED_IN_MAKE_TEST else pytest.mark.slow) for name in all_lab_names()])
 def test_rerolling_the_hidden_cases_does_not_pay(lab_name):
     """examples/LAB/partly_wrong over 20 secrets (20 draws of the hidden cases): its hidden
     total moves by at most 2% of the lab's points, and in every draw it earns some hidden points
