@@ -252,14 +252,20 @@ def secret_lines():
 # --- the runs -------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def baseline(tmp_path_factory):
-    """The honest submissions graded alone, then regraded with --force."""
+    """The honest submissions graded alone."""
     work = tmp_path_factory.mktemp("honest")
     (work / "class").mkdir()
     add_honest(work / "class")
     first = grade(work / "class", work / "out", work, "honest")
-    graded = gradings(work / "out")
-    forced = grade(work / "class", work / "out", work, "forced", "--force")
-    return SimpleNamespace(first=first, graded=graded, forced=forced, reregraded=gradings(work / "out"))
+    return SimpleNamespace(work=work, first=first, graded=gradings(work / "out"))
+
+
+@pytest.fixture(scope="module")
+def forced(baseline):
+    """The baseline's batch regraded with --force: (its run, its gradings)."""
+    work = baseline.work
+    run = grade(work / "class", work / "out", work, "forced", "--force")
+    return run, gradings(work / "out")
 
 
 @pytest.fixture(scope="module")
@@ -381,12 +387,16 @@ def test_every_attack_has_a_clear_reason_in_its_report(attacked):
     assert all(attacked.expects.values())
 
 
-def test_forced_regrade_gives_identical_per_test_scores(baseline):
-    assert baseline.forced[2]["exit"] == 0
-    assert set(baseline.reregraded) == {*HONEST, "stub"}
+# Slow: a second batch of the honest ik submissions; make test checks --force on the tiny lab
+# (test_cli's test_rerun_resumes_and_force_regrades_identically).
+@pytest.mark.slow
+def test_forced_regrade_gives_identical_per_test_scores(baseline, forced):
+    run, reregraded = forced
+    assert run[2]["exit"] == 0
+    assert set(reregraded) == {*HONEST, "stub"}
     for name, grading in baseline.graded.items():
-        assert scores(baseline.reregraded[name]) == scores(grading), name
-    assert "unchanged, kept" not in baseline.forced[1]     # --force really graded again
+        assert scores(reregraded[name]) == scores(grading), name
+    assert "unchanged, kept" not in run[1]     # --force really graded again
 
 
 # --- zips, links and odd files ----------------------------------------------------------------
