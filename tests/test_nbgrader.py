@@ -273,7 +273,7 @@ def test_same_scores_as_robograde_for_the_same_code(course, tmp_path):
     lab = load_lab(LAB)
     notebook = course / "submitted" / "partial" / LAB / f"{LAB}.ipynb"
     (tmp_path / f"{LAB}.py").write_text(notebook_file_module(notebook.read_bytes())[0])
-    expected = grade_submission(lab, tmp_path, name="someone-else")   # seeds follow the code
+    expected = grade_submission(lab, tmp_path, name="someone-else", pictures=False)   # seeds follow the code
     scores, _ = cell_scores(course, "partial")
     assert 0 < sum(scores.values()) < lab.points()
     assert scores == pytest.approx({e.name: e.score for e in expected.scenarios}, abs=1e-4)

@@ -61,6 +61,9 @@ def workspace():
         yield folder
 
 
+# Slow: a third full install (the bundle's below and Gradescope's engine in test_gradescope stay
+# in make test); make test-slow and CI build and install the wheel.
+@pytest.mark.slow
 def test_the_wheel_installs_and_says_where_labs_are_looked_up(workspace):
     wheels = workspace / "wheels"
     build = subprocess.run([sys.executable, "-m", "build", "--sdist", "--wheel", "--outdir", str(wheels), str(ROOT)],
