@@ -1,5 +1,7 @@
 # expect: fails angles_wrap_around nearest_uses_the_torus steer_moves_one_step rrt_goes_round_the_back
 # Bug: angles are treated as plain numbers: the C-space is a square with walls at +-pi.
+import math
+
 import numpy as np
 
 
@@ -52,10 +54,27 @@ def collision_free(q, lengths, obstacles):
     return True
 
 
+def _point_segment_distance(ax, ay, bx, by, cx, cy):
+    abx, aby = bx - ax, by - ay
+    t = min(1.0, max(0.0, ((cx - ax) * abx + (cy - ay) * aby) / (abx * abx + aby * aby)))
+    return math.hypot(ax + t * abx - cx, ay + t * aby - cy)
+
+
 def collision_free_segment(q_a, q_b, lengths, obstacles, resolution=0.02):
-    d = angle_difference(q_a, q_b)
-    k = max(1, int(np.ceil(np.linalg.norm(d) / resolution)))
-    return all(collision_free(np.asarray(q_a, dtype=float) + i / k * d, lengths, obstacles) for i in range(k + 1))
+    # Plain floats, pose by pose: with walls at +-pi this RRT often runs all its iterations.
+    (a0, a1), (d0, d1) = (float(v) for v in q_a), (float(v) for v in angle_difference(q_a, q_b))
+    k = max(1, math.ceil(math.hypot(d0, d1) / resolution))
+    l1, l2 = (float(v) for v in lengths)
+    circles = [(float(cx), float(cy), float(r)) for cx, cy, r in obstacles]
+    for i in range(k + 1):
+        q0, q1 = a0 + i / k * d0, a1 + i / k * d1
+        ex, ey = l1 * math.cos(q0), l1 * math.sin(q0)
+        tx, ty = ex + l2 * math.cos(q0 + q1), ey + l2 * math.sin(q0 + q1)
+        for cx, cy, r in circles:
+            if _point_segment_distance(0.0, 0.0, ex, ey, cx, cy) <= r or \
+                    _point_segment_distance(ex, ey, tx, ty, cx, cy) <= r:
+                return False
+    return True
 
 
 def rrt(start, goal, obstacles, lengths, rng_seed=0, step_size=0.2, goal_bias=0.1, max_iterations=5000,
