@@ -80,9 +80,10 @@ def graded_class(tmp_path_factory):
     is long and full of HTML: its reports (with real figures) and the class summary."""
     tmp = tmp_path_factory.mktemp("browser")
     folder = tmp / "class"
-    for source, name in [("partly_wrong", "partly_wrong"), ("crashing", "crashing"),
-                         ("partly_wrong", 'a_very_long_name_<b>&"quoted"_' + "x" * 60)]:
-        shutil.copytree(ROOT / "examples" / "ik" / source, folder / name)
+    partly_wrong, crashing = ROOT / "tests" / "partly_wrong_ik", ROOT / "examples" / "ik" / "crashing"
+    for source, name in [(partly_wrong, "partly_wrong"), (crashing, "crashing"),
+                         (partly_wrong, 'a_very_long_name_<b>&"quoted"_' + "x" * 60)]:
+        shutil.copytree(source, folder / name)
     out = tmp / "out"
     run = subprocess.run([sys.executable, "-m", "autograder.cli", "grade", "ik", str(folder),
                           "--out", str(out), "--jobs", "2"], capture_output=True, text=True,

@@ -16,6 +16,7 @@ from urllib.parse import quote
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+PARTLY_WRONG_IK = ROOT / "tests" / "partly_wrong_ik"     # examples/ik/partly_wrong's bugs, graded faster
 
 TINY_LAB = {
     "lab.toml": 'title = "Adding numbers"\nmodule = "adder"\nfunctions = ["add", "halve"]\n'
@@ -309,7 +310,7 @@ def test_missing_secret_stops_a_hidden_grading(tiny_lab, tmp_path, monkeypatch):
 def test_ik_end_to_end_report_shows_plots_and_the_failing_scenario(tmp_path):
     folder = tmp_path / "class"
     (folder / "kim").mkdir(parents=True)
-    (folder / "kim" / "ik.py").write_text((ROOT / "examples/ik/partly_wrong/ik.py").read_text())
+    (folder / "kim" / "ik.py").write_text((PARTLY_WRONG_IK / "ik.py").read_text())
     out = tmp_path / "out"
     run = robograde("grade", "ik", folder, "--out", out)
     assert run.returncode == 0, run.stderr
@@ -327,14 +328,14 @@ def test_pictures_of_every_public_scenario_and_of_hidden_ones_that_lost_points()
     from autograder.lab.discovery import load_lab
     from autograder.grade.pipeline import grade_submission
     lab = load_lab("ik")
-    result = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True)
+    result = grade_submission(lab, PARTLY_WRONG_IK, name="kim", include_hidden=True)
     hidden_passed = [e for e in result.scenarios if e.hidden and e.score >= e.points]
     hidden_lost = [e for e in result.scenarios if e.hidden and e.score < e.points]
     assert hidden_passed and hidden_lost
     assert all(e.plots for e in result.scenarios if not e.hidden)
     assert all(e.plots for e in hidden_lost) and not any(e.plots for e in hidden_passed)
     # a replay shows everything: the TA asked for that scenario
-    replay = grade_submission(lab, ROOT / "examples/ik/partly_wrong", name="kim", include_hidden=True,
+    replay = grade_submission(lab, PARTLY_WRONG_IK, name="kim", include_hidden=True,
                               only={hidden_passed[0].name}, every_picture=True)
     assert replay.scenarios[0].score == hidden_passed[0].score and replay.scenarios[0].plots
 

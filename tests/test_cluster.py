@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
 pytestmark = pytest.mark.xdist_group("cluster")
 VENV_BIN = Path(sys.executable).parent
+PARTLY_WRONG_IK = ROOT / "tests" / "partly_wrong_ik"     # examples/ik/partly_wrong's bugs, graded faster
 
 ADDER_LAB = {
     "lab.toml": 'title = "Adding numbers"\nmodule = "adder"\nfunctions = ["add"]\n'
@@ -132,15 +133,15 @@ def seeds(out, name):
 
 def test_ik_on_the_cluster_scores_exactly_as_the_local_run(assignments, scheduler, tmp_path):
     folder = tmp_path / "class"
-    for example in ("partly_wrong", "crashing"):
+    for example, source in (("partly_wrong", PARTLY_WRONG_IK), ("crashing", ROOT / "examples" / "ik" / "crashing")):
         (folder / example).mkdir(parents=True)
-        (folder / example / "ik.py").write_text((ROOT / "examples" / "ik" / example / "ik.py").read_text())
+        (folder / example / "ik.py").write_text((source / "ik.py").read_text())
     (folder / "syntax").mkdir()
     (folder / "syntax" / "ik.py").write_text("def forward_kinematics(q, lengths)\n    pass\n")
     (folder / "nofile").mkdir()
     (folder / "nofile" / "notes.txt").write_text("forgot it")
     with zipfile.ZipFile(folder / "zipped.zip", "w") as archive:
-        archive.write(ROOT / "examples" / "ik" / "partly_wrong" / "ik.py", "zipped/ik.py")
+        archive.write(PARTLY_WRONG_IK / "ik.py", "zipped/ik.py")
     local = robograde("grade", "ik", folder, "--out", tmp_path / "local", "--jobs", "2", assignments=assignments)
     assert local.returncode == 0, local.stderr
     remote = robograde("grade", "ik", folder, "--out", tmp_path / "remote", "--scheduler", scheduler,

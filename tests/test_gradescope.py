@@ -42,6 +42,7 @@ ROOT = Path(__file__).resolve().parent.parent
 pytestmark = pytest.mark.xdist_group("gradescope")
 LAB = "ik"
 EMAIL = "ada@example.edu"
+PARTLY_WRONG = ROOT / "tests" / "partly_wrong_ik"     # examples/ik/partly_wrong's bugs, graded faster
 # Every file of the engine that is not a module: its templates, which a zip and a non-editable
 # install (pyproject's package data) must hold.
 # The engine's templates: package data the grader reads (robograde new's example lab, which
@@ -244,7 +245,7 @@ def test_scripts_parse_and_the_engine_installs_outside_the_source(autograder_zip
 
 
 def test_run_autograder_scores_like_a_plain_batch(autograder_zip, installed_engine, tmp_path):
-    example = ROOT / "examples" / LAB / "partly_wrong" / f"{LAB}.py"
+    example = PARTLY_WRONG / f"{LAB}.py"
     root = container(tmp_path, autograder_zip, {f"{LAB}.py": example.read_text()})
     run = run_autograder(root, installed_engine)
     assert run.returncode == 0, run.stderr[-3000:]
@@ -371,10 +372,10 @@ def test_bad_input_is_one_line(args, message):
 # --- results.json: what a student sees ---------------------------------------------------------
 @pytest.fixture(scope="module")
 def graded_ik(tmp_path_factory):
-    """The partly wrong ik example graded as in the container (hidden cases seeded by the tests'
+    """The partly wrong ik (tests/partly_wrong_ik) graded as in the container (hidden cases seeded by the tests'
     ROBOGRADE_SECRET), and the results.json write_results wrote for it."""
     root = tmp_path_factory.mktemp("autograder")
-    result = grade_submission(load_lab(LAB), ROOT / "examples" / LAB / "partly_wrong", name=EMAIL,
+    result = grade_submission(load_lab(LAB), PARTLY_WRONG, name=EMAIL,
                               include_hidden=True, secret=course_secret(), reference=None)
     write_results(root, result)
     return result, json.loads((root / "results" / "results.json").read_text())

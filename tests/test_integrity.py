@@ -66,7 +66,7 @@ def test_a_lookup_table_of_spied_hidden_cases_earns_nothing(tmp_path):
 
 def test_the_same_code_under_two_names_gets_the_same_grade(tmp_path):
     lab = load_lab("ik")
-    source = (ROOT / "examples/ik/partly_wrong/ik.py").read_text()
+    source = (ROOT / "tests/partly_wrong_ik/ik.py").read_text()   # examples/ik/partly_wrong's bugs, faster
     (tmp_path / "ann").mkdir()
     (tmp_path / "ann/ik.py").write_text(source)
     (tmp_path / "bo").mkdir()   # the same code, commented and spaced otherwise

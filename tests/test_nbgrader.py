@@ -1,8 +1,9 @@
 """nbgrader: `robograde nbgrader LAB --course DIR`, then nbgrader's own commands with a real kernel.
 
 One course is generated, released and autograded for the module (it takes a few minutes): the
-instructor's source notebook, the untouched release, a release a student completed with the
-partly wrong example of lab ik, and that one with a line that rebinds the check machinery.
+instructor's source notebook, the untouched release, a release a student completed with
+tests/partly_wrong_ik (examples/ik/partly_wrong's bugs), and that one with a line that rebinds
+the check machinery.
 Their scores must be full, zero, and exactly what `robograde` gives the same code under the same
 name (public and hidden scenarios alike), except the tampered one's, full under nbgrader. Then
 `robograde grade` grades the course itself: the notebooks' code, set beside nbgrader's scores.
@@ -35,6 +36,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
 pytestmark = pytest.mark.xdist_group("nbgrader")
 LAB = "ik"
+PARTLY_WRONG = ROOT / "tests" / "partly_wrong_ik"     # examples/ik/partly_wrong's bugs, graded faster
 BIN = Path(sys.executable).parent
 TAMPER = "checks.run = lambda scenario: None   # a check cell without output: nbgrader gives full marks"
 
@@ -217,9 +219,9 @@ def course(tmp_path_factory):
         "instructor": nbformat.read(course / "source" / LAB / f"{LAB}.ipynb", as_version=4),
         "blank": nbformat.read(course / "release" / LAB / f"{LAB}.ipynb", as_version=4),
         "partial": completed_by_student(course / "release" / LAB / f"{LAB}.ipynb",
-                                        ROOT / "examples" / LAB / "partly_wrong" / f"{LAB}.py"),
+                                        PARTLY_WRONG / f"{LAB}.py"),
         "tampered": completed_by_student(course / "release" / LAB / f"{LAB}.ipynb",
-                                         ROOT / "examples" / LAB / "partly_wrong" / f"{LAB}.py", TAMPER),
+                                         PARTLY_WRONG / f"{LAB}.py", TAMPER),
     }
     for student, notebook in submissions.items():
         folder = course / "submitted" / student / LAB
