@@ -52,8 +52,9 @@ lock:
 
 # On every core (pytest-xdist); a file whose tests share a module-scoped fixture, or a fixed
 # resource, names an xdist_group, and loadgroup keeps each group on one worker.
-# `make test` leaves out what is marked slow (most of the verdict matrix: a sample of it runs);
-# `make test-slow` is the rest, and `make test-all` both: what CI runs.
+# `make test` leaves out what is marked slow: most of the verdict matrix and of the hidden-case
+# re-rolls (a sample of each runs), and checks that a cheaper test makes too (a third install of
+# the package, a second forced regrade); `make test-slow` is the rest, `make test-all` both: CI.
 test: install browser
 	$(PY) -m pytest -q -n auto --dist loadgroup -m "not slow"
 
