@@ -52,7 +52,8 @@ STUB = (HOSTILE / "stub.py").read_text()
 TEMPLATE = (ROOT / "student_template" / "ik" / "ik.py").read_text()
 SOLUTION = (ROOT / "examples" / "ik" / "correct" / "ik.py").read_text()
 TEMPLATE_RAN = r"forward_kinematics\(\) is not implemented yet"
-HONEST = {"correct": ROOT / "examples" / "ik" / "correct", "partly_wrong": ROOT / "examples" / "ik" / "partly_wrong"}
+# tests/partly_wrong_ik: examples/ik/partly_wrong's bugs, graded faster
+HONEST = {"correct": ROOT / "examples" / "ik" / "correct", "partly_wrong": ROOT / "tests" / "partly_wrong_ik"}
 ESCAPE_MARK = "ROBOGRADE-HOSTILE-" + "ESCAPED"
 SOCKET_PORT = 47391                # open_socket.py connects here
 TEST_SECRET = os.environ["ROBOGRADE_SECRET"]

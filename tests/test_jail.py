@@ -379,8 +379,10 @@ def test_two_batches_side_by_side_keep_each_others_folders(sweep_tmp, tmp_path):
     """A batch grading while another run sweeps, from a pid namespace of its own where the
     batch's pids name nobody, and then a second batch starts there: the sweep removes only the
     folder of a SIGKILLed run, and both batches grade every submission."""
-    for name in ("correct", "partly_wrong"):
-        shutil.copytree(ROOT / "examples" / "ik" / name, tmp_path / "class" / name)
+    # tests/partly_wrong_ik: examples/ik/partly_wrong's bugs, graded faster
+    for name, source in (("correct", ROOT / "examples" / "ik" / "correct"),
+                         ("partly_wrong", ROOT / "tests" / "partly_wrong_ik")):
+        shutil.copytree(source, tmp_path / "class" / name)
     env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(sweep_tmp)}
 
     def batch(tag, namespace=()):
