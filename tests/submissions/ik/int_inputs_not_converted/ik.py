@@ -67,6 +67,8 @@ def gradient_descent_ik(target, lengths, q0, joint_limits=None, learning_rate=0.
             step *= 1.2
         else:
             step *= 0.5
+            if step < 1e-12:   # no step left: the best q seen is the answer
+                break
         if f < best_f:
             best_q, best_f = q.copy(), f
     return wrap(best_q)
