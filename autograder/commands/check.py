@@ -2,6 +2,7 @@
 
 Works from a student install: no reference, no hidden scenarios, no course secret needed.
 """
+import contextlib
 import sys
 from pathlib import Path
 
@@ -35,14 +36,21 @@ def submission_folder(path, module):
 def run(args):
     from autograder.report.outputs import atomic_write, report_html
     from autograder.report.page import worth_line
+    from autograder.grade.drawing import DrawingAside
     from autograder.grade.pipeline import grade_submission
+    from autograder.sandbox import cores
     from autograder.grade.staging import SubmissionError
 
     lab = load_lab(args.lab)
     folder = submission_folder(Path(args.dir), lab.module)
     table = ScenarioTable(lab.scenarios(include_hidden=False))
+    # One student's run owns the machine: its pictures are drawn on the other cores while the
+    # scenarios run, and nothing is pinned (cores.py pins for a batch's fairness).
+    aside = DrawingAside() if DrawingAside.available() else contextlib.nullcontext()
     try:
-        result = grade_submission(lab, folder, name=folder.name, include_hidden=False, progress=table.row)
+        with cores.unpinned(), aside:
+            result = grade_submission(lab, folder, name=folder.name, include_hidden=False, progress=table.row,
+                                      aside=aside if isinstance(aside, DrawingAside) else None)
     except SubmissionError as exc:
         raise CliError(str(exc)) from None
     table.total(result, worth_line(result, *lab.hidden_worth))

@@ -90,7 +90,7 @@ def raised_verdict(verdict, reasons):
     return verdict.overruled(verdict.score, f"{verdict.reason}; the code raised in {calls}: {reasons[0]}")
 
 
-def report_pictures(spec, verdict, score, every_picture=False):
+def report_pictures(spec, verdict, score, every_picture=False, aside=None):
     """Data URIs of the verdict's figures (PNG) and animations (GIF) for the report.
 
     A hidden scenario at full marks shows none unless every_picture (a replay): its reason and
@@ -98,21 +98,37 @@ def report_pictures(spec, verdict, score, every_picture=False):
     would show the hidden cases for nothing. Every public scenario, and every hidden one that
     lost points, shows all of its pictures. A figure or animation given as a function is made
     only here, so the pictures nobody sees cost nothing (and one drawn before with the same
-    arguments costs nothing either: plots.picture_png)."""
+    arguments costs nothing either: plots.picture_png). aside: a DrawingAside holding the
+    pictures its children drew (drawing.py), else they are drawn here."""
+    figures, animations = shown_pictures(spec, verdict, score, every_picture)
+    png = plots.picture_png if aside is None else aside.png
+    gif = plots.animation_gif if aside is None else aside.gif
+    return ([plots.png_data_uri(png(f)) for f in figures]
+            + [plots.gif_data_uri(gif(g)) for g in animations])
+
+
+def shown_pictures(spec, verdict, score, every_picture=False):
+    """(figures, animations) of the verdict that the report shows (report_pictures says which)."""
     if spec.hidden and score >= spec.points and not every_picture:
-        return []
-    return ([plots.png_data_uri(plots.picture_png(f)) for f in verdict.figures]
-            + [plots.gif_data_uri(plots.animation_gif(g)) for g in verdict.animations])
+        return (), ()
+    return tuple(verdict.figures), tuple(verdict.animations)
+
+
+def entry_score(spec, verdict):
+    """The scenario's points from its verdict: the verdict's score, clipped to [0, 1], times
+    the scenario's points."""
+    return float(np.clip(verdict.score, 0.0, 1.0)) * spec.points
 
 
 def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_picture=False,
-                pictures=True):
+                pictures=True, aside=None):
     """One scenario's entry. pictures=False draws nothing and leaves "plots" empty; the other
-    fields are what drawing would give, unless the drawing itself breaks (outcome "error")."""
-    score = float(np.clip(verdict.score, 0.0, 1.0)) * spec.points
+    fields are what drawing would give, unless the drawing itself breaks (outcome "error").
+    aside: a DrawingAside (drawing.py) that started this verdict's pictures, else None."""
+    score = entry_score(spec, verdict)
     reason = verdict.reason
     try:
-        pictures = report_pictures(spec, verdict, score, every_picture) if pictures else []
+        pictures = report_pictures(spec, verdict, score, every_picture, aside) if pictures else []
     except Exception as exc:  # the grader's drawing broke: the score stands, the run is an error
         traceback.print_exc(file=sys.stderr)
         pictures, outcome = [], "error"
@@ -143,7 +159,8 @@ class Run:
 
 
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None,
-                  every_picture=False, call_log=None, pictures=True, progress=None, run=None, shuffle=True):
+                  every_picture=False, call_log=None, pictures=True, progress=None, run=None, shuffle=True,
+                  aside=None):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
     scenario starts, once the previous one is gone (its threads cannot crowd the next fork).
 
@@ -154,7 +171,8 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
     shuffle=False (a student's check: public scenarios alone) runs them in the lab's order. Entries and the call log come back in the order of `specs`;
     progress(entry, problem), if given, gets each entry as soon as it is made (and the
     problem so far); `run` (a Run) gets the
-    problem and the import output."""
+    problem and the import output. aside: a DrawingAside (drawing.py) drawing each scenario's
+    pictures while the next ones run; the entries are the same with it or without."""
     run = run if run is not None else Run()
     entries = [None] * len(specs)
     logs = [None if call_log is None else [] for _ in specs]
@@ -166,6 +184,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
     if shuffle:
         random.SystemRandom().shuffle(order)
     imported = False
+    drawn_aside = []
     with Workers(lab, staged) as workers:
         for index in order:
             spec = specs[index]
@@ -197,9 +216,14 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
                                          every_picture, pictures=False)
             if progress is not None:   # before the pictures, which cost more than most scenarios
                 progress(entries[index], run.problem)
-            if pictures:
+            if pictures and aside is not None:   # drawn beside the next scenarios, taken below
+                aside.start(*shown_pictures(spec, verdict, entry_score(spec, verdict), every_picture))
+                drawn_aside.append((index, (spec, seed, verdict, outcome, details, seconds, output)))
+            elif pictures:
                 entries[index] = score_entry(spec, seed, verdict, outcome, details, seconds, output,
                                              every_picture)
+    for index, fields in drawn_aside:
+        entries[index] = score_entry(*fields, every_picture, aside=aside)
     for log in logs if call_log is not None else ():
         call_log.extend(log)
     return entries
@@ -207,7 +231,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
 
 def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
                  only=None, seeds_override=None, every_picture=False, call_log=None, pictures=True,
-                 progress=None):
+                 progress=None, aside=None):
     """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
     a report's seed exactly; every_picture: also the pictures of hidden scenarios at full
     marks (report_pictures); call_log: a list that gets (function, args, kwargs) of every call
@@ -215,7 +239,8 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
     pictures=False: draw no figure or animation (every "plots" empty), for callers that read
     only scores, reasons and metrics, which are the same either way; progress(entry, problem): called
     with each scenario's entry as it finishes (run_scenarios). Without hidden scenarios
-    (include_hidden=False) they run in the lab's order, so a check's rows come in it."""
+    (include_hidden=False) they run in the lab's order, so a check's rows come in it;
+    aside: a DrawingAside to draw the pictures in (run_scenarios)."""
     if world_factory is None:
         from sim.world import shared_world
         world_factory = shared_world
@@ -226,7 +251,8 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
     started = time.monotonic()
     run = Run()
     entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override,
-                            every_picture, call_log, pictures, progress, run, shuffle=include_hidden)
+                            every_picture, call_log, pictures, progress, run, shuffle=include_hidden,
+                            aside=aside)
     notes = staged.notes
     if is_the_template(lab, staged.folder):
         notes = (*notes, UNCHANGED_TEMPLATE.format(module=lab.module))

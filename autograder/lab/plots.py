@@ -454,7 +454,15 @@ class PictureCache:
         if key in self._pictures:
             self._pictures.move_to_end(key)
             return self._pictures[key]
-        picture = make()
+        return self.put(key, make())
+
+    def has(self, key):
+        return key is not None and key in self._pictures
+
+    def put(self, key, picture):
+        """Keep `picture` under `key` (None: not kept); returns it."""
+        if key is None or key in self._pictures:
+            return picture
         self._pictures[key] = picture
         self._size += len(picture)
         while self._size > self.limit and len(self._pictures) > 1:

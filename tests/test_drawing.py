@@ -1,0 +1,95 @@
+"""DrawingAside: a check's pictures drawn in processes forked from the grader (real forks,
+real matplotlib), the same bytes and the same failures as drawn in the grader itself."""
+import dataclasses
+import functools
+import os
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from autograder.grade.drawing import DrawingAside
+from autograder.grade.pipeline import grade_submission
+from autograder.lab import plots
+from autograder.lab.discovery import load_lab
+
+pytestmark = pytest.mark.skipif(not DrawingAside.available(), reason="os.fork and sched_getaffinity only")
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def line_figure(points, pid_file):
+    """A figure of `points` that writes the pid of the process drawing it to pid_file."""
+    Path(pid_file).write_text(str(os.getpid()))
+    figure, axes = plots.new_figure()
+    axes.plot(points[:, 0], points[:, 1])
+    axes.set(title="a line", xlabel="x (m)", ylabel="y (m)")
+    return figure
+
+
+def broken_figure(pid_file):
+    Path(pid_file).write_text(str(os.getpid()))
+    raise ValueError("this figure cannot be drawn")
+
+
+def drawer_pid(pid_file):
+    return int(Path(pid_file).read_text())
+
+
+@pytest.fixture(autouse=True)
+def empty_cache():
+    plots.PICTURES.clear()
+    yield
+    plots.PICTURES.clear()
+
+
+def test_a_picture_drawn_aside_is_the_one_drawn_here(tmp_path):
+    pid_file = tmp_path / "pid"
+    picture = functools.partial(line_figure, np.array([[0.0, 0.0], [1.0, 2.0], [2.0, 1.5]]), str(pid_file))
+    with DrawingAside() as aside:
+        aside.start([picture])
+        drawn_aside = aside.png(picture)
+        assert drawer_pid(pid_file) != os.getpid()
+    assert plots.PICTURES.has(plots.PictureCache.key("png", picture))   # kept: not drawn twice
+    plots.PICTURES.clear()
+    assert drawn_aside == plots.picture_png(picture)
+    assert drawer_pid(pid_file) == os.getpid()
+
+
+def test_a_figure_that_fails_aside_fails_here_as_it_would_without(tmp_path):
+    pid_file = tmp_path / "pid"
+    picture = functools.partial(broken_figure, str(pid_file))
+    with DrawingAside() as aside:
+        aside.start([picture])
+        with pytest.raises(ValueError, match="cannot be drawn"):
+            aside.png(picture)
+    assert drawer_pid(pid_file) == os.getpid()
+
+
+def test_nothing_forks_while_the_grader_runs_another_thread(tmp_path):
+    pid_file = tmp_path / "pid"
+    picture = functools.partial(line_figure, np.array([[0.0, 0.0], [1.0, 1.0]]), str(pid_file))
+    release = threading.Event()
+    busy = threading.Thread(target=release.wait, daemon=True)
+    busy.start()
+    try:
+        with DrawingAside() as aside:
+            aside.start([picture])
+            assert aside.png(picture).startswith(b"\x89PNG")
+    finally:
+        release.set()
+        busy.join()
+    assert drawer_pid(pid_file) == os.getpid()
+
+
+def test_a_check_grades_the_same_with_its_pictures_drawn_aside():
+    lab = load_lab("ik")
+    only = {"forward_kinematics_matches_pybullet", "gradient_descent_best_effort"}
+    here = grade_submission(lab, ROOT / "examples" / "ik" / "partly_wrong", include_hidden=False, only=only)
+    plots.PICTURES.clear()
+    with DrawingAside() as aside:
+        aside_result = grade_submission(lab, ROOT / "examples" / "ik" / "partly_wrong", include_hidden=False,
+                                        only=only, aside=aside)
+    timeless = lambda result: [dataclasses.replace(e, seconds=0.0) for e in result.scenarios]
+    assert timeless(aside_result) == timeless(here)
+    assert all(entry.plots for entry in here.scenarios)
