@@ -15,7 +15,7 @@ LOCK_FLAGS := --universal --generate-hashes --python-version 3.10 --quiet
 # The isolation tests and the hostile-submission suite: what `make hostile` runs in each mode.
 SANDBOX_TESTS := tests/test_jail.py tests/test_hostile.py tests/test_worker.py tests/test_forkserver.py
 
-.PHONY: install deps lock test-all test-slow system-packages sandbox-tests hostile hostile-no-landlock doctor test demo bench release clean browser
+.PHONY: install deps lock test-all test-slow system-packages sandbox-tests hostile hostile-no-landlock doctor test demo bench bench-check release clean browser
 
 install: system-packages $(STAMP)
 
@@ -94,6 +94,11 @@ demo: install
 # run_autograder, robograde check): writes docs/benchmarks.md whole, in under 20 minutes here.
 bench: install
 	$(PY) -m bench.bench --write docs/benchmarks.md
+
+# robograde check alone (issue 23's 3 s and first row in 1 s): every lab's reference and examples,
+# wall, first row and CPU, printed (nothing written); run it on an idle machine.
+bench-check: install
+	$(PY) -m bench.bench --only check --rounds 3
 
 clean:
 	rm -rf $(VENV) demo-out

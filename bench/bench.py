@@ -1,6 +1,7 @@
 """make bench: seconds per submission per lab, graded four ways on the same code, in one run.
 
     python -m bench.bench [--copies N] [--rounds R] [--labs ik,rrt] [--quick] [--write docs/benchmarks.md]
+    python -m bench.bench --only check [--rounds R] [--labs ik,rrt]    (make bench-check)
 
 The work is the same everywhere: N copies of each of examples/LAB/correct and
 examples/LAB/partly_wrong. The four ways are what a course would run instead of one another:
@@ -15,6 +16,9 @@ examples/LAB/partly_wrong. The four ways are what a course would run instead of 
                          tree laid out like /autograder, the engine installed once as setup.sh does;
     robograde check      a student's run on one submission: a fresh process, public scenarios.
 
+--only check times `robograde check` alone, on the reference and both examples of each lab:
+wall, first row and CPU seconds (a minute or two, where the whole run takes most of an hour).
+
 Every cell is wall seconds per submission: a round runs each lab's four ways one after the
 other (so all four see the same minutes of a shared machine), R rounds, the median reported.
 Below the table, the engine's own costs (worker start, fork, call round trip, figures).
@@ -22,6 +26,7 @@ Everything written to docs/benchmarks.md is generated here; timings never go in 
 """
 import argparse
 import contextlib
+import dataclasses
 import importlib.metadata
 import json
 import os
@@ -211,25 +216,39 @@ class RobogradeCheck:
             self.folders.append(folder / "check" / example.name)
 
     def seconds(self):
-        runs = [self._run(f) for f in self.folders]
-        self.first_row = statistics.mean(first for _, first in runs)
-        return statistics.mean(wall for wall, _ in runs)
+        runs = [timed_check(self.lab, f) for f in self.folders]
+        self.first_row = statistics.mean(run.first_row for run in runs)
+        return statistics.mean(run.wall for run in runs)
 
-    def _run(self, folder):
-        """(wall seconds, seconds until the first scenario row) of one check, which must succeed."""
-        names = {spec.name for spec in self.lab.scenarios(include_hidden=False)}
-        started = time.perf_counter()
-        process = subprocess.Popen(robograde("check", self.lab.name, folder), stdout=subprocess.PIPE,
-                                   stderr=subprocess.PIPE, text=True)
-        first = None
-        for line in process.stdout:
-            if first is None and line.split(" ", 1)[0] in names:
-                first = time.perf_counter() - started
-        stderr = process.stderr.read()
-        if process.wait(timeout=TIMEOUT) != 0 or first is None:
-            raise RuntimeError(f"robograde check {self.lab.name} failed (exit status {process.returncode}): "
-                               f"{stderr[-1500:]}")
-        return time.perf_counter() - started, first
+
+@dataclasses.dataclass(frozen=True)
+class CheckRun:
+    """One `robograde check`: wall seconds, seconds until its first scenario row, and CPU
+    seconds (user + system) of its whole process tree (workers and picture drawers)."""
+    wall: float
+    first_row: float
+    cpu: float
+
+
+def timed_check(lab, folder):
+    """CheckRun of `robograde check LAB FOLDER`, which must succeed."""
+    names = {spec.name for spec in lab.scenarios(include_hidden=False)}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    started = time.perf_counter()
+    process = subprocess.Popen(robograde("check", lab.name, folder), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    first = None
+    for line in process.stdout:
+        if first is None and line.split(" ", 1)[0] in names:
+            first = time.perf_counter() - started
+    stderr = process.stderr.read()
+    if process.wait(timeout=TIMEOUT) != 0 or first is None:
+        raise RuntimeError(f"robograde check {lab.name} failed (exit status {process.returncode}): "
+                           f"{stderr[-1500:]}")
+    wall = time.perf_counter() - started
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return CheckRun(wall, first, cpu)
 
 
 class CheckFirstRow:
@@ -269,6 +288,65 @@ def measure_ways(labs, copies, rounds, folder):
                 times[name][way].append(seconds)
                 print(f"round {round_number + 1}/{rounds} {name:<9} {way:<10} {seconds:6.2f} s", file=sys.stderr)
     return times
+
+
+# -- --only check: a student's check alone ---------------------------------------------------
+CHECK_TARGET, FIRST_ROW_TARGET = 3.0, 1.0   # seconds on an idle 2-core machine (issue 23)
+
+
+def check_submissions(lab):
+    """(name, folder) of what --only check times: the reference, then the lab's examples."""
+    found = [("reference", lab.reference_file.parent)] if lab.reference_file.is_file() else []
+    return found + [(example.name, example) for example in lab_examples(lab)]
+
+
+def measure_checks(labs, rounds, folder):
+    """{lab: {submission: [CheckRun, one per round]}}; a round checks every lab's every
+    submission once, on copies (check writes FOLDER/feedback/)."""
+    copies = {}
+    for name in labs:
+        lab = load_lab(name)
+        for submission, source in check_submissions(lab):
+            copies.setdefault(name, {})[submission] = (lab, shutil.copytree(source, folder / name / submission))
+    runs = {name: {submission: [] for submission in copies[name]} for name in labs}
+    for round_number in range(rounds):
+        for name in labs:
+            for submission, (lab, copy) in copies[name].items():
+                run = timed_check(lab, copy)
+                runs[name][submission].append(run)
+                print(f"round {round_number + 1}/{rounds} {name:<9} {submission:<12} {run.wall:5.2f} s, "
+                      f"first row {run.first_row:4.2f} s, CPU {run.cpu:4.2f} s", file=sys.stderr)
+    return runs
+
+
+def check_markdown(runs, rounds, loads, info):
+    """The --only check report: per lab and submission, medians over the rounds."""
+    rows = []
+    for name, submissions in runs.items():
+        for submission, measured in submissions.items():
+            wall = statistics.median(r.wall for r in measured)
+            first = statistics.median(r.first_row for r in measured)
+            cpu = statistics.median(r.cpu for r in measured)
+            within = "yes" if wall <= CHECK_TARGET and first <= FIRST_ROW_TARGET else "no"
+            rows.append(f"| {name} | {submission} | {wall:.2f} ({min(r.wall for r in measured):.2f}-"
+                        f"{max(r.wall for r in measured):.2f}) | {first:.2f} | {cpu:.2f} | {within} |")
+    return "\n".join([
+        "## `robograde check`, alone",
+        "",
+        f"| lab | submission | check, wall s (range) | first row s | CPU s | within {CHECK_TARGET:g} s and "
+        f"{FIRST_ROW_TARGET:g} s |",
+        "|---|---|---|---|---|---|",
+        *rows,
+        "",
+        f"- `robograde check LAB DIR` in a fresh process on a copy of each submission, {rounds} rounds, "
+        "medians. Wall: from the command's start to its exit (the report written); first row: to its "
+        "first scenario line; CPU: user + system seconds of its whole process tree (grader, workers, "
+        "picture drawers), steadier than wall on a shared machine.",
+        f"- The target (issue 23) is for an idle machine: load average (1 min) here "
+        f"{loads[0][0]:.2f} at the start, {loads[1][0]:.2f} at the end; {info['cores']} cores, {info['cpu']}.",
+        f"- Run: {info['date']}.",
+        "",
+    ])
 
 
 # -- the engine's own costs ------------------------------------------------------------------
@@ -493,6 +571,9 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="lab ik, 1 copy, 1 round: the harness works")
     parser.add_argument("--write", help="also write the report to this Markdown file")
     parser.add_argument("--json", help="also write the raw numbers to this file")
+    parser.add_argument("--only", choices=("check",),
+                        help="check: time `robograde check` alone (reference and examples, wall, first "
+                             "row and CPU per lab); prints its table, writes docs/benchmarks.md only with --write")
     parser.add_argument("--breakdown", metavar="LABS", help=argparse.SUPPRESS)  # cpu_breakdown_basic
     args = parser.parse_args(argv)
     os.environ.setdefault("ROBOGRADE_SECRET", SECRET)
@@ -503,6 +584,20 @@ def main(argv=None):
     if args.quick:
         args.labs, args.copies, args.rounds = args.labs or "ik", 1, 1
     labs = args.labs.split(",") if args.labs else all_lab_names()
+    if args.only == "check":
+        loads, info = [os.getloadavg()], machine()
+        with tempfile.TemporaryDirectory(prefix="robograde-bench-") as name:
+            runs = measure_checks(labs, args.rounds, Path(name))
+        loads.append(os.getloadavg())
+        text = check_markdown(runs, args.rounds, loads, info)
+        print(text)
+        if args.write:
+            Path(args.write).write_text(text)
+        if args.json:
+            Path(args.json).write_text(json.dumps({lab: {sub: [dataclasses.asdict(r) for r in measured]
+                                                         for sub, measured in subs.items()}
+                                                   for lab, subs in runs.items()}, indent=2))
+        return 0
     m = measure(labs, args.copies, args.rounds)
     text = markdown(m)
     print(text)
