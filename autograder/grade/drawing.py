@@ -14,11 +14,14 @@ no other thread (the output drains of a finished worker are waited for, briefly)
 and whenever a child fails for any reason, the grader draws that picture itself, as without
 an aside, so that a figure that raises is reported exactly as before (pipeline.score_entry).
 
-Children run with the cores the grader had when the aside was made, so a forkserver's pin
+At most as many children run at once as the grader has cores (two at least): each holds
+the pages it copied, and more would only queue for the cores. Children run with the cores
+the grader had when the aside was made, so a forkserver's pin
 (cores.py) never keeps them on the grader's core. Linux (os.fork) only: elsewhere
 DrawingAside.available() is False and the grader draws as usual.
 """
 import os
+import signal
 import tempfile
 import threading
 import time
@@ -39,16 +42,21 @@ class _Child:
     """One forked drawing: its pid and the unlinked file it writes the picture's bytes to."""
 
     def __init__(self, pid, file):
-        self.pid, self.file = pid, file
+        self.pid, self.file, self.status = pid, file, None
+
+    def wait(self):
+        """Reap it (blocking): its exit status, 0 when it drew the picture."""
+        if self.status is None:
+            try:
+                self.status = os.waitpid(self.pid, 0)[1]
+            except ChildProcessError:
+                self.status = -1
+        return self.status
 
     def result(self):
         """The bytes it drew, or None if it failed (any exit but 0)."""
         try:
-            _, status = os.waitpid(self.pid, 0)
-        except ChildProcessError:
-            status = -1
-        try:
-            if status != 0:
+            if self.wait() != 0:
                 return None
             self.file.seek(0)
             return self.file.read()
@@ -69,6 +77,7 @@ class DrawingAside:
 
     def __init__(self):
         self._children = {}            # id(picture) -> (picture, _Child)
+        self._running = []             # children not reaped yet, oldest first
         self._cores = os.sched_getaffinity(0)
         self._warming = threading.Thread(target=self._warm, daemon=True, name="robograde-warm-matplotlib")
         self._warm_failed = False
@@ -109,7 +118,13 @@ class DrawingAside:
         return key is not None and plots.PICTURES.has(key)
 
     def _fork(self, picture, kind):
-        file = tempfile.TemporaryFile()
+        self._running = [child for child in self._running if child.status is None]
+        while len(self._running) >= max(2, len(self._cores)):   # each holds its own copied pages
+            self._running.pop(0).wait()
+        try:
+            file = tempfile.TemporaryFile()
+        except OSError:
+            return None
         try:
             pid = os.fork()
         except OSError:
@@ -118,7 +133,10 @@ class DrawingAside:
         if pid == 0:   # the child: draw, write, exit without running the grader's exit code
             code = 1
             try:
-                os.sched_setaffinity(0, self._cores)
+                try:
+                    os.sched_setaffinity(0, self._cores)
+                except OSError:
+                    pass
                 data = plots.picture_png(picture) if kind == "png" else plots.animation_gif(picture)
                 view = memoryview(data)
                 while view:
@@ -128,7 +146,9 @@ class DrawingAside:
                 pass
             finally:
                 os._exit(code)
-        return _Child(pid, file)
+        child = _Child(pid, file)
+        self._running.append(child)
+        return child
 
     def _take(self, picture):
         entry = self._children.pop(id(picture), None)
@@ -154,12 +174,14 @@ class DrawingAside:
     def close(self):
         """End and reap the children whose pictures nobody took."""
         for _, child in self._children.values():
-            try:
-                os.kill(child.pid, 9)
-            except ProcessLookupError:
-                pass
+            if child.status is None:
+                try:
+                    os.kill(child.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
             child.result()
         self._children.clear()
+        self._running.clear()
 
     def __enter__(self):
         return self
