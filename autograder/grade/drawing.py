@@ -9,7 +9,8 @@ run; the grader collects the bytes when every scenario is done.
 A fork copies the figure function and everything it draws from, so nothing is serialized
 and the picture is the one the grader would have drawn itself. matplotlib is imported (and
 its fonts loaded) once, in the grader, by a thread started with the aside: it overlaps the
-worker's start, and every child then inherits it. A fork happens only while the grader runs
+worker's start, and every child then inherits it (pictures started before it is done are
+forked with the next scenario's, never waited for). A fork happens only while the grader runs
 no other thread (the output drains of a finished worker are waited for, briefly); otherwise,
 and whenever a child fails for any reason, the grader draws that picture itself, as without
 an aside, so that a figure that raises is reported exactly as before (pipeline.score_entry).
@@ -78,6 +79,7 @@ class DrawingAside:
     def __init__(self):
         self._children = {}            # id(picture) -> (picture, _Child)
         self._running = []             # children not reaped yet, oldest first
+        self._queued = []              # (picture, kind) started before matplotlib was imported
         self._cores = os.sched_getaffinity(0)
         self._warming = threading.Thread(target=self._warm, daemon=True, name="robograde-warm-matplotlib")
         self._warm_failed = False
@@ -100,10 +102,19 @@ class DrawingAside:
         return threading.active_count() == 1
 
     def start(self, figures=(), animations=()):
-        """Fork a child for each picture not cached yet; nothing forks when that is unsafe."""
+        """Fork a child for each picture not cached yet, once matplotlib is imported: until
+        then they wait in a queue (the grader never waits for the import here); nothing forks
+        when that is unsafe."""
         jobs = [(f, "png") for f in figures] + [(a, "gif") for a in animations]
-        jobs = [(p, kind) for p, kind in jobs if id(p) not in self._children and not self._cached(kind, p)]
-        if not jobs or self._warm_failed or not self._single_threaded():
+        waiting = {id(p) for p, _ in self._queued}
+        self._queued += [(p, kind) for p, kind in jobs
+                         if id(p) not in self._children and id(p) not in waiting and not self._cached(kind, p)]
+        if not self._warming.is_alive():
+            self._fork_queued()
+
+    def _fork_queued(self):
+        jobs, self._queued = self._queued, []
+        if not jobs or not self._single_threaded() or self._warm_failed:
             return
         for picture, kind in jobs:
             child = self._fork(picture, kind)
@@ -151,6 +162,8 @@ class DrawingAside:
         return child
 
     def _take(self, picture):
+        if self._queued:   # all of them now, drawn side by side while the first is waited for
+            self._fork_queued()
         entry = self._children.pop(id(picture), None)
         return None if entry is None else entry[1].result()
 
@@ -182,6 +195,7 @@ class DrawingAside:
             child.result()
         self._children.clear()
         self._running.clear()
+        self._queued.clear()
 
     def __enter__(self):
         return self
