@@ -16,7 +16,8 @@ and whenever a child fails for any reason, the grader draws that picture itself,
 an aside, so that a figure that raises is reported exactly as before (pipeline.score_entry).
 
 At most as many children run at once as the grader has cores (two at least): each holds
-the pages it copied, and more would only queue for the cores. Children run with the cores
+the pages it copied, and more would only queue for the cores; further pictures wait in the
+queue until a child has ended. Children run with the cores
 the grader had when the aside was made, so a forkserver's pin
 (cores.py) never keeps them on the grader's core. Linux (os.fork) only: elsewhere
 DrawingAside.available() is False and the grader draws as usual.
@@ -45,11 +46,12 @@ class _Child:
     def __init__(self, pid, file):
         self.pid, self.file, self.status = pid, file, None
 
-    def wait(self):
-        """Reap it (blocking): its exit status, 0 when it drew the picture."""
+    def wait(self, block=True):
+        """Reap it: its exit status, 0 when it drew the picture (None: running, not block)."""
         if self.status is None:
             try:
-                self.status = os.waitpid(self.pid, 0)[1]
+                pid, status = os.waitpid(self.pid, 0 if block else os.WNOHANG)
+                self.status = status if pid else None
             except ChildProcessError:
                 self.status = -1
         return self.status
@@ -112,14 +114,26 @@ class DrawingAside:
         if not self._warming.is_alive():
             self._fork_queued()
 
-    def _fork_queued(self):
-        jobs, self._queued = self._queued, []
-        if not jobs or not self._single_threaded() or self._warm_failed:
+    def _fork_queued(self, block=False):
+        """Fork the queued pictures, as many as there are free places (all of them when
+        block: waiting for the oldest child to make room)."""
+        if not self._queued:
             return
-        for picture, kind in jobs:
+        if not self._single_threaded() or self._warm_failed:
+            self._queued = []   # drawn in the grader when taken
+            return
+        while self._queued:
+            self._running = [child for child in self._running if child.wait(block=False) is None]
+            if len(self._running) >= max(2, len(self._cores)):   # each holds its own copied pages
+                if not block:
+                    return
+                self._running.pop(0).wait()
+                continue
+            picture, kind = self._queued.pop(0)
             child = self._fork(picture, kind)
             if child is not None:
                 self._children[id(picture)] = (picture, child)
+                self._running.append(child)
 
     @staticmethod
     def _cached(kind, picture):
@@ -129,9 +143,6 @@ class DrawingAside:
         return key is not None and plots.PICTURES.has(key)
 
     def _fork(self, picture, kind):
-        self._running = [child for child in self._running if child.status is None]
-        while len(self._running) >= max(2, len(self._cores)):   # each holds its own copied pages
-            self._running.pop(0).wait()
         try:
             file = tempfile.TemporaryFile()
         except OSError:
@@ -157,13 +168,11 @@ class DrawingAside:
                 pass
             finally:
                 os._exit(code)
-        child = _Child(pid, file)
-        self._running.append(child)
-        return child
+        return _Child(pid, file)
 
     def _take(self, picture):
         if self._queued:   # all of them now, drawn side by side while the first is waited for
-            self._fork_queued()
+            self._fork_queued(block=True)
         entry = self._children.pop(id(picture), None)
         return None if entry is None else entry[1].result()
 
