@@ -128,7 +128,8 @@ def score_entry(spec, seed, verdict, outcome, details, seconds, output, every_pi
     score = entry_score(spec, verdict)
     reason = verdict.reason
     try:
-        pictures = report_pictures(spec, verdict, score, every_picture, aside) if pictures else []
+        drawn_by = {} if aside is None else {"aside": aside}
+        pictures = report_pictures(spec, verdict, score, every_picture, **drawn_by) if pictures else []
     except Exception as exc:  # the grader's drawing broke: the score stands, the run is an error
         traceback.print_exc(file=sys.stderr)
         pictures, outcome = [], "error"
