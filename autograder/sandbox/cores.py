@@ -7,10 +7,12 @@ the hypervisor) and a cold cache (make bench measures the round trip both ways).
 
 Pinned in one place: every forkserver (forkserver.py) pin()s its grader to the core it runs on
 from its start to its close, and the server and every worker forked from it inherit that core.
-So whoever grades (check, a batch, Gradescope, a notebook, a test) has its workers answer on
-its own core. A batch's pool processes are pinned for life, one core each (take_core): a pin
-then keeps the core the process has. Processes that share their cores on purpose are never
-pinned: a pool of more processes than cores (take_core) and a Dask worker (unpinned()).
+So whoever grades (a batch, Gradescope, a notebook, a test) has its workers answer on its own
+core. A batch's pool processes are pinned for life, one core each (take_core): a pin then
+keeps the core the process has. Processes that share their cores on purpose are never
+pinned: a pool of more processes than cores (take_core), a Dask worker (unpinned()), and a
+student's `robograde check`, which owns the machine and draws its pictures on the other cores
+while its scenarios run (grade/drawing.py).
 
 Linux only (sched_setaffinity); elsewhere nothing is pinned and everything still works.
 """
