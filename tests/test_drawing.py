@@ -3,6 +3,8 @@ real matplotlib), the same bytes and the same failures as drawn in the grader it
 import dataclasses
 import functools
 import os
+import subprocess
+import sys
 import threading
 from pathlib import Path
 
@@ -93,3 +95,52 @@ def test_a_check_grades_the_same_with_its_pictures_drawn_aside():
     timeless = lambda result: [dataclasses.replace(e, seconds=0.0) for e in result.scenarios]
     assert timeless(aside_result) == timeless(here)
     assert all(entry.plots for entry in here.scenarios)
+
+
+PICTURE_LAB = {
+    "lab.toml": 'title = "Drawing"\nmodule = "adder"\nfunctions = ["add"]\n',
+    "scenarios.py": '''
+import os
+from functools import partial
+from pathlib import Path
+
+from autograder.lab import plots
+from autograder.lab.scenario import Verdict, expect_scalar, scenario
+
+
+def sum_figure(got, pid_file):
+    Path(pid_file).write_text(f"{os.getpid()} {os.getppid()}")
+    figure, axes = plots.new_figure()
+    axes.bar(["yours", "expected"], [got, 3.0])
+    axes.set(title="add(1, 2)", xlabel="answer", ylabel="value (1)")
+    return figure
+
+
+@scenario(points=2)
+def adds(ctx):
+    """add(1, 2) returns 3"""
+    got = expect_scalar(ctx.student.add(1, 2), "add")
+    return Verdict(float(got == 3), f"add(1, 2) = {got}",
+                   figures=[partial(sum_figure, got, os.environ["PID_FILE"])])
+''',
+}
+
+
+def test_check_draws_its_pictures_in_a_child_of_the_grader(tmp_path):
+    for name, text in PICTURE_LAB.items():
+        (tmp_path / "assignments" / "drawing" / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / "assignments" / "drawing" / name).write_text(text)
+    (tmp_path / "me").mkdir()
+    (tmp_path / "me" / "adder.py").write_text("def add(a, b):\n    return a + b\n")
+    pid_file = tmp_path / "pid"
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "ROBOGRADE_ASSIGNMENTS": str(tmp_path / "assignments"),
+           "PID_FILE": str(pid_file)}
+    process = subprocess.Popen([sys.executable, "-m", "autograder.cli", "check", "drawing", str(tmp_path / "me")],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    stdout, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    assert "adds" in stdout and "2/2" in stdout
+    drawer, its_parent = map(int, pid_file.read_text().split())
+    assert its_parent == process.pid != drawer     # forked from the grader, not the grader itself
+    report = (tmp_path / "me" / "feedback" / "drawing" / "report.html").read_text()
+    assert report.count("data:image/png;base64,") == 1
