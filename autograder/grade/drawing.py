@@ -147,28 +147,37 @@ class DrawingAside:
             file = tempfile.TemporaryFile()
         except OSError:
             return None
+        grader, pid = os.getpid(), None
         try:
             pid = os.fork()
+            if pid == 0:
+                self._draw_and_exit(picture, kind, file)
         except OSError:
             file.close()
             return None
-        if pid == 0:   # the child: draw, write, exit without running the grader's exit code
-            code = 1
-            try:
-                try:
-                    os.sched_setaffinity(0, self._cores)
-                except OSError:
-                    pass
-                data = plots.picture_png(picture) if kind == "png" else plots.animation_gif(picture)
-                view = memoryview(data)
-                while view:
-                    view = view[os.write(file.fileno(), view):]
-                code = 0
-            except BaseException:  # noqa: BLE001  (the grader draws it again and reports it)
-                pass
-            finally:
-                os._exit(code)
+        finally:
+            if os.getpid() != grader:   # a child never returns into the grader's code, even
+                os._exit(1)             # when a Ctrl-C lands before _draw_and_exit's own guard
         return _Child(pid, file)
+
+    def _draw_and_exit(self, picture, kind, file):
+        """In the child: draw, write the bytes to `file`, exit (0 only when all went well)
+        without running any of the grader's exit code."""
+        code = 1
+        try:
+            try:
+                os.sched_setaffinity(0, self._cores)
+            except OSError:
+                pass
+            data = plots.picture_png(picture) if kind == "png" else plots.animation_gif(picture)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(file.fileno(), view):]
+            code = 0
+        except BaseException:  # noqa: BLE001  (the grader draws it again and reports it)
+            pass
+        finally:
+            os._exit(code)
 
     def _take(self, picture):
         if self._queued:   # all of them now, drawn side by side while the first is waited for
