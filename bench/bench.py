@@ -338,8 +338,8 @@ def check_markdown(runs, rounds, loads, info):
         "|---|---|---|---|---|---|",
         *rows,
         "",
-        f"- `robograde check LAB DIR` in a fresh process on a copy of each submission, {rounds} rounds, "
-        "medians. Wall: from the command's start to its exit (the report written); first row: to its "
+        f"- `robograde check LAB DIR` in a fresh process on a copy of each submission, {rounds} "
+        f"round{'s' if rounds != 1 else ''}, medians. Wall: from the command's start to its exit (the report written); first row: to its "
         "first scenario line; CPU: user + system seconds of its whole process tree (grader, workers, "
         "picture drawers), steadier than wall on a shared machine.",
         f"- The target (issue 23) is for an idle machine: load average (1 min) here "
