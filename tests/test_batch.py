@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+from process_tree import descendants, still_running
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -62,34 +63,6 @@ def read_until(stream, text):
     raise AssertionError(f"{text!r} never came: {''.join(lines)}")
 
 
-def descendants(pid):
-    """The pids of every process below pid, as /proc shows them now."""
-    children = {}
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                parent = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            except (OSError, IndexError, ValueError):
-                continue
-            children.setdefault(parent, []).append(int(entry.name))
-    found, todo = [], [pid]
-    while todo:
-        for child in children.get(todo.pop(), []):
-            found.append(child)
-            todo.append(child)
-    return found
-
-
-def still_running(pids):
-    running = []
-    for pid in pids:
-        try:
-            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if state not in ("Z", "X"):
-            running.append(pid)
-    return running
 
 
 def stop_batch(batch, signum, after):

@@ -17,6 +17,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from process_tree import descendants, still_running
 
 ROOT = Path(__file__).resolve().parent.parent
 # Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
@@ -226,34 +227,6 @@ def test_the_course_secret_is_not_sent_with_a_task(assignments, monkeypatch):
     assert set(args[3]) == {"adds", "hidden_adds"}
 
 
-def descendants(pid):
-    """The pids of every process below pid, as /proc shows them now."""
-    children = {}
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                parent = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            except (OSError, IndexError, ValueError):
-                continue
-            children.setdefault(parent, []).append(int(entry.name))
-    found, todo = [], [pid]
-    while todo:
-        for child in children.get(todo.pop(), []):
-            found.append(child)
-            todo.append(child)
-    return found
-
-
-def still_running(pids):
-    running = []
-    for pid in pids:
-        try:
-            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if state not in ("Z", "X"):
-            running.append(pid)
-    return running
 
 
 def sleepy_class(folder, sleepers):
