@@ -138,6 +138,8 @@ def test_hints_name_the_classic_mistakes():
     assert "link k" in scenarios.jacobian_hint(np.vstack([-lengths * np.sin(np.cumsum(q)),
                                                           lengths * np.cos(np.cumsum(q))]), J, variants)
     assert "sign of the x row" in scenarios.jacobian_hint(J * np.array([[-1.0], [1.0]]), J, variants)
+    assert "one joint short" in scenarios.jacobian_hint(oracle.true_jacobian_off_by_one(q, lengths), J, variants)
+    assert "starts at link k + 1" in scenarios.jacobian_hint(np.hstack([J[:, 1:], np.zeros((2, 1))]), J, variants)
     assert "transposed" in scenarios.jacobian_hint(J.T, J, variants)
     assert scenarios.jacobian_hint(J, J, variants) == ""
     p = oracle.fk(q, lengths)
@@ -178,6 +180,8 @@ def test_recorded_public_answers_agree_with_pybullet():
     ("jacobian_no_cumulative_angle", "jacobian_matches_derivative", "it uses q_i instead of the cumulative angle"),
     ("jacobian_own_link_only", "jacobian_matches_derivative", "column k only holds link k"),
     ("jacobian_sign_flipped", "jacobian_matches_derivative", "the sign of the x row is flipped"),
+    ("jacobian_angle_one_joint_late", "jacobian_matches_derivative", "the cumulative angle is one joint short"),
+    ("jacobian_off_by_one", "jacobian_matches_derivative", "column k starts at link k + 1"),
     ("no_feedforward", "resolved_rate_matches_formula", "the feed-forward term v_d is missing"),
     ("damping_not_squared", "resolved_rate_matches_formula", "lambda is used where lambda^2 belongs"),
 ])

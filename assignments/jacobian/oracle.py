@@ -51,13 +51,24 @@ def true_jacobian_no_cumsum(q, lengths):
     return J
 
 
+def true_jacobian_off_by_one(q, lengths):
+    """Link i along theta_{i-1} (theta_0 = 0): the cumulative angle one joint late."""
+    late = np.concatenate([[0.0], np.cumsum(q)[:-1]])
+    return np.vstack([-_sums_from_each_joint_out(lengths * np.sin(late)),
+                      _sums_from_each_joint_out(lengths * np.cos(late))])
+
+
 def jacobian_variants(q, lengths):
     """[(why, J)] of the typical wrong Jacobians that need the formula (scenarios.jacobian_hint
     makes the others from the measured one)."""
     q, lengths = np.asarray(q), np.asarray(lengths)
     return [("it uses q_i instead of the cumulative angle q_1 + ... + q_i", true_jacobian_no_cumsum(q, lengths)),
             ("column k only holds link k (joint k moves every link after it too)",
-             np.vstack([-lengths * np.sin(np.cumsum(q)), lengths * np.cos(np.cumsum(q))]))]
+             np.vstack([-lengths * np.sin(np.cumsum(q)), lengths * np.cos(np.cumsum(q))])),
+            ("column k starts at link k + 1: joint k turns link k too, so the sum runs over i >= k",
+             np.hstack([true_jacobian(q, lengths)[:, 1:], np.zeros((2, 1))])),
+            ("the cumulative angle is one joint short: link i points along q_1 + ... + q_i, "
+             "not q_1 + ... + q_(i-1)", true_jacobian_off_by_one(q, lengths))]
 
 
 def jacobian_case(q, lengths):
