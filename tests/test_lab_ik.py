@@ -97,3 +97,15 @@ def test_stiff_joint_problems_narrow_one_joint_of_the_arms_limits():
         assert len(narrowed) == 1 and own[narrowed[0], 1] - own[narrowed[0], 0] <= 0.3 + 1e-12
         assert np.all(own[:, 0] >= limits[:, 0]) and np.all(own[:, 1] <= limits[:, 1])
         assert np.all((q0 >= own[:, 0]) & (q0 <= own[:, 1])) and best == 0.0
+
+
+@pytest.mark.parametrize("submission, scenario_name, hint", [
+    ("elbow_swapped", "analytic_ik_reaches_targets", "elbow_up=True is the solution with q2 <= 0"),
+    ("no_reach_check", "analytic_ik_rejects_unreachable", "out of reach"),
+])
+def test_analytic_ik_reasons_say_what_the_contract_wants(submission, scenario_name, hint):
+    from pathlib import Path
+    from autograder.grade.pipeline import grade_submission
+    folder = Path(__file__).resolve().parent / "submissions" / "ik" / submission
+    entry, = grade_submission(LAB, folder, name=submission, only={scenario_name}, pictures=False).scenarios
+    assert entry.score < entry.points and hint in entry.reason, entry.reason

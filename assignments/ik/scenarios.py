@@ -194,7 +194,9 @@ def check_analytic_ik(ctx, problems):
             elbow = points[1]
             side = target[0] * elbow[1] - target[1] * elbow[0]  # > 0: elbow counter-clockwise of the base-target line
             case.check(side >= -1e-9 if elbow_up else side <= 1e-9,
-                       f"wrong elbow: q2 = {q[1]:.3f} for elbow_up={elbow_up}")
+                       f"wrong elbow: q2 = {q[1]:.3f} for elbow_up={elbow_up} (elbow_up=True is the solution "
+                       "with q2 <= 0, the elbow counter-clockwise of the base-to-target line; "
+                       "elbow_up=False the mirror one, q2 >= 0)")
             case.check(wrapped(q), f"angles {np.round(q, 6).tolist()} are not wrapped to (-pi, pi] "
                                    "(pi stays pi, -pi becomes pi)")
             drawn.append((elbow_up, points, target, case.ok))
@@ -263,7 +265,11 @@ def check_rejects_unreachable(ctx, cases, pictured=None):
             except StudentRaised as exc:
                 case.check(exc.is_a("ValueError"), f"raised {exc.exc_type}, expected ValueError")
             else:
-                case.check(False, f"returned {answer!r:.60} instead of raising ValueError")
+                l1, l2 = (float(v) for v in lengths)
+                side = (f"nearer than |l1 - l2| = {abs(l1 - l2):.3f} m" if r < abs(l1 - l2)
+                        else f"farther than l1 + l2 = {l1 + l2:.3f} m")
+                case.check(False, f"returned {answer!r:.60} instead of raising ValueError (the target is "
+                                  f"{side}: out of reach)")
         if lengths == pictured:
             marks.append((target, tally.cases[-1].ok))
     figures = [partial(unreachable_figure, marks)] if pictured is not None else []
