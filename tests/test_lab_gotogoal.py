@@ -167,3 +167,11 @@ def test_hidden_cases_come_from_the_seed():
     assert a == b
     behind = hidden.random_goal_around(np.random.default_rng(3), (0.0, 0.0, 0.0), behind=True)
     assert abs(math.atan2(behind[1], behind[0])) > 2.2 - 1e-9
+
+
+def test_a_robot_at_the_goal_position_with_the_wrong_heading_is_told_to_turn_on_eta():
+    at_position = driving.drive(shared_world(), Constant(0.0, 0.0), (0.0, 0.0, 0.0), (0.005, 0.0, 1.5), limit=1.0)
+    assert not at_position.reached
+    assert "turn on the spot on eta" in at_position.outcome()
+    far = driving.drive(shared_world(), Constant(0.0, 0.0), (0.0, 0.0, 0.0), (0.3, 0.0, 1.5), limit=1.0)
+    assert "turn on the spot" not in far.outcome()

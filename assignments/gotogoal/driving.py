@@ -100,9 +100,13 @@ class Episode:
         distance, heading = self.final_error
         if self.reached:
             return f"reached: {100 * distance:.1f} cm, {heading:.3f} rad off after {self.duration:.1f} s"
+        hint = ""
+        if distance < POSITION_TOLERANCE:
+            hint = ("; the position is reached but not the heading: near the goal, stop steering on "
+                    "alpha and turn on the spot on eta")
         return (f"ended {100 * distance:.1f} cm and {heading:.2f} rad from the goal after "
                 f"{self.duration:.1f} s (tolerance {100 * POSITION_TOLERANCE:.0f} cm, "
-                f"{HEADING_TOLERANCE} rad; time bound {self.limit:.1f} s)")
+                f"{HEADING_TOLERANCE} rad; time bound {self.limit:.1f} s){hint}")
 
 
 def _settled(poses, goal):
