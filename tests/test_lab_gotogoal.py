@@ -175,3 +175,10 @@ def test_a_robot_at_the_goal_position_with_the_wrong_heading_is_told_to_turn_on_
     assert "turn on the spot on eta" in at_position.outcome()
     far = driving.drive(shared_world(), Constant(0.0, 0.0), (0.0, 0.0, 0.0), (0.3, 0.0, 1.5), limit=1.0)
     assert "turn on the spot" not in far.outcome()
+
+
+def test_wrap_cases_name_multiples_of_pi():
+    assert [scenarios.angle_label(a) for a in (math.pi, -math.pi, 3 * math.pi, -2 * math.pi)] == \
+        ["pi", "-pi", "3 pi", "-2 pi"]
+    assert scenarios.angle_label(math.pi + 1e-9) == "3.14159"
+    assert scenarios.angle_label(0.0) == "0"

@@ -58,13 +58,22 @@ def wrapped_equal(answer, expected, tolerance=ANGLE_TOLERANCE):
     return abs(answer - expected) < tolerance
 
 
+def angle_label(a):
+    """An angle as a reader checks it: whole multiples of pi by name ('pi', '-3 pi'), others
+    to six digits (3.14159 would read as a number just below pi)."""
+    k = round(a / math.pi)
+    if k and abs(a - k * math.pi) < 1e-12:
+        return {1: "pi", -1: "-pi"}.get(k, f"{k} pi")
+    return f"{a:.6g}"
+
+
 def check_wrap_angle(ctx, cases, sweep=None):
     """cases: {"a", "expected"}; sweep: such cases over [-3 pi, 3 pi] for the sawtooth picture
     (None: no picture)."""
     tally, scored = Tally(one_line=True), []   # (a, expected, the answer or NaN)
     for a, expected in ((c["a"], c["expected"]) for c in cases):
         scored.append((a, expected, np.nan))
-        with tally.case(f"wrap_angle({a:.6g})") as case:
+        with tally.case(f"wrap_angle({angle_label(a)})") as case:
             answer = expect_scalar(ctx.student.wrap_angle(a), "wrap_angle")
             scored[-1] = (a, expected, answer)
             case.check(in_range(answer), f"returned {answer:.6f}, outside (-pi, pi]{range_note(answer)}")
