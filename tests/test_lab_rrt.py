@@ -107,3 +107,16 @@ def test_hidden_problems_go_round_a_thin_pillar_only_the_long_way():
         assert oracle.only_round_the_back(problem) and blocked(problem, oracle)
         (cx, cy, r), = problem.circles[:1]
         assert 2 * np.arcsin(r / np.hypot(cx, cy)) <= oracle.BAND_SHARE * problem.step_size
+
+
+def test_the_public_round_the_back_problems_include_a_thin_pillar_to_jump():
+    """`robograde check` shows an RRT that checks only its new nodes: one public problem's
+    pillar is a band across q1 narrower than half a step, which such a tree jumps."""
+    oracle, scenarios = lab_module("oracle"), lab_module("scenarios")
+    read = scenarios.recorded_problems(scenarios.expected(scenarios.__file__)["rrt_goes_round_the_back"])
+    thin = [p for p in read if "thin pillar" in p.label]
+    assert len(thin) == 1
+    problem, = thin
+    assert oracle.only_round_the_back(problem) and blocked(problem, oracle)
+    (cx, cy, r), = problem.circles[:1]
+    assert 2 * np.arcsin(r / np.hypot(cx, cy)) <= oracle.BAND_SHARE * problem.step_size

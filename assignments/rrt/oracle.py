@@ -582,9 +582,13 @@ def expected():
     scenes = public_scenes()
     mid_link, special = mid_link_scene()
     round_back = round_the_back_problems()
+    # the public face of the hidden band problems: an RRT that checks only its new nodes
+    # jumps the thin pillar's band, so `robograde check` already shows that bug
+    thin_pillar = band_problem(rng("rrt_goes_round_the_back"), "round the back past a thin pillar")
     needle_scene, needle = needle_edge()
     scenes.update({"mid-link": mid_link, "round the back 1": round_back[0].scene,
-                   "round the back 2": round_back[1].scene, "needle": needle_scene})
+                   "round the back 2": round_back[1].scene, "thin pillar": thin_pillar.scene,
+                   "needle": needle_scene})
     names = {id(s): name for name, s in scenes.items()}
     pair = [scenes["pillars"], scenes["clutter"]]
     data = {
@@ -598,7 +602,7 @@ def expected():
         "collision_free_segment_checks_the_whole_edge": edge_cases(
             rng("collision_free_segment_checks_the_whole_edge"), pair, 4, 4, 2) + [needle] + needle_end_edges(needle_scene),
         "rrt_finds_collision_free_paths": public_problems(scenes) + [goal_bias_problem(scenes)],
-        "rrt_goes_round_the_back": round_back,
+        "rrt_goes_round_the_back": round_back + [thin_pillar],
         "rrt_reports_no_path": dict(failures=failure_problems(scenes), control=control_problem(scenes)),
     }
     return _plain(data, names)

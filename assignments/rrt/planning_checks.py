@@ -47,8 +47,12 @@ def judge_path(ctx, problem, path):
     metrics["smallest clearance (m)"] = min(edge_low, default=float(problem.scene.clearance(path[0])))
     bad = [k for k, low in enumerate(edge_low) if low < -PENETRATION_TOLERANCE]
     if bad:
-        return (False, f"edge {bad[0]} ({fmt(path[bad[0]])} -> {fmt(path[bad[0] + 1])}) passes "
-                       f"{-edge_low[bad[0]]:.3f} m deep through a circle ({len(bad)} such edges)", bad, metrics)
+        k = bad[0]
+        ends_free = min(float(problem.scene.clearance(path[k])), float(problem.scene.clearance(path[k + 1]))) >= 0
+        hint = (": both its ends are free, so the edge jumps the circle (is every new edge checked with "
+                "collision_free_segment, not only the new node?)") if ends_free else ""
+        return (False, f"edge {k} ({fmt(path[k])} -> {fmt(path[k + 1])}) passes "
+                       f"{-edge_low[k]:.3f} m deep through a circle ({len(bad)} such edges){hint}", bad, metrics)
     bullet = bullet_clearance(ctx.world, problem.scene, path_configurations(path, BULLET_STEP))
     metrics["pybullet smallest clearance (m)"] = float(bullet.min())
     if bullet.min() < -PENETRATION_TOLERANCE:

@@ -149,7 +149,11 @@ def check_sampling(ctx, goal, goal_bias=0.3, biased_calls=400, uniform_calls=300
     samples = np.array(samples).reshape(-1, 2)
     with tally.case("the samples lie in the square [-pi, pi]^2") as case:
         outside = int(np.sum(np.any(np.abs(samples) > np.pi + ANGLE_SLACK, axis=1)))
-        case.check(len(samples) > 0 and outside == 0, f"{outside} of {len(samples)} samples lie outside")
+        low, high = (samples.min(axis=0).round(2).tolist(), samples.max(axis=0).round(2).tolist()) \
+            if len(samples) else ([], [])
+        case.check(len(samples) > 0 and outside == 0,
+                   f"{outside} of {len(samples)} samples lie outside (per joint they range from {low} to "
+                   f"{high}): draw each angle uniform in [-pi, pi), e.g. rng.uniform(-np.pi, np.pi, 2)")
     with tally.case("the samples cover the four quadrants evenly") as case:
         quadrant = (samples[:, 0] > 0).astype(int) * 2 + (samples[:, 1] > 0)
         counts = np.bincount(quadrant, minlength=4)
