@@ -81,7 +81,7 @@ def test_public_cases_separate_every_wrong_reading_they_name():
             assert np.any(d <= case["epsilon"]), case["label"]
     cost_variants = {k for c in e["obstacle"] for k, v in c["cost_variants"].items() if not np.isclose(v, c["cost"])}
     assert {"point_robot", "centre_distance", "no_margin", "hinge", "parabola_inside", "nearest_only",
-            "first_only", "interior_only", "default_radius", "default_epsilon"} <= cost_variants
+            "first_only", "interior_only", "inside_only", "default_radius", "default_epsilon"} <= cost_variants
     collisions = {c["label"]: c for c in e["in_collision"]}
     for where in ("in the middle", "in the first segment", "in the last segment"):
         case = collisions[f"only between waypoints, {where}"]

@@ -178,6 +178,8 @@ def _variant_cost(xi, obstacles, epsilon, robot_radius, kind):
         d = d + _circles(obstacles)[1][None, :]
     if kind == "no_margin":
         c = np.where(d < 0, -d, 0.0)
+    elif kind == "inside_only":
+        c = np.where(d < 0, -d + epsilon / 2, 0.0)
     elif kind == "hinge":
         c = np.where(d < epsilon, epsilon - d, 0.0)
     elif kind == "parabola_inside":
@@ -229,7 +231,7 @@ OBSTACLE_VARIANTS = ("point_robot", "centre_distance", "no_margin", "hinge", "pa
 def obstacle_variants(xi, obstacles, epsilon, robot_radius, cost):
     """{variant: value} of the wrong readings a hint can name (cost or gradient)."""
     compute = _variant_cost if cost else _variant_gradient
-    kinds = OBSTACLE_VARIANTS + (("interior_only",) if cost else ("end_rows",))
+    kinds = OBSTACLE_VARIANTS + (("interior_only", "inside_only") if cost else ("end_rows",))
     out = {kind: _plain(compute(xi, obstacles, epsilon, robot_radius, kind)) for kind in kinds}
     if robot_radius != ROBOT_RADIUS:
         out["default_radius"] = _plain(compute(xi, obstacles, epsilon, ROBOT_RADIUS, "right"))

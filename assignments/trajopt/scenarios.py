@@ -45,6 +45,7 @@ OBSTACLE_HINTS = {
     "point_robot": "this treats the robot as its centre point: d = |p - c| - r - R, the disc's radius R is missing",
     "centre_distance": "this measures to the cylinder's centre: d = |p - c| - r - R also subtracts its radius r",
     "no_margin": "no cost in the margin: for 0 <= d <= epsilon, c(d) = (d - epsilon)^2 / (2 epsilon)",
+    "inside_only": "no cost in the margin: for 0 <= d <= epsilon, c(d) = (d - epsilon)^2 / (2 epsilon)",
     "hinge": "this is the hinge epsilon - d, not smooth at epsilon: in the margin c(d) = (d - epsilon)^2 / (2 epsilon)",
     "parabola_inside": "inside the obstacle (d < 0) c(d) = -d + epsilon/2, a line, not the margin's parabola",
     "nearest_only": "only the nearest obstacle counts at each waypoint: sum over all of them",
