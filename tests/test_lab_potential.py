@@ -163,3 +163,15 @@ def test_reference_docstring_examples():
     spec.loader.exec_module(module)
     result = doctest.testmod(module)
     assert result.attempted >= 5 and result.failed == 0
+
+
+@pytest.mark.parametrize("submission, scenario_name, hint", [
+    ("eager_stuck", "plan_path_one_obstacle", "the stuck detector fired while the path still made progress"),
+    ("centre_distance", "plan_path_trap_stuck", "fix the forces first"),
+])
+def test_plan_reasons_point_at_the_detector_or_the_forces(submission, scenario_name, hint):
+    from pathlib import Path
+    from autograder.grade.pipeline import grade_submission
+    folder = Path(__file__).resolve().parent / "submissions" / "potential" / submission
+    entry, = grade_submission(LAB, folder, name=submission, only={scenario_name}, pictures=False).scenarios
+    assert entry.score < entry.points and hint in entry.reason, entry.reason

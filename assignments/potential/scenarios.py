@@ -204,8 +204,11 @@ def judge_path(case, f, path, status):
     final_gap = float(np.linalg.norm(path[-1] - goal))
     steps_used = len(path) - 1
     if f.expect == "reached":
+        cause = {"stuck": ": the stuck detector fired while the path still made progress, or a wrong force "
+                          "made a minimum that the true field does not have",
+                 "max_steps": ": too slow, or a step rule that stalls before goal_tolerance"}.get(status, "")
         case.check(status == "reached", f"status {status!r} after {steps_used} steps, {final_gap:.3f} m "
-                                        f"from the goal; this field leads to the goal ('reached')")
+                                        f"from the goal; this field leads to the goal ('reached'){cause}")
         case.check(final_gap <= f.goal_tolerance + 1e-9,
                    f"'reached' but the last point is {final_gap:.3f} m from the goal "
                    f"(goal_tolerance={f.goal_tolerance:g})")
@@ -220,7 +223,8 @@ def judge_path(case, f, path, status):
         settle = float(np.linalg.norm(minimum - path[-1]))
         case.check(settle <= SETTLE_DISTANCE,
                    f"'stuck' at {fmt(path[-1], 3)}, but U still descends {settle:.3f} m from there to the "
-                   f"minimum at {fmt(minimum, 3)}: the detector fired too early")
+                   f"minimum at {fmt(minimum, 3)}: the detector fired too early (or, if repulsive_force or "
+                   f"total_force fails its check, your field's minimum is not the true one: fix the forces first)")
     else:  # max_steps
         case.check(status == "max_steps", f"status {status!r}; with max_steps={f.max_steps} the budget runs "
                                           f"out while the path still makes progress: expected 'max_steps'")
