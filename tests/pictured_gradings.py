@@ -4,8 +4,9 @@ drew) and test_grading_is_deterministic (the same scores without pictures).
 
 Each lab's sample is its reference and the wrong implementation naming the most failing
 scenarios (most_failing; ties by name), graded with every picture, hidden scenarios' too.
-The tests that read a grading carry the xdist group PICTURED, so under xdist (make test) they
-run on one worker and the cache serves them all.
+The tests that read a lab's grading carry its xdist group (pictured_group(lab)), so under
+xdist (make test) they run on one worker and the cache serves them all, while the labs' groups
+spread over the workers.
 """
 import functools
 from pathlib import Path
@@ -15,7 +16,11 @@ from autograder.grade import pipeline
 from autograder.lab.discovery import load_lab
 
 SUBMISSIONS = Path(__file__).resolve().parent / "submissions"
-PICTURED = "pictured"
+
+
+def pictured_group(lab_name):
+    """The xdist group of the tests that read lab_name's pictured gradings."""
+    return f"pictured-{lab_name}"
 
 
 def first_line_words(folder):

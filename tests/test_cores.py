@@ -1,12 +1,14 @@
 """autograder.sandbox.cores: a grader and its student's workers share one core, pinned where every
 grading passes (the forkserver's start); two grading processes of a batch never share one."""
+import fcntl
 import os
+import threading
 from multiprocessing import get_context
 
 import pytest
 
 from autograder.batch import grading as batch
-from autograder.sandbox.cores import unpinned
+from autograder.sandbox.cores import claim_core, unpinned
 from autograder.sandbox.student_process import StudentProcess, start_forkserver
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
@@ -42,6 +44,44 @@ def test_a_worker_answers_on_its_graders_core_then_the_grader_lets_go(tmp_path):
     before, during, theirs, after = grading_cores(tmp_path)
     assert len(during) == 1 and theirs == during
     assert after == before == sorted(os.sched_getaffinity(0)) and len(before) > 1
+
+
+def test_graders_side_by_side_take_different_cores(tmp_path):
+    """Two graders (threads here; two batches or two tests alike) whose forkservers are open at
+    once pin to different cores, wherever each was running when it started: each takes the
+    core the fewest grading processes hold (claims elsewhere on the machine stay balanced
+    within one, so the two still differ)."""
+    (tmp_path / "probe.py").write_text(PROBE)
+    both_pinned, seen = threading.Barrier(2, timeout=60), []
+
+    def grade():
+        with StudentProcess("probe", tmp_path) as worker:
+            seen.append(tuple(worker.call("cores")))
+            both_pinned.wait()
+
+    graders = [threading.Thread(target=grade) for _ in range(2)]
+    for grader in graders:
+        grader.start()
+    for grader in graders:
+        grader.join(120)
+    assert len(seen) == 2 and all(len(cores) == 1 for cores in seen)
+    assert seen[0] != seen[1]
+
+
+def test_a_claim_is_held_until_closed():
+    """A claim is an flock on its file: no one else can take it while its fd is open, anyone
+    can once it is closed (as unpin() closes it, or the process's end)."""
+    core, claim = claim_core(os.sched_getaffinity(0))
+    path = os.readlink(f"/proc/self/fd/{claim}")
+    other = os.open(path, os.O_RDWR)
+    try:
+        with pytest.raises(BlockingIOError):
+            fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.close(claim)
+        fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    finally:
+        os.close(other)
+    assert core in os.sched_getaffinity(0)
 
 
 def test_a_grader_stays_pinned_until_its_last_forkserver_closes(tmp_path):

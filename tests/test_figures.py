@@ -21,9 +21,8 @@ from matplotlib.legend import Legend
 from matplotlib.text import Text
 
 from autograder.lab.discovery import all_lab_names
-from pictured_gradings import PICTURED, drawn_figures, most_failing
+from pictured_gradings import drawn_figures, most_failing, pictured_group
 
-pytestmark = pytest.mark.xdist_group(PICTURED)
 
 NUMBER = r"(-?\d+(?:\.\d+)?(?:e[-+]?\d+)?)"
 # (pattern in a reason, the axes it must fall in): "x" the value on x, "xy" the point (x, y)
@@ -172,8 +171,9 @@ def figure_problems(kept):
 
 def graded_cases():
     for name in all_lab_names():
-        yield pytest.param(name, "reference", id=f"{name}-reference")
-        yield pytest.param(name, "wrong", id=f"{name}-wrong")
+        group = pytest.mark.xdist_group(pictured_group(name))
+        yield pytest.param(name, "reference", id=f"{name}-reference", marks=group)
+        yield pytest.param(name, "wrong", id=f"{name}-wrong", marks=group)
 
 
 @pytest.mark.parametrize("lab_name, which", list(graded_cases()))

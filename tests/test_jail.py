@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from autograder.commands.doctor import PROBE, probe
-from autograder.sandbox import isolation
+from autograder.sandbox import cores, isolation
 from autograder.sandbox.errors import StudentCrashed, StudentRaised
 from autograder.sandbox.student_process import Limits, StudentProcess, start_forkserver
 
@@ -414,7 +414,8 @@ def test_two_batches_side_by_side_keep_each_others_folders(sweep_tmp, tmp_path):
     assert graded[0]["correct"]["score"] == graded[0]["correct"]["max_score"]
     assert [{n: [e["score"] for e in g["scenarios"]] for n, g in run.items()} for run in graded] == \
         [{n: [e["score"] for e in g["scenarios"]] for n, g in graded[0].items()}] * 2
-    assert list(sweep_tmp.iterdir()) == []                  # each run removed its own folders
+    # Each run removed its own folders; what is left is the user's core claims (cores.py), shared.
+    assert [p for p in sweep_tmp.iterdir() if p.name != cores.claims_folder().name] == []
 
 
 # --- channels: what two workers could pass a message through, with nothing writable ---------

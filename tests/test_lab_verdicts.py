@@ -24,7 +24,7 @@ from PIL import Image
 
 from autograder.lab.discovery import all_lab_names, load_lab
 from autograder.grade.pipeline import grade_submission
-from pictured_gradings import (PICTURED, SUBMISSIONS, first_line_words, most_failing, pictured_result,
+from pictured_gradings import (pictured_group, SUBMISSIONS, first_line_words, most_failing, pictured_result,
                                submission_folders)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -48,13 +48,13 @@ def in_the_quick_sample(name, folders):
 
 def cases():
     for name in all_lab_names():
-        yield pytest.param(name, "reference", id=f"{name}-reference", marks=pytest.mark.xdist_group(PICTURED))
+        yield pytest.param(name, "reference", id=f"{name}-reference", marks=pytest.mark.xdist_group(pictured_group(name)))
         yield pytest.param(name, "template", id=f"{name}-template")
         folders = submission_folders(name)
         sample, pictured = in_the_quick_sample(name, folders), most_failing(name)
         for folder in folders:
             marks = (() if folder.name in sample else (pytest.mark.slow,)) + \
-                ((pytest.mark.xdist_group(PICTURED),) if folder.name == pictured else ())
+                ((pytest.mark.xdist_group(pictured_group(name)),) if folder.name == pictured else ())
             yield pytest.param(name, folder.name, id=f"{name}-{folder.name}", marks=marks)
 
 
@@ -142,8 +142,8 @@ def test_committed_expected_answers_are_what_the_oracle_computes(lab_name):
     assert not public_modules(lab) & set(GRADER_ONLY_MODULES), "public scenarios import grader-only code"
 
 
-@pytest.mark.xdist_group(PICTURED)
-@pytest.mark.parametrize("lab_name", all_lab_names())
+@pytest.mark.parametrize("lab_name", [pytest.param(name, marks=pytest.mark.xdist_group(pictured_group(name)))
+                                      for name in all_lab_names()])
 def test_grading_is_deterministic(lab_name):
     """Two gradings of the reference, the first drawing every picture (hidden scenarios' too:
     the pictured sample's grading) and the second none (pictures=False), give the same scores,

@@ -14,11 +14,24 @@ pinned: a pool of more processes than cores (take_core), a Dask worker (unpinned
 student's `robograde check`, which owns the machine and draws its pictures on the other cores
 while its scenarios run (grade/drawing.py).
 
+Which core: the one the fewest of this user's grading processes are pinned to at that moment
+(claim_core: a claim is an flock on a file per core in a folder of the user's own, released
+when its holder unpins or ends), so that two batches, or two tests, grading side by side on
+one machine use both cores instead of queueing on the one they happened to start on.
+
 Linux only (sched_setaffinity); elsewhere nothing is pinned and everything still works.
 """
 import contextlib
 import os
+import stat
+import tempfile
 import threading
+from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:            # Windows: nothing is pinned there (no sched_setaffinity)
+    fcntl = None
 
 _pins = threading.local()   # per thread: Linux pins the calling thread, and its children inherit it
 _unpinned = 0               # > 0: this process shares its cores on purpose, pin() leaves it be
@@ -37,14 +50,63 @@ def current_core():
         return None
 
 
+def claims_folder():
+    """The folder of this user's core claims (mode 700: no other uid, no worker, reaches it)."""
+    return Path(tempfile.gettempdir()) / f"robograde-cores-{os.getuid()}"
+
+
+def claim_core(allowed):
+    """(core, fd): of the `allowed` cores, the one the fewest live claims hold (ties: the
+    lowest), and a claim on it held by the open fd (close it to release; it is released
+    anyway when the process ends). The choice is made under one lock, so that processes
+    starting together spread. (None, None) when claims cannot be made here."""
+    if fcntl is None:
+        return None, None
+    folder = claims_folder()
+    try:
+        folder.mkdir(mode=0o700, exist_ok=True)
+        info = os.lstat(folder)
+        # /tmp is everyone's: a folder someone else made (or a link) is not ours to open files in.
+        if not stat.S_ISDIR(info.st_mode) or info.st_uid != os.getuid() or info.st_mode & 0o077:
+            return None, None
+        choosing = os.open(folder / "choosing", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
+    except OSError:
+        return None, None
+    try:
+        fcntl.flock(choosing, fcntl.LOCK_EX)
+        held = {core: 0 for core in allowed}
+        free = {}
+        for name in sorted(os.listdir(folder)):
+            core, _, _ = name.partition("-")
+            if not core.isdigit() or int(core) not in held:
+                continue
+            fd = os.open(folder / name, os.O_RDWR | os.O_NOFOLLOW)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                free.setdefault(int(core), name)
+            except BlockingIOError:
+                held[int(core)] += 1
+            finally:
+                os.close(fd)      # a lock this process took on it goes with its last fd
+        core = min(sorted(held), key=held.get)
+        name = free.get(core, f"{core}-{os.getpid()}-{threading.get_ident()}")
+        fd = os.open(folder / name, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return core, fd
+    except OSError:
+        return None, None
+    finally:
+        os.close(choosing)
+
+
 def pin():
-    """Pin the calling thread to the core it runs on, until the matching unpin(). Pins nest:
+    """Pin the calling thread to the least claimed core (claim_core), until the matching unpin(). Pins nest:
     the first one chooses the core, the last unpin() gives the thread its cores back. Nothing
     is pinned where the thread runs on one core already, shares its cores (unpinned()), or the
     system refuses (a container may: unpinned is only slower)."""
     depth = getattr(_pins, "depth", 0)
     if depth == 0:
-        _pins.restore = _pin_here()
+        _pins.restore, _pins.claim = _pin_here()
     _pins.depth = depth + 1
 
 
@@ -60,20 +122,31 @@ def unpin():
         except OSError:
             pass
         _pins.restore = None
+    if depth == 1 and _pins.claim is not None:
+        os.close(_pins.claim)
+        _pins.claim = None
 
 
 def _pin_here():
-    """Pin the calling thread to its current core: the cores it had, or None if not pinned."""
+    """Pin the calling thread to the least claimed core (else its current one): (the cores it
+    had, the claim's fd), or (None, None) if not pinned."""
     if _unpinned or not _can_pin():
-        return None
-    allowed, core = os.sched_getaffinity(0), current_core()
-    if len(allowed) < 2 or core not in allowed:
-        return None
+        return None, None
+    allowed = os.sched_getaffinity(0)
+    if len(allowed) < 2:
+        return None, None
+    core, claim = claim_core(allowed)
+    if core is None:
+        core = current_core()
     try:
+        if core not in allowed:
+            raise OSError
         os.sched_setaffinity(0, {core})
     except OSError:
-        return None
-    return allowed
+        if claim is not None:
+            os.close(claim)
+        return None, None
+    return allowed, claim
 
 
 @contextlib.contextmanager
@@ -105,9 +178,12 @@ def take_core(taken, cores):
     if not cores:
         _unpinned += 1
         return
-    with taken.get_lock():
-        index, taken.value = taken.value, taken.value + 1
+    core, _claim = claim_core(cores)     # held for life: the process ends with it open
+    if core is None:
+        with taken.get_lock():
+            index, taken.value = taken.value, taken.value + 1
+        core = cores[index % len(cores)]
     try:
-        os.sched_setaffinity(0, {cores[index % len(cores)]})
+        os.sched_setaffinity(0, {core})
     except OSError:
         pass
