@@ -97,9 +97,9 @@ bench: install
 	$(PY) -m bench.bench --write docs/benchmarks.md
 
 # robograde check alone (issue 23's 3 s and first row in 1 s): every lab's reference and examples,
-# wall, first row and CPU, printed (nothing written); run it on an idle machine.
+# wall, first row and CPU, written to docs/check-latency.md; run it on an idle machine.
 bench-check: install
-	$(PY) -m bench.bench --only check --rounds 3
+	$(PY) -m bench.bench --only check --rounds 3 --write docs/check-latency.md
 
 clean:
 	rm -rf $(VENV) demo-out
