@@ -2,6 +2,18 @@
 from pathlib import Path
 
 
+def children(pid):
+    """The pids of the processes whose parent is pid, as /proc shows them now."""
+    return [child for child in descendants(pid) if _parent(child) == pid]
+
+
+def _parent(pid):
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 def descendants(pid):
     """The pids of every process below pid, as /proc shows them now."""
     children = {}

@@ -17,7 +17,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from process_tree import descendants, still_running
+from process_tree import children, descendants, still_running
 
 ROOT = Path(__file__).resolve().parent.parent
 # Its module-scoped fixtures are built once: under xdist (make test) the file runs on one worker.
@@ -288,7 +288,10 @@ def test_a_signal_stops_a_cluster_batch_and_ends_its_grading_on_the_workers(assi
         time.sleep(0.1)
     assert len(busy) == 2, "each Dask worker grades a sleeper in a grading process of its own"
     ours = set(busy) | {pid for below in busy.values() for pid in below}
-    cluster = set(descendants(CLUSTER["workers"])) - ours - set(grading_servers(CLUSTER["workers"]))
+    # The cluster's own: `dask worker` and the worker processes right below it (what runs below
+    # those comes and goes: grading processes, their forks before exec).
+    cluster = {CLUSTER["workers"], *children(CLUSTER["workers"])} - ours
+    assert len(cluster) >= 3, "dask worker and its two worker processes"
     os.killpg(batch.pid, signal.SIGINT)            # Ctrl-C: the terminal's whole process group
     try:
         rest = batch.communicate(timeout=30)[1]    # each sleeper would take 90 s
