@@ -144,3 +144,16 @@ def test_check_draws_its_pictures_in_a_child_of_the_grader(tmp_path):
     assert its_parent == process.pid != drawer     # forked from the grader, not the grader itself
     report = (tmp_path / "me" / "feedback" / "drawing" / "report.html").read_text()
     assert report.count("data:image/png;base64,") == 1
+
+
+def test_a_check_that_ends_at_once_exits_cleanly():
+    """The aside's matplotlib thread is done once it is closed: a daemon thread still drawing
+    while the interpreter finalizes aborts the process (a check of a lab without pictures)."""
+    script = ("from autograder.grade.drawing import DrawingAside\n"
+              "with DrawingAside() as aside:\n"
+              "    pass\n"
+              "import threading\n"
+              "print(sorted(t.name for t in threading.enumerate()))\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "['MainThread']"

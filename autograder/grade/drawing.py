@@ -203,7 +203,9 @@ class DrawingAside:
         return data
 
     def close(self):
-        """End and reap the children whose pictures nobody took."""
+        """End and reap the children whose pictures nobody took, and wait for matplotlib's
+        import: a daemon thread still drawing when the interpreter exits crashes it."""
+        self._warming.join()
         for _, child in self._children.values():
             if child.status is None:
                 try:
