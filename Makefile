@@ -11,7 +11,13 @@ LOCK := requirements/dev.txt
 PIP := $(PY) -m pip install --quiet --disable-pip-version-check
 # `make lock` regenerates every lock from pyproject.toml with uv (pinned here, installed in the venv).
 UV_VERSION := 0.13.15
-LOCK_FLAGS := --universal --generate-hashes --python-version 3.10 --quiet
+# rfc3987-syntax (and lark, its parser) comes in only with jsonschema's format-nongpl extra
+# (jupyter-events asks for it), for IRI formats nothing here validates; jsonschema imports it
+# when present, which builds its grammar's parsers and makes every nbformat import ~1.7 s
+# slower (each nbgrader command, `robograde nbgrader`). The lock leaves both out, so the
+# install takes the lock as it is (--no-deps): it is complete, uv resolved it.
+LOCK_FLAGS := --universal --generate-hashes --python-version 3.10 --quiet \
+	--no-emit-package rfc3987-syntax --no-emit-package lark
 # The isolation tests and the hostile-submission suite: what `make hostile` runs in each mode.
 SANDBOX_TESTS := tests/test_jail.py tests/test_hostile.py tests/test_worker.py tests/test_forkserver.py
 
@@ -40,7 +46,7 @@ $(STAMP): pyproject.toml $(LOCK)
 # The venv and the locked dependencies alone (the Docker image installs them before the source).
 deps:
 	test -x $(PY) || $(SYSTEM_PYTHON) -m venv $(VENV)
-	$(PIP) --require-hashes -r $(LOCK)
+	$(PIP) --require-hashes --no-deps -r $(LOCK)
 
 lock:
 	test -x $(PY) || $(SYSTEM_PYTHON) -m venv $(VENV)
