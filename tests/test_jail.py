@@ -552,7 +552,7 @@ def test_only_worker_uids_are_ever_swept():
 # --- a student's leftover plotting ---------------------------------------------------------------
 PLOTTING = """
 import io, os, sys
-PRELOADED = "matplotlib" in sys.modules          # the worker never imports it for the grader
+PRELOADED = "matplotlib.pyplot" in sys.modules   # the forkserver imported it for this code
 import matplotlib
 import matplotlib.pyplot as plt
 plt.plot([0, 1], [1, 0])
@@ -579,6 +579,30 @@ def leaves_a_file(name):
 def found(name):
     return os.path.exists(os.path.join(os.environ["MPLCONFIGDIR"], name))
 """
+
+
+IMPORTED_AT_START = """
+import sys
+PLOTTING_LIBRARY = "matplot" + "lib"     # the file does not name it: nothing preloads for it
+AT_START = sorted(name for name in sys.modules if name.split(".")[0] == PLOTTING_LIBRARY)
+
+def at_start():
+    return AT_START
+"""
+
+
+@pytest.mark.parametrize("helper, imported", [(None, False), ("cycler.py", False), ("plots.py", True)])
+def test_pyplot_is_in_a_worker_only_for_code_that_names_matplotlib(tmp_path, helper, imported):
+    """The forkserver imports pyplot for code whose sources name matplotlib, unless one of the
+    submission's modules has the name of a module it could import (cycler: matplotlib's own)."""
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "lab.py").write_text(IMPORTED_AT_START)
+    if helper is not None:
+        (tmp_path / "s" / helper).write_text("import matplotlib  # for later\n")
+    with start_forkserver(tmp_path / "s", Limits(import_seconds=60)) as server:
+        with StudentProcess("lab", tmp_path / "s", Limits(import_seconds=60), forkserver=server) as p:
+            assert ("matplotlib.pyplot" in p.call("at_start")) is imported
+            assert imported or p.call("at_start") == []
 
 
 def plotting_modes():
@@ -611,6 +635,6 @@ def test_leftover_plotting_code_draws_headless_and_leaves_nothing(sandbox, no_la
         with StudentProcess("lab", tmp_path / "s", Limits(), forkserver=server) as p:
             assert not p.call("found", "left.txt") and p.call("found", fonts[0])
         scratch = server.cell.scratch_host
-    assert (preloaded, backend, png) == (False, "module://_robograde_plotting", "89504e47")
+    assert (preloaded, backend, png) == (True, "module://_robograde_plotting", "89504e47")
     assert folder == (isolation.SCRATCH_MOUNT if sandbox == "jail" else str(scratch))
     assert not scratch.exists()                     # removed with the cell

@@ -320,7 +320,8 @@ class Cell:
                 self._copy = self._copy_folder.path / "submission"
             self.host_cwd = self._copy or self.source
             self.submission = SUBMISSION_MOUNT if isolation.mode == "jail" else self.host_cwd
-            self._scratch_folder, self.scratch_host = plotting_folder(self.source, self.slot)
+            self.plots = mentions_matplotlib(self.source)
+            self._scratch_folder, self.scratch_host = plotting_folder(self.slot, self.plots)
             self.scratch = SCRATCH_MOUNT if isolation.mode == "jail" else str(self.scratch_host)
             if isolation.filesystem == "permissions":
                 shield_project(PROJECT_ROOT)
@@ -344,6 +345,8 @@ class Cell:
             "seccomp": bool(self.isolation.seccomp),
             "landlock": None if jail or not self.isolation.landlock else self._readable(),
             "scratch": self.scratch, "scratch_keep": sorted(os.listdir(self.scratch_host)),
+            # The forkserver imports pyplot for workers whose student code will (child.py).
+            "preload": ["matplotlib.pyplot"] if self.plots else [],
         }
 
     def _readable(self):
@@ -398,14 +401,15 @@ class Cell:
             self.slot = None
 
 
-def plotting_folder(submission, slot):
+def plotting_folder(slot, plots):
     """(its TempFolder, the folder): a cell's MPLCONFIGDIR, owned by the worker's uid (mode
-    700), holding the grader's font list when the submission's sources mention matplotlib."""
+    700), holding the grader's font list when plots (the submission's sources mention
+    matplotlib: mentions_matplotlib)."""
     root = TempFolder("plotting", 0o711)
     folder = root.path / "mplconfig"
     try:
         folder.mkdir(mode=0o700)
-        fonts = matplotlib_fonts() if mentions_matplotlib(submission) else None
+        fonts = matplotlib_fonts() if plots else None
         if fonts is not None:
             shutil.copyfile(fonts, folder / fonts.name)
             os.chmod(folder / fonts.name, 0o644)

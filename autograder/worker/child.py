@@ -21,11 +21,12 @@ one pipe while the module imports, another from the answer to the import on, so 
 module prints at import is shown once, apart from what each call prints. The protocol uses two
 other fds so that nothing the student prints can corrupt it.
 
-Order matters: seal.enter() (uid, rlimits, parent death) before anything else, numpy imported
-while files can still be opened freely, seal.seal() (Landlock, seccomp), then the student's module,
+Order matters: seal.enter() (uid, rlimits, parent death) before anything else, numpy (and
+pyplot, for a submission that uses it) imported while files can still be opened freely, seal.seal() (Landlock, seccomp), then the student's module,
 compiled from the submission's top-level .py files alone (sources.py).
 A forkserver does the first two once; each worker it forks does the rest.
 """
+import importlib
 import importlib.util
 import json
 import os
@@ -271,6 +272,7 @@ def forkserver(control_fd, submission_dir, config):
             # Not on macOS: its Accelerate BLAS is not safe to use in a child forked after it
             # was loaded. There each worker imports numpy itself (slower, still correct).
             import numpy  # noqa: F401
+            preload(config.get("preload", ()), submission_dir)
     except Exception as exc:
         protocol.send_message(control, {"sandbox_error": f"{type(exc).__name__}: {exc}"})
         return
@@ -305,6 +307,32 @@ def forkserver(control_fd, submission_dir, config):
         for fd in fds:
             os.close(fd)
         protocol.send_message(control, reply)
+
+
+def preload(names, submission_dir):
+    """Import the named modules (pyplot, for a submission whose code will import it) once
+    for every worker the server forks, unless one of the submission's own modules could stand
+    in for a module they import: then each worker's import resolves names as it always does.
+    A module that fails here is left to fail in the worker, where the student sees why."""
+    try:
+        own = sources.module_files(submission_dir) if names else {}
+    except OSError:
+        return
+    if not names or any(_could_stand_in(name) for name in own):
+        return
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001  (the student's own import says what is wrong)
+            pass
+
+
+def _could_stand_in(name):
+    """Whether a student module of this name could be imported in place of another module."""
+    try:
+        return name in sys.modules or importlib.util.find_spec(name) is not None
+    except Exception:  # noqa: BLE001  (a name the finders refuse: take it as taken)
+        return True
 
 
 def empty_scratch(config):

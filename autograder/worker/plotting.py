@@ -3,8 +3,9 @@ savefig() to a file doing nothing, so that leftover plotting code grades as if i
 there (no window opens in the grader, and every write is refused there).
 
 Workers run with MPLBACKEND=module://_robograde_plotting (sandbox/forkserver.py); child.py
-makes this file importable under that name alone. matplotlib is imported by this module only
-when the student's code imports pyplot: the worker never imports matplotlib for the grader.
+makes this file importable under that name alone. matplotlib is in a worker only for a
+submission whose sources mention it (the forkserver imports pyplot once for all its workers:
+child.preload); this backend only once the student's code draws.
 """
 import os
 
