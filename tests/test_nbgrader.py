@@ -27,7 +27,7 @@ from autograder.lab.discovery import load_lab
 from autograder.grade.pipeline import grade_submission
 from autograder.platforms.nbgrader import GENERATED_KEY, cell_digest, lab_notebook
 from autograder.platforms.nbgrader_grades import GradesError, NbgraderScores, read_scores
-from autograder.platforms.notebook import notebook_file_module, notebook_module, submission_name
+from autograder.platforms.notebook import NotebookChecks, notebook_file_module, notebook_module, submission_name
 from autograder.release.templates import solution_lines
 from autograder.report.page import score_text
 from autograder.grade.staging import SubmissionError, stage
@@ -60,6 +60,26 @@ def test_module_keeps_latest_definitions_and_leaves_experiments_out():
     assert "path" not in namespace and "checks" not in namespace and "broken" not in namespace
     assert "autograder" not in module and "print" not in module
     assert module.index("SCALE = 2.0") < module.index("def f")
+
+
+def test_check_cells_share_a_forkserver_until_the_code_changes(monkeypatch):
+    """One forkserver for the check cells that grade the same code (a worker each still), a new
+    one as soon as the code differs, none after close()."""
+    checks = NotebookChecks(LAB)
+    code = {"now": (ROOT / "examples" / "ik" / "correct" / "ik.py").read_text()}
+    monkeypatch.setattr(checks, "module_source", lambda: code["now"])
+    name = "forward_kinematics_matches_pybullet"
+    try:
+        first = checks.grade(name)
+        server = checks._kept[2]._server
+        assert checks.grade("distance_matches_pybullet").score > 0 and checks._kept[2]._server is server
+        code["now"] = (ROOT / "student_template" / LAB / f"{LAB}.py").read_text()
+        again = checks.grade(name)
+        assert (first.score, again.score) == (first.points, 0.0)
+        assert checks._kept[2]._server is not server and server._process.returncode is not None
+    finally:
+        checks.close()
+    assert checks._kept is None
 
 
 def test_hidden_seed_name_is_the_nbgrader_student_id(tmp_path):

@@ -3,6 +3,7 @@
 The result is a SubmissionResult (result.py) holding a ScenarioResult per scenario, the same
 whether a student checks locally, a TA grades a batch, or a Dask worker grades remotely.
 """
+import contextlib
 import math
 import random
 import sys
@@ -161,7 +162,7 @@ class Run:
 
 def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override=None,
                   every_picture=False, call_log=None, pictures=True, progress=None, run=None, shuffle=True,
-                  aside=None):
+                  aside=None, workers=None):
     """Each scenario gets a fresh worker (module state lasts one scenario), forked when the
     scenario starts, once the previous one is gone (its threads cannot crowd the next fork).
 
@@ -173,7 +174,9 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
     progress(entry, problem), if given, gets each entry as soon as it is made (and the
     problem so far); `run` (a Run) gets the
     problem and the import output. aside: a DrawingAside (drawing.py) drawing each scenario's
-    pictures while the next ones run; the entries are the same with it or without."""
+    pictures while the next ones run; the entries are the same with it or without. workers:
+    the Workers of this staged submission to fork from, kept open by the caller (a notebook's
+    checks, one scenario a cell); by default one made and closed here."""
     run = run if run is not None else Run()
     entries = [None] * len(specs)
     logs = [None if call_log is None else [] for _ in specs]
@@ -186,7 +189,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
         random.SystemRandom().shuffle(order)
     imported = False
     drawn_aside = []
-    with Workers(lab, staged) as workers:
+    with contextlib.nullcontext(workers) if workers is not None else Workers(lab, staged) as workers:
         for index in order:
             spec = specs[index]
             seed = (seeds_override or {}).get(spec.name) or scenario_seed(lab, spec, code, secret)
@@ -232,7 +235,7 @@ def run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_ov
 
 def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, world_factory=None,
                  only=None, seeds_override=None, every_picture=False, call_log=None, pictures=True,
-                 progress=None, aside=None):
+                 progress=None, aside=None, workers=None):
     """only: scenario names to run (default all); seeds_override: {scenario: seed} to replay
     a report's seed exactly; every_picture: also the pictures of hidden scenarios at full
     marks (report_pictures); call_log: a list that gets (function, args, kwargs) of every call
@@ -241,7 +244,8 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
     only scores, reasons and metrics, which are the same either way; progress(entry, problem): called
     with each scenario's entry as it finishes (run_scenarios). Without hidden scenarios
     (include_hidden=False) they run in the lab's order, so a check's rows come in it;
-    aside: a DrawingAside to draw the pictures in (run_scenarios)."""
+    aside: a DrawingAside to draw the pictures in, workers: Workers(lab, staged) kept by the
+    caller (run_scenarios)."""
     if world_factory is None:
         from sim.world import shared_world
         world_factory = shared_world
@@ -253,7 +257,7 @@ def grade_staged(lab, staged, include_hidden=True, secret=None, reference=None, 
     run = Run()
     entries = run_scenarios(lab, staged, specs, secret, reference, world_factory, seeds_override,
                             every_picture, call_log, pictures, progress, run, shuffle=include_hidden,
-                            aside=aside)
+                            aside=aside, workers=workers)
     notes = staged.notes
     if is_the_template(lab, staged.folder):
         notes = (*notes, UNCHANGED_TEMPLATE.format(module=lab.module))

@@ -19,6 +19,7 @@ back from the instructor's copy (read-only and check cells), which hold only the
 machinery. So a kernel the notebook tampered with cannot change the code that is graded.
 """
 import ast
+import atexit
 import base64
 import contextlib
 import io
@@ -217,12 +218,39 @@ def _display_plots(entry):
 
 
 class NotebookChecks:
-    """checks = NotebookChecks("ik"); checks.run("forward_kinematics_matches_pybullet")."""
+    """checks = NotebookChecks("ik"); checks.run("forward_kinematics_matches_pybullet").
+
+    Check cells that follow one another grade the same code: it is staged once, and its
+    forkserver kept, until a cell grades changed code (or close()); each scenario still runs
+    in a worker of its own."""
 
     def __init__(self, lab_name):
         from autograder.lab.discovery import load_lab
         self.lab = load_lab(lab_name)
         self.scenarios = {s.name: s for s in self.lab.scenarios(include_hidden=True)}
+        self._kept = None      # (module source, its StagedSubmission, its Workers)
+        atexit.register(self.close)
+
+    def _staged(self, source):
+        """The staged submission of this module source and its Workers, kept for the next cell."""
+        from autograder.grade.pipeline import Workers
+        from autograder.grade.staging import stage
+        if self._kept is not None and self._kept[0] == source:
+            return self._kept[1:]
+        self.close()
+        with tempfile.TemporaryDirectory(prefix="robograde-notebook-") as folder:
+            (Path(folder) / f"{self.lab.module}.py").write_text(source)
+            staged = stage(folder, submission_name(), self.lab.module)
+        self._kept = (source, staged, Workers(self.lab, staged))
+        return self._kept[1:]
+
+    def close(self):
+        """Stop the kept forkserver and remove the staged code."""
+        if self._kept is not None:
+            _, staged, workers = self._kept
+            self._kept = None
+            workers.close()
+            staged.cleanup()
 
     def module_source(self):
         from IPython import get_ipython
@@ -231,16 +259,17 @@ class NotebookChecks:
 
     def grade(self, scenario_name):
         """The scenario's ScenarioResult for this notebook's code."""
-        from autograder.grade.pipeline import grade_submission
+        from autograder.grade.pipeline import grade_staged
+        from autograder.sandbox import cores
         spec = self.scenarios[scenario_name]
-        with tempfile.TemporaryDirectory(prefix="robograde-notebook-") as folder:
-            (Path(folder) / f"{self.lab.module}.py").write_text(self.module_source())
-            # nbgrader scores a cell that wrote to stderr as zero: the grader's own warnings
-            # (plots, libraries) must not cost the student points.
-            with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
-                warnings.simplefilter("ignore")
-                result = grade_submission(self.lab, folder, name=submission_name(),
-                                          include_hidden=spec.hidden, only={scenario_name})
+        # nbgrader scores a cell that wrote to stderr as zero: the grader's own warnings
+        # (plots, libraries) must not cost the student points. Unpinned: the kept forkserver
+        # outlives the cell, and the kernel runs the student's own cells between checks.
+        with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()), cores.unpinned():
+            warnings.simplefilter("ignore")
+            staged, workers = self._staged(self.module_source())
+            result = grade_staged(self.lab, staged, include_hidden=spec.hidden, only={scenario_name},
+                                  workers=workers)
         return result.scenarios[0]
 
     def run(self, scenario_name):

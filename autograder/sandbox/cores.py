@@ -7,12 +7,13 @@ the hypervisor) and a cold cache (make bench measures the round trip both ways).
 
 Pinned in one place: every forkserver (forkserver.py) pin()s its grader to the core it runs on
 from its start to its close, and the server and every worker forked from it inherit that core.
-So whoever grades (a batch, Gradescope, a notebook, a test) has its workers answer on its own
-core. A batch's pool processes are pinned for life, one core each (take_core): a pin then
+So whoever grades (a batch, Gradescope, a test) has its workers answer on its own core.
+A batch's pool processes are pinned for life, one core each (take_core): a pin then
 keeps the core the process has. Processes that share their cores on purpose are never
-pinned: a pool of more processes than cores (take_core), a Dask worker (unpinned()), and a
+pinned: a pool of more processes than cores (take_core), a Dask worker (unpinned()), a
 student's `robograde check`, which owns the machine and draws its pictures on the other cores
-while its scenarios run (grade/drawing.py).
+while its scenarios run (grade/drawing.py), and a notebook's kernel, whose checks keep their
+forkserver from one cell to the next while the kernel runs the student's own cells.
 
 Which core: the one the fewest of this user's grading processes are pinned to at that moment
 (claim_core: a claim is an flock on a file per core in a folder of the user's own, released
