@@ -2,8 +2,8 @@
 test that looks at it: test_verdict (scores and valid images), test_figures (what matplotlib
 drew) and test_grading_is_deterministic (the same scores without pictures).
 
-Each lab's sample is its reference and the wrong implementation naming the most failing
-scenarios (most_failing; ties by name), graded with every picture, hidden scenarios' too.
+Each lab's sample is its reference and a wrong implementation that fails many scenarios
+(pictured_wrong), graded with every picture, hidden scenarios' too.
 The tests that read a lab's grading carry its xdist group (pictured_group(lab)), so under
 xdist (make test) they run on one worker and the cache serves them all, while the labs' groups
 spread over the workers.
@@ -41,6 +41,17 @@ def most_failing(lab_name):
     wrong = [(-len(words), f.name) for f in submission_folders(lab_name)
              for words in [first_line_words(f)] if words[:1] == ["fails"]]
     return min(wrong)[1] if wrong else None
+
+
+# Where most_failing's pick spends its grading in its own slow code (trajopt's gradient ascent
+# runs every iteration, potential's flipped attraction every step of its budget), another
+# that loses points in about as many scenarios is pictured instead.
+PICTURED_WRONG = {"trajopt": "disc_radius_left_out", "potential": "flipped_repulsive_sign"}
+
+
+def pictured_wrong(lab_name):
+    """The wrong implementation pictured for lab_name: PICTURED_WRONG's, else most_failing's."""
+    return PICTURED_WRONG.get(lab_name) or most_failing(lab_name)
 
 
 @functools.cache

@@ -21,7 +21,7 @@ from matplotlib.legend import Legend
 from matplotlib.text import Text
 
 from autograder.lab.discovery import all_lab_names
-from pictured_gradings import drawn_figures, most_failing, pictured_group
+from pictured_gradings import drawn_figures, pictured_group, pictured_wrong
 
 
 NUMBER = r"(-?\d+(?:\.\d+)?(?:e[-+]?\d+)?)"
@@ -178,7 +178,7 @@ def graded_cases():
 
 @pytest.mark.parametrize("lab_name, which", list(graded_cases()))
 def test_report_figures_can_be_read(lab_name, which):
-    label = "reference" if which == "reference" else most_failing(lab_name)
+    label = "reference" if which == "reference" else pictured_wrong(lab_name)
     kept = drawn_figures(lab_name, label)
     assert kept, f"{label} drew no figure"
     problems = figure_problems(kept)

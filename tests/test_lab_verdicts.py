@@ -24,7 +24,7 @@ from PIL import Image
 
 from autograder.lab.discovery import all_lab_names, load_lab
 from autograder.grade.pipeline import grade_submission
-from pictured_gradings import (pictured_group, SUBMISSIONS, first_line_words, most_failing, pictured_result,
+from pictured_gradings import (pictured_group, SUBMISSIONS, first_line_words, pictured_result, pictured_wrong,
                                submission_folders)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -40,10 +40,10 @@ def declared(folder, lab):
 
 def in_the_quick_sample(name, folders):
     """The folders `make test` grades: every honest alternative (a false failure is the worse
-    bug) and the wrong one naming the most failing scenarios (the one pictured); `make
-    test-all` (CI) grades every folder (the others are marked slow)."""
+    bug) and the wrong one pictured (pictured_wrong); `make test-all` (CI) grades every folder
+    (the others are marked slow)."""
     honest = {f.name for f in folders if first_line_words(f)[:1] == ["full"]}
-    return honest | ({most_failing(name)} - {None})
+    return honest | ({pictured_wrong(name)} - {None})
 
 
 def cases():
@@ -51,7 +51,7 @@ def cases():
         yield pytest.param(name, "reference", id=f"{name}-reference", marks=pytest.mark.xdist_group(pictured_group(name)))
         yield pytest.param(name, "template", id=f"{name}-template")
         folders = submission_folders(name)
-        sample, pictured = in_the_quick_sample(name, folders), most_failing(name)
+        sample, pictured = in_the_quick_sample(name, folders), pictured_wrong(name)
         for folder in folders:
             marks = (() if folder.name in sample else (pytest.mark.slow,)) + \
                 ((pytest.mark.xdist_group(pictured_group(name)),) if folder.name == pictured else ())
@@ -67,8 +67,8 @@ def case_folder(lab, label):
 
 
 def pictured_submission(lab):
-    """The lab's wrong implementation that names the most failing scenarios (ties: by name)."""
-    return most_failing(lab.name)
+    """The lab's wrong implementation graded with pictures (pictured_gradings.pictured_wrong)."""
+    return pictured_wrong(lab.name)
 
 
 def assert_valid_images(result):
