@@ -8,6 +8,7 @@ from multiprocessing import get_context
 import pytest
 
 from autograder.batch import grading as batch
+from autograder.sandbox import cores
 from autograder.sandbox.cores import claim_core, unpinned
 from autograder.sandbox.student_process import StudentProcess, start_forkserver
 
@@ -32,11 +33,19 @@ def grading_cores(folder):
 
 @pytest.mark.parametrize("jobs", [2, 1])
 def test_a_batchs_grading_processes_take_a_core_each(jobs):
-    with get_context("spawn").Manager() as manager, batch._start_pool(jobs) as pool:
-        barrier = manager.Barrier(jobs)
-        seen = {tuple(cores) for cores in pool.map(cores_of_this_process, [barrier] * 4 * jobs)}
+    """Even while other graders hold more claims on one core than on the others."""
+    crowded = min(os.sched_getaffinity(0))
+    elsewhere = [claim_core({crowded})[1] for _ in range(3)]
+    try:
+        with get_context("spawn").Manager() as manager, batch._start_pool(jobs) as pool:
+            barrier = manager.Barrier(jobs)
+            seen = {tuple(cores) for cores in pool.map(cores_of_this_process, [barrier] * 4 * jobs)}
+    finally:
+        for claim in elsewhere:
+            os.close(claim)
     assert all(len(cores) == 1 for cores in seen)
     assert len(seen) == jobs
+    assert jobs > 1 or seen != {(crowded,)}      # a lone process takes the least claimed core
 
 
 def test_a_worker_answers_on_its_graders_core_then_the_grader_lets_go(tmp_path):
@@ -46,11 +55,12 @@ def test_a_worker_answers_on_its_graders_core_then_the_grader_lets_go(tmp_path):
     assert after == before == sorted(os.sched_getaffinity(0)) and len(before) > 1
 
 
-def test_graders_side_by_side_take_different_cores(tmp_path):
+def test_graders_side_by_side_take_different_cores(tmp_path, monkeypatch):
     """Two graders (threads here; two batches or two tests alike) whose forkservers are open at
     once pin to different cores, wherever each was running when it started: each takes the
-    core the fewest grading processes hold (claims elsewhere on the machine stay balanced
-    within one, so the two still differ)."""
+    core the fewest grading processes hold. Their claims are kept apart from the machine's
+    (other tests grading meanwhile would count)."""
+    monkeypatch.setattr(cores, "claims_folder", lambda: tmp_path / "claims")
     (tmp_path / "probe.py").write_text(PROBE)
     both_pinned, seen = threading.Barrier(2, timeout=60), []
 

@@ -379,7 +379,8 @@ def _start_pool(jobs, lab_name=None):
     """`jobs` spawned grading processes that die with this one, each on a core of its own,
     started now and importing `lab_name`'s scenarios while this process reads the class."""
     context = get_context("spawn")
-    initargs = (os.getpid(), context.Value("i", 0), pool_cores(jobs), lab_name)
+    cores = pool_cores(jobs)
+    initargs = (os.getpid(), context.Array("b", max(1, len(cores))), cores, lab_name)
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_start_grading_process,
                                initargs=initargs)
     # The executor starts a process per submit, none before: without these, the first

@@ -173,17 +173,21 @@ def pool_cores(jobs):
 
 
 def take_core(taken, cores):
-    """In a new grading process: pin it for life to the next of `cores` (taken: a shared
-    counter); with no cores (more processes than cores), leave it unpinned for life."""
+    """In a new grading process: pin it for life to one of `cores` that no other process of
+    its pool holds (taken: the pool's shared flags, one per core in `cores`), the least
+    claimed of those (claim_core), so a pool never stacks two processes on one core whatever
+    other graders hold; once every core is taken (a process replacing one that died), the
+    least claimed of all. With no cores (more processes than cores), leave it unpinned for life."""
     global _unpinned
     if not cores:
         _unpinned += 1
         return
-    core, _claim = claim_core(cores)     # held for life: the process ends with it open
-    if core is None:
-        with taken.get_lock():
-            index, taken.value = taken.value, taken.value + 1
-        core = cores[index % len(cores)]
+    with taken.get_lock():
+        free = [core for core, held in zip(cores, taken) if not held] or list(cores)
+        core, _claim = claim_core(free)     # held for life: the process ends with it open
+        if core is None:
+            core = free[0]
+        taken[cores.index(core)] = 1
     try:
         os.sched_setaffinity(0, {core})
     except OSError:
